@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# reflex quick start. Run as root on Debian 12 (it installs what is missing with apt-get).
+#   ./run.sh vision [ARGS]  install, build, run the vision system on the synthetic field
+#   ./run.sh test           install, build (normal, ASan+UBSan, TSan) and run every test
+#   ./run.sh build          install and build only (build/release)
+#   ./run.sh bench          install, build and run the benchmarks (results in build/release/bench)
+set -euo pipefail
+cd "$(dirname "$0")"
+top=$PWD
+jobs=$(nproc)
+
+install_deps() {
+  local missing=()
+  while read -r pkg; do
+    [[ -z "$pkg" || "$pkg" == \#* ]] && continue
+    dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed" || missing+=("$pkg")
+  done < config/debian-packages.txt
+  if ((${#missing[@]})); then
+    if [[ $EUID -ne 0 ]]; then
+      echo "run.sh: missing Debian packages: ${missing[*]} — run as root, or: sudo apt-get install ${missing[*]}" >&2
+      exit 1
+    fi
+    echo "run.sh: installing ${missing[*]}"
+    apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+}
+
+# configure_build DIR [cmake args...]
+configure_build() {
+  local dir=$1; shift
+  cmake -S "$top" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
+  cmake --build "$dir" -j "$jobs"
+}
+
+cmd=${1:-vision}; shift || true
+case "$cmd" in
+  build)
+    install_deps
+    configure_build build/release -DREFLEX_WERROR=ON
+    ;;
+  vision)
+    install_deps
+    configure_build build/release -DREFLEX_WERROR=ON
+    exec build/release/bin/reflex-vision --config config/robot.yaml "$@"
+    ;;
+  test)
+    install_deps
+    SECONDS=0
+    echo "== normal build (-Werror) =="
+    configure_build build/release -DREFLEX_WERROR=ON
+    (cd build/release && ctest --output-on-failure -j "$jobs")
+    echo "== ASan+UBSan build =="
+    configure_build build/asan -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=address,undefined -DREFLEX_BUILD_BENCH=OFF
+    (cd build/asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
+       ctest --output-on-failure -j "$jobs" -LE no-asan)
+    echo "== TSan build (concurrency tests) =="
+    configure_build build/tsan -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=thread -DREFLEX_BUILD_BENCH=OFF
+    (cd build/tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --output-on-failure -j "$jobs" -L concurrency)
+    echo "run.sh: all test builds passed in ${SECONDS}s"
+    ;;
+  bench)
+    install_deps
+    configure_build build/release -DREFLEX_WERROR=ON
+    tests/bench/run-all build/release
+    ;;
+  *)
+    sed -n '2,7p' "$0" >&2; exit 2 ;;
+esac

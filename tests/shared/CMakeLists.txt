@@ -1,0 +1,5 @@
+file(GLOB SHARED_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
+foreach(src ${SHARED_TESTS})
+  get_filename_component(n ${src} NAME_WE)
+  reflex_test(NAME shared_${n} SOURCES ${src} LIBS reflex_shared LABELS "unit;concurrency")
+endforeach()
