@@ -55,7 +55,9 @@ case "$cmd" in
     (cd build/asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
        ctest --output-on-failure -j "$jobs" -LE no-asan)
     echo "== TSan build (concurrency tests) =="
-    configure_build build/tsan -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=thread -DREFLEX_BUILD_BENCH=OFF
+    cmake -S "$top" -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=thread \
+      -DREFLEX_BUILD_BENCH=OFF >/dev/null
+    cmake --build build/tsan -j "$jobs" --target concurrency-tests
     (cd build/tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --output-on-failure -j "$jobs" -L concurrency)
     echo "run.sh: all test builds passed in ${SECONDS}s"
     ;;

@@ -26,6 +26,7 @@ endfunction()
 
 # reflex_test(NAME <n> SOURCES <...> LIBS <...> [LABELS <...>] [TIMEOUT s])
 # A GoogleTest binary registered with CTest; every test has a timeout (default 120 s).
+# Tests that need helper executables or data can add them with add_dependencies / ENVIRONMENT.
 function(reflex_test)
   cmake_parse_arguments(T "" "NAME;TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT T_TIMEOUT)
@@ -36,4 +37,7 @@ function(reflex_test)
   reflex_target(${T_NAME})
   add_test(NAME ${T_NAME} COMMAND ${T_NAME})
   set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
+  if("concurrency" IN_LIST T_LABELS)
+    set_property(GLOBAL APPEND PROPERTY REFLEX_CONCURRENCY_TESTS ${T_NAME})
+  endif()
 endfunction()

@@ -1,5 +1,6 @@
-# Tests mirror the source folders. Labels: "concurrency" tests also run under TSan,
-# "integration" tests start processes, "hardware" tests skip (CTest skip code 77) without a device.
+# Tests mirror the source folders. Labels: "unit"; "concurrency" tests also run under TSan;
+# "integration" tests start processes; "hardware" tests skip (GTEST_SKIP) without a device;
+# "no-asan" tests are left out of the ASan+UBSan run (each says why).
 find_package(GTest REQUIRED)
 foreach(sub shared rt linux_side integration)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
@@ -7,5 +8,12 @@ foreach(sub shared rt linux_side integration)
   endif()
 endforeach()
 if(REFLEX_BUILD_BENCH AND NOT REFLEX_SANITIZE AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  find_package(benchmark REQUIRED)
   add_subdirectory(bench)
+endif()
+# Everything labelled "concurrency", so the TSan build compiles only what it runs.
+get_property(_conc GLOBAL PROPERTY REFLEX_CONCURRENCY_TESTS)
+add_custom_target(concurrency-tests)
+if(_conc)
+  add_dependencies(concurrency-tests ${_conc})
 endif()

@@ -1,0 +1,5 @@
+file(GLOB REFLEX_TEST_PARTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*/CMakeLists.txt)
+foreach(part ${REFLEX_TEST_PARTS})
+  get_filename_component(dir ${part} DIRECTORY)
+  add_subdirectory(${dir})
+endforeach()
