@@ -27,17 +27,28 @@ WaitResult PeriodicTimer::advance(TimePoint now) noexcept {
     next_ += period_ * static_cast<std::int64_t>(n - 1);  // run once, for the newest passed release
   }
   r.release = next_;
+  r.woke = now;
   next_ += period_;
   return r;
 }
 
+std::uint64_t PeriodicTimer::skip_passed(TimePoint now) noexcept {
+  if (now < next_) return 0;
+  const auto n = 1 + static_cast<std::uint64_t>((now - next_) / period_);
+  next_ += period_ * static_cast<std::int64_t>(n);
+  overruns_ += n;
+  return n;
+}
+
 WaitResult PeriodicTimer::wait_next() noexcept {
-  TimePoint now = Clock::now();
+  // CLOCK_MONOTONIC (vDSO) rather than the TSC-scaled Clock::now(): the sleep is on
+  // CLOCK_MONOTONIC, so the lateness is measured on the clock the kernel woke us by.
+  TimePoint now = monotonic_now();
   if (now < next_) {
     sleep_until(next_);
-    now = Clock::now();
-    // woke on time (now >= next_ - clock conversion noise): not an overrun
+    // woke on time (the sleep only returns at or after next_): not an overrun
     WaitResult r;
+    r.woke = monotonic_now();
     r.release = next_;
     ++releases_;
     next_ += period_;
@@ -47,7 +58,7 @@ WaitResult PeriodicTimer::wait_next() noexcept {
 }
 
 bool PeriodicTimer::try_next(WaitResult& out) noexcept {
-  const TimePoint now = Clock::now();
+  const TimePoint now = monotonic_now();
   if (now < next_) return false;
   out = advance(now);
   return true;

@@ -15,6 +15,9 @@ enum class OverrunPolicy : std::uint8_t { catch_up, skip };
 
 struct WaitResult {
   TimePoint release;        // the release this wait returned for
+  // CLOCK_MONOTONIC read right after the kernel woke us (or, when no sleep was needed, when the
+  // wait found the release passed): woke - release is the wake-up latency cyclictest measures.
+  TimePoint woke;
   // Releases that had already passed when the wait began (0 = on time). catch_up returns the
   // oldest of them (the others follow, one per call); skip returns the newest and drops the rest.
   std::uint64_t missed = 0;
@@ -32,6 +35,10 @@ class PeriodicTimer {
   WaitResult wait_next() noexcept;
   /// [rt-safe] Like wait_next() but never sleeps: returns the release if it has passed.
   bool try_next(WaitResult& out) noexcept;
+  /// [rt-safe] Drop every release at or before `now` (cyclictest's behaviour after a late
+  /// wake-up: the next wait sleeps for a future release). Returns how many were dropped; they are
+  /// added to overruns().
+  std::uint64_t skip_passed(TimePoint now) noexcept;
 
   TimePoint next_release() const noexcept { return next_; }
   Duration period() const noexcept { return period_; }
