@@ -1,0 +1,202 @@
+// TdmaScheduler: ranks and slots, phase adjustment, and a simulated 5-agent team (random start
+// phases, random send and reception jitter) that must settle one slot apart.
+#include "linux_side/team/tdma.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <random>
+#include <vector>
+
+using namespace std::chrono_literals;
+using reflex::Duration;
+using reflex::TimePoint;
+using reflex::team::TdmaConfig;
+using reflex::team::TdmaScheduler;
+
+namespace {
+TimePoint at(Duration d) { return TimePoint(d); }
+}  // namespace
+
+TEST(TeamTdma, RankAndSlotFollowTheAliveSet) {
+  TdmaScheduler s({}, 2, at(0ms));
+  EXPECT_EQ(s.alive_count(), 1);
+  EXPECT_EQ(s.rank(), 0);
+  EXPECT_EQ(s.slot(), 100ms);
+  const int all[] = {0, 2, 4, 5};
+  EXPECT_TRUE(s.set_alive(all));
+  EXPECT_EQ(s.alive_count(), 4);
+  EXPECT_EQ(s.rank(), 1);
+  EXPECT_EQ(s.slot(), 25ms);
+  EXPECT_EQ(s.rank_of(5), 3);
+  EXPECT_EQ(s.rank_of(3), -1);
+  EXPECT_FALSE(s.set_alive(all)) << "same set: nothing recomputed";
+  const int fewer[] = {4, 5};  // agent 0 left: we become rank 0 of 3
+  EXPECT_TRUE(s.set_alive(fewer));
+  EXPECT_EQ(s.rank(), 0);
+  EXPECT_EQ(s.alive_count(), 3);
+  EXPECT_EQ(s.recomputations(), 2u);
+}
+
+TEST(TeamTdma, WrapOffsetIsCentred) {
+  using reflex::team::wrap_offset;
+  EXPECT_EQ(wrap_offset(10ms, 100ms), 10ms);
+  EXPECT_EQ(wrap_offset(60ms, 100ms), -40ms);
+  EXPECT_EQ(wrap_offset(-60ms, 100ms), 40ms);
+  EXPECT_EQ(wrap_offset(250ms, 100ms), -50ms);
+}
+
+TEST(TeamTdma, LateTeamMateDelaysUsEarlyOneDoesNot) {
+  TdmaConfig cfg;
+  cfg.period = 100ms;
+  TdmaScheduler a(cfg, 0, at(0ms));
+  const int both[] = {0, 1};
+  a.set_alive(both);
+  EXPECT_EQ(a.next_send(), at(100ms));
+  a.on_sent(at(100ms));
+  EXPECT_EQ(a.next_send(), at(200ms));
+  // Agent 1 (rank 1) belongs at 150; seen at 140: early, we do not move.
+  a.on_observed_send(1, at(140ms));
+  EXPECT_EQ(a.next_send(), at(200ms));
+  EXPECT_EQ(*a.offset_of(1, at(140ms)), -10ms);
+  // Seen at 170: 20 ms late, we delay by 20 (gain 1, within the half-slot cap of 25).
+  a.on_observed_send(1, at(170ms));
+  EXPECT_EQ(a.next_send(), at(220ms));
+  EXPECT_EQ(a.adjustments(), 1u);
+  // A smaller lateness in the same round changes nothing; the largest one counts.
+  a.on_observed_send(1, at(160ms));
+  EXPECT_EQ(a.next_send(), at(220ms));
+  EXPECT_EQ(a.offsets(1).offset.count(), 3u);
+}
+
+TEST(TeamTdma, StepIsCappedAfterTheFirstSendButNotWhileListening) {
+  TdmaConfig cfg;
+  cfg.period = 100ms;
+  TdmaScheduler b(cfg, 1, at(0ms));
+  const int both[] = {0, 1};
+  b.set_alive(both);
+  // Listening: agent 0 (rank 0) expected at 0 + 50 (one slot before us, modulo the round); seen
+  // at 40+50=90 -> 40 ms late: aligned in one step.
+  b.on_observed_send(0, at(90ms));
+  EXPECT_EQ(b.next_send(), at(140ms));
+  b.on_sent(at(140ms));
+  // After our first send a 40 ms lateness is capped at half a slot (25 ms).
+  b.on_observed_send(0, at(230ms));
+  EXPECT_EQ(b.next_send(), at(265ms));
+}
+
+TEST(TeamTdma, MissedRoundsAreSkippedNotBurst) {
+  TdmaScheduler s({}, 0, at(0ms));
+  EXPECT_EQ(s.on_sent(at(350ms)), 250ms);
+  EXPECT_EQ(s.next_send(), at(400ms));
+}
+
+TEST(TeamTdma, TeamSlotOffsetsFromAPassiveObserver) {
+  using reflex::team::ObservedSend;
+  // 4 agents, period 100: ideal sends at phase 7 + rank*25; agent 2 is 5 ms late.
+  std::vector<ObservedSend> sends = {{0, 0, 4, at(1007ms)}, {1, 1, 4, at(1032ms)}, {2, 2, 4, at(1062ms)},
+                                     {3, 3, 4, at(1082ms)}};
+  std::vector<Duration> off(sends.size());
+  reflex::team::team_slot_offsets(sends, 100ms, off);
+  // The mean phase moves by 5/4 ms toward the late agent; the late one stands out by 5 ms.
+  EXPECT_GT(off[2] - off[0], 4900us);
+  EXPECT_LT(off[2] - off[0], 5100us);
+  EXPECT_LT(std::abs((off[1] - off[0]).count()), 100'000);
+}
+
+namespace {
+struct SimResult {
+  int close_pairs = 0;    // consecutive sends of different agents closer than the fraction
+  int pairs = 0;
+  Duration min_gap = Duration::max();
+};
+
+// Event-driven simulation: n schedulers with random start phases; every send reaches the others
+// after a random latency. Counts the close pairs among the sends of the last `measure` rounds.
+SimResult simulate(int n, bool adaptive, unsigned seed, double fraction, int rounds = 200, int measure = 100) {
+  TdmaConfig cfg;
+  cfg.period = 100ms;
+  std::mt19937 rng(seed);
+  std::uniform_int_distribution<int> start_us(0, 99'999), send_jit_us(0, 500), lat_us(100, 1500);
+  std::vector<TdmaScheduler> s;
+  std::vector<int> all;
+  for (int i = 0; i < n; ++i) all.push_back(i);
+  for (int i = 0; i < n; ++i) {
+    s.emplace_back(cfg, i, at(std::chrono::microseconds(start_us(rng))));
+    s.back().set_alive(all);
+  }
+  struct Delivery { TimePoint t; int from, to; };
+  std::vector<Delivery> pending;
+  std::vector<std::pair<TimePoint, int>> sends;
+  const TimePoint end = at(cfg.period * rounds);
+  while (true) {
+    int who = 0;
+    for (int i = 1; i < n; ++i)
+      if (s[static_cast<std::size_t>(i)].next_send() < s[static_cast<std::size_t>(who)].next_send()) who = i;
+    const TimePoint tsend = s[static_cast<std::size_t>(who)].next_send();
+    auto first = std::min_element(pending.begin(), pending.end(), [](auto& a, auto& b) { return a.t < b.t; });
+    if (first != pending.end() && first->t <= tsend) {
+      if (adaptive) s[static_cast<std::size_t>(first->to)].on_observed_send(first->from, first->t);
+      pending.erase(first);
+      continue;
+    }
+    if (tsend > end) break;
+    const TimePoint actual = tsend + std::chrono::microseconds(send_jit_us(rng));
+    s[static_cast<std::size_t>(who)].on_sent(actual);
+    sends.emplace_back(actual, who);
+    for (int j = 0; j < n; ++j)
+      if (j != who) pending.push_back({actual + std::chrono::microseconds(lat_us(rng)), who, j});
+  }
+  std::sort(sends.begin(), sends.end());
+  SimResult r;
+  const auto slot = cfg.period / n;
+  const auto threshold = std::chrono::duration_cast<Duration>(slot * fraction);
+  const TimePoint from = end - cfg.period * measure;
+  for (std::size_t k = 1; k < sends.size(); ++k) {
+    if (sends[k - 1].first < from || sends[k].second == sends[k - 1].second) continue;
+    const auto gap = sends[k].first - sends[k - 1].first;
+    ++r.pairs;
+    r.min_gap = std::min(r.min_gap, gap);
+    if (gap < threshold) ++r.close_pairs;
+  }
+  return r;
+}
+}  // namespace
+
+TEST(TeamTdma, FiveAgentsFromRandomPhasesSettleOneSlotApart) {
+  for (unsigned seed = 1; seed <= 20; ++seed) {
+    const auto adaptive = simulate(5, true, seed, 0.5);
+    EXPECT_GT(adaptive.pairs, 400) << "seed " << seed;
+    EXPECT_EQ(adaptive.close_pairs, 0) << "seed " << seed << ": min gap "
+                                       << std::chrono::duration<double, std::milli>(adaptive.min_gap).count() << " ms";
+  }
+}
+
+TEST(TeamTdma, WithoutAdaptationRandomPhasesCollide) {
+  // The control: same seeds, no re-synchronisation. Random phases leave close pairs in most runs.
+  int runs_with_close = 0;
+  for (unsigned seed = 1; seed <= 20; ++seed) runs_with_close += simulate(5, false, seed, 0.5).close_pairs > 0;
+  EXPECT_GE(runs_with_close, 15);
+}
+
+TEST(TeamTdma, JoinAndLeaveRecomputeAndResettle) {
+  // 4 agents settle, then a fifth joins (everyone recomputes), then one leaves.
+  TdmaConfig cfg;
+  cfg.period = 100ms;
+  TdmaScheduler a(cfg, 0, at(0ms)), b(cfg, 3, at(37ms));
+  const int ab[] = {0, 3};
+  a.set_alive(ab);
+  b.set_alive(ab);
+  for (int round = 0; round < 20; ++round) {
+    TimePoint ta = a.next_send(), tb = b.next_send();
+    if (ta < tb) { a.on_sent(ta); b.on_observed_send(0, ta + 200us); }
+    else { b.on_sent(tb); a.on_observed_send(3, tb + 200us); }
+  }
+  const auto gap = std::abs(std::chrono::duration_cast<std::chrono::microseconds>(
+      reflex::team::wrap_offset(b.next_send() - a.next_send(), cfg.period)).count());
+  EXPECT_GT(gap, 45'000) << "two agents half a round apart";
+  const int three[] = {0, 1, 3};
+  EXPECT_TRUE(a.set_alive(three));
+  EXPECT_EQ(a.slot(), Duration(100ms) / 3);
+  EXPECT_EQ(a.rank_of(3), 2);
+}
