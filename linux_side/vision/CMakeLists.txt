@@ -1,0 +1,10 @@
+# linux_side/vision/: colour classification (YMP lookup tables), region-growing trackers, obstacle
+# scans, camera geometry and the debug view. Target: reflex_vision. Every .cpp of the folder is part
+# of it (globbed, so geometry/camera-model sources land without editing this file).
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs highgui calib3d)
+find_package(yaml-cpp REQUIRED)
+file(GLOB REFLEX_VISION_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_library(reflex_vision STATIC ${REFLEX_VISION_SOURCES})
+target_include_directories(reflex_vision SYSTEM PUBLIC ${OpenCV_INCLUDE_DIRS})
+target_link_libraries(reflex_vision PUBLIC reflex_shared ${OpenCV_LIBS} yaml-cpp)
+reflex_target(reflex_vision)

@@ -1,0 +1,61 @@
+// Field lines on the omni camera (the paper's Line process) and the keeper's goal line (KGoal).
+// Radial scan lines (fixed at create(), constant read cost) find field->line->field transitions;
+// each transition's middle is a line point. Points are then grouped into straight lines by a Hough
+// vote (fixed accumulator) — on the ground plane when geometry is given, else in the image — and
+// classified: straight (on a fitted line) or curved (centre circle, arcs). KGoal picks the straight
+// line that has goal colour beyond it. No allocation per call.
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "linux_side/vision/tracker.hpp"
+#include "linux_side/vision/ymp.hpp"
+#include "shared/error.hpp"
+
+namespace reflex::vision {
+
+struct LineParams {
+  std::string kind = "lines_omni";
+  bool goal_line = false;  // KGoal: report the goal line as the object
+  float centre_u = 0.5f, centre_v = 0.5f;
+  float r_min = 0.08f, r_max = 0.48f;  // fractions of image height
+  int rays = 96;
+  int min_width_px = 1, max_width_px = 12;  // line width along a ray
+  int min_votes = 4;                        // points a straight line needs
+  float tolerance = 0.04f;                  // distance of a point to its line (m, or px/100 without geometry)
+};
+
+bool line_params_for(std::string_view kind, LineParams& out);
+
+class LineTracker final : public Tracker {
+ public:
+  static Result<std::unique_ptr<LineTracker>> create(const LineParams& p, int width, int height, const ColourTable& table,
+                                                     const ImageToGround* geometry);
+  std::string_view kind() const noexcept override { return params_.kind; }
+  TrackError track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept override;
+  int width() const noexcept override { return w_; }
+  int height() const noexcept override { return h_; }
+  std::uint32_t pixels_per_scan() const noexcept { return static_cast<std::uint32_t>(pts_.size()); }
+
+ private:
+  LineTracker(const LineParams& p, int w, int h, const ColourTable& t) : params_(p), w_(w), h_(h), table_(&t) {}
+  struct Point {
+    std::uint16_t x, y;
+    float gx, gy;  // ground (m) or image/100 coordinates
+  };
+  LineParams params_;
+  int w_, h_;
+  const ColourTable* table_;
+  bool metric_ = false;
+  std::vector<Point> pts_;
+  std::vector<std::uint32_t> ray_start_;
+  static constexpr int kAngles = 90, kRhos = 64;
+  std::vector<std::uint16_t> acc_;  // kAngles x kRhos votes
+  std::vector<float> cos_, sin_;
+  float rho_max_ = 1;
+  std::array<bool, kMaxLinePoints> goal_beyond_{};
+};
+
+}  // namespace reflex::vision

@@ -1,0 +1,277 @@
+// Region-growing tracker: ring-ordered candidate search, BFS expansion, per-object validation.
+#include "linux_side/vision/region_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+
+namespace reflex::vision {
+
+const char* to_string(TrackError e) noexcept {
+  switch (e) {
+    case TrackError::ok: return "ok";
+    case TrackError::bad_frame: return "empty or inconsistent frame";
+    case TrackError::bad_format: return "unsupported pixel format (trackers read YUYV)";
+    case TrackError::wrong_size: return "frame size differs from the tracker's";
+    case TrackError::truncated: return "frame buffer shorter than the image";
+  }
+  return "?";
+}
+
+TrackError check_frame(const ImageView& f, int width, int height) noexcept {
+  if (f.format != PixelFormat::yuyv) return TrackError::bad_format;
+  if (f.width != width || f.height != height) return TrackError::wrong_size;
+  switch (f.check()) {
+    case ImageError::ok: return TrackError::ok;
+    case ImageError::truncated: return TrackError::truncated;
+    case ImageError::bad_format: return TrackError::bad_format;
+    case ImageError::bad_size: return TrackError::wrong_size;
+    default: return TrackError::bad_frame;
+  }
+}
+
+bool region_params_for(std::string_view kind, RegionParams& p) {
+  const ClassMask grass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
+  p = RegionParams{};
+  p.kind = std::string(kind);
+  if (kind == "ball_front" || kind == "ball_omni") {
+    p.target = ColourClass::ball;
+    p.candidate_step = 2;
+    p.min_area = 8;  // a 4 px disc has ~12 px; noise specks are smaller
+    p.min_aspect = 0.4f;
+    p.max_aspect = 2.5f;
+    p.min_fill = 0.45f;
+    // The ball lies on the carpet: most of what surrounds it is field or line. Robots and the
+    // image edge may hide part of it, so half suffices.
+    p.surround = grass;
+    p.min_surround = 0.5f;
+    p.anchor = RegionParams::Anchor::centroid;
+    p.anchor_height_m = 0.11f;  // ball radius (FIFA size 5)
+    return true;
+  }
+  if (kind == "blue_goal" || kind == "yellow_goal") {
+    p.target = kind == "blue_goal" ? ColourClass::blue : ColourClass::yellow;
+    p.candidate_step = 4;
+    p.min_area = 60;
+    p.max_aspect = 1.5f;  // goals are wide (2 m x 1 m), only near-edge views are taller
+    p.min_fill = 0.3f;
+    p.touch_below = grass;  // a goal stands on the field
+    p.min_touch_below = 0.4f;
+    p.anchor = RegionParams::Anchor::bottom_centre;
+    return true;
+  }
+  if (kind == "blue_post" || kind == "yellow_post") {
+    p.target = kind == "blue_post" ? ColourClass::blue : ColourClass::yellow;
+    p.candidate_step = 2;
+    p.min_area = 10;
+    p.min_aspect = 2.0f;  // tall and thin
+    p.min_fill = 0.5f;
+    p.anchor = RegionParams::Anchor::bottom_centre;
+    return true;
+  }
+  return false;
+}
+
+struct RegionTracker::Region {
+  std::uint32_t area = 0;
+  std::int64_t sx = 0, sy = 0;
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+  std::uint32_t border = 0, border_ok = 0;  // outside neighbours / those in `surround`
+  std::uint32_t below = 0, below_ok = 0;    // lower-border neighbours / those in `touch_below`
+  std::uint32_t reads = 0;
+};
+
+RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const ImageToGround* g)
+    : params_(p), w_(w), h_(h), table_(&t), geo_(g),
+      visited_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0),
+      queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0) {}
+
+Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams& p, int width, int height,
+                                                             const ColourTable& table, const ImageToGround* geometry) {
+  if (width <= 0 || height <= 0 || width % 2 != 0 || width > 4096 || height > 4096)
+    return fail(Errc::invalid_argument, "tracker " + p.kind + ": frame size " + std::to_string(width) + "x" +
+                                            std::to_string(height) + " must be positive, even in width, <= 4096");
+  if (p.candidate_step < 1 || p.candidate_step > 64)
+    return fail(Errc::invalid_argument, "tracker " + p.kind + ": candidate_step " + std::to_string(p.candidate_step) + " must be in [1, 64]");
+  if (p.min_area > p.max_area) return fail(Errc::invalid_argument, "tracker " + p.kind + ": min_area > max_area");
+  return std::unique_ptr<RegionTracker>(new RegionTracker(p, width, height, table, geometry));
+}
+
+namespace {
+// [rt-safe] Class mask of pixel (x, y) of a checked YUYV frame.
+inline ClassMask pixel_mask(const ColourTable& t, const std::uint8_t* row, int x) noexcept {
+  const std::uint8_t* pair = row + (static_cast<std::size_t>(x) >> 1) * 4;
+  return static_cast<ClassMask>(t.y(pair[(x & 1) * 2]) & t.uv(pair[1], pair[3]));
+}
+}  // namespace
+
+bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexcept {
+  const ClassMask want = bit(params_.target);
+  const std::uint16_t ep = epoch_;
+  std::int32_t* q = queue_.data();
+  std::uint16_t* vis = visited_.data();
+  std::size_t head = 0, tail = 0;
+  const std::int32_t seed = sy0 * w_ + sx0;
+  vis[seed] = ep;
+  q[tail++] = seed;
+  r.x0 = r.x1 = sx0;
+  r.y0 = r.y1 = sy0;
+  const ClassMask sur = params_.surround, below = params_.touch_below;
+  while (head < tail) {
+    const std::int32_t idx = q[head++];
+    const int x = idx % w_, y = idx / w_;
+    ++r.area;
+    r.sx += x;
+    r.sy += y;
+    r.x0 = std::min(r.x0, x); r.x1 = std::max(r.x1, x);
+    r.y0 = std::min(r.y0, y); r.y1 = std::max(r.y1, y);
+    // 4 neighbours: left, right, up, down.
+    const int nx[4] = {x - 1, x + 1, x, x};
+    const int ny[4] = {y, y, y - 1, y + 1};
+    for (int k = 0; k < 4; ++k) {
+      if (nx[k] < 0 || nx[k] >= w_ || ny[k] < 0 || ny[k] >= h_) continue;  // image edge: neither in nor out
+      const std::int32_t n = ny[k] * w_ + nx[k];
+      if (vis[n] == ep) continue;
+      ++r.reads;
+      const ClassMask m = pixel_mask(*table_, f.row(ny[k]), nx[k]);
+      if (m & want) {
+        vis[n] = ep;
+        q[tail++] = n;  // each pixel enters once (marked on push): tail <= w*h
+      } else {
+        ++r.border;
+        if (m & sur) ++r.border_ok;
+        if (k == 3) {
+          ++r.below;
+          if (m & below) ++r.below_ok;
+        }
+      }
+    }
+  }
+  return true;
+}
+
+bool RegionTracker::validate(const Region& r, float& confidence) const noexcept {
+  const auto& p = params_;
+  if (r.area < p.min_area || r.area > p.max_area) return false;
+  const float bw = static_cast<float>(r.x1 - r.x0 + 1), bh = static_cast<float>(r.y1 - r.y0 + 1);
+  const float aspect = bh / bw;
+  if (aspect < p.min_aspect || aspect > p.max_aspect) return false;
+  const float fill = static_cast<float>(r.area) / (bw * bh);
+  if (fill < p.min_fill) return false;
+  float sur = 1.f, bel = 1.f;
+  if (p.surround) {
+    sur = r.border ? static_cast<float>(r.border_ok) / static_cast<float>(r.border) : 0.f;
+    if (sur < p.min_surround) return false;
+  }
+  if (p.touch_below) {
+    bel = r.below ? static_cast<float>(r.below_ok) / static_cast<float>(r.below) : 0.f;
+    if (bel < p.min_touch_below) return false;
+  }
+  // Confidence: how far above the validation floor the region is, and how large it is.
+  const float size = std::min(1.f, static_cast<float>(r.area) / static_cast<float>(4 * std::max<std::uint32_t>(p.min_area, 1)));
+  confidence = std::clamp(0.4f * sur * bel + 0.3f * std::min(1.f, fill / 0.78f) + 0.3f * size, 0.f, 1.f);
+  return true;
+}
+
+TrackError RegionTracker::track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept {
+  out.lines.n_points = out.lines.n_lines = 0;
+  out.obstacles.n_sectors = 0;
+  return find(frame, info, in, out.object, out.state);
+}
+
+TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
+                               TrackerState& next) noexcept {
+  res = ObjectResult{};
+  res.frame = info;
+  next = in;
+  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
+  if (++epoch_ == 0) {  // wrapped: clear once every 65535 calls
+    std::fill(visited_.begin(), visited_.end(), std::uint16_t{0});
+    epoch_ = 1;
+  }
+  const int s = params_.candidate_step;
+  const int gw = (w_ + s - 1) / s, gh = (h_ + s - 1) / s;
+  float su = static_cast<float>(w_) * 0.5f, sv = static_cast<float>(h_) * 0.5f;
+  if (in.known) { su = in.u; sv = in.v; }
+  const int cgx = std::clamp(static_cast<int>(su) / s, 0, gw - 1);
+  const int cgy = std::clamp(static_cast<int>(sv) / s, 0, gh - 1);
+  const int rmax = std::max(std::max(cgx, gw - 1 - cgx), std::max(cgy, gh - 1 - cgy));
+  const ClassMask want = bit(params_.target);
+  std::uint32_t reads = 0, rejected = 0;
+  const std::uint16_t ep = epoch_;
+  Region best;
+  bool found = false;
+  float conf = 0;
+
+  // Test one candidate grid point; true when a valid region was found there.
+  auto candidate = [&](int gx, int gy) noexcept -> bool {
+    const int x = gx * s, y = gy * s;
+    ++reads;
+    if (!(pixel_mask(*table_, f.row(y), x) & want)) return false;
+    const std::size_t idx = static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x);
+    if (visited_[idx] == ep) return false;  // part of a region already grown (and refused)
+    Region r;
+    grow(f, x, y, r);
+    reads += r.reads;
+    if (validate(r, conf)) {
+      best = r;
+      return true;
+    }
+    ++rejected;
+    return false;
+  };
+
+  for (int r = 0; r <= rmax && !found; ++r) {
+    const int gx0 = std::max(0, cgx - r), gx1 = std::min(gw - 1, cgx + r);
+    if (cgy - r >= 0)
+      for (int gx = gx0; gx <= gx1 && !found; ++gx) found = candidate(gx, cgy - r);
+    if (r > 0 && cgy + r < gh)
+      for (int gx = gx0; gx <= gx1 && !found; ++gx) found = candidate(gx, cgy + r);
+    if (r > 0) {
+      const int gy0 = std::max(0, cgy - r + 1), gy1 = std::min(gh - 1, cgy + r - 1);
+      if (cgx - r >= 0)
+        for (int gy = gy0; gy <= gy1 && !found; ++gy) found = candidate(cgx - r, gy);
+      if (cgx + r < gw)
+        for (int gy = gy0; gy <= gy1 && !found; ++gy) found = candidate(cgx + r, gy);
+    }
+  }
+
+  res.pixels_visited = reads;
+  res.regions_rejected = rejected;
+  if (!found) {
+    ++next.misses;
+    if (next.misses >= params_.forget_after) next.known = false;
+    next.last_sequence = info.sequence;
+    return TrackError::ok;
+  }
+  res.found = true;
+  res.area = best.area;
+  res.u = static_cast<float>(static_cast<double>(best.sx) / best.area);
+  res.v = static_cast<float>(static_cast<double>(best.sy) / best.area);
+  res.bx = best.x0;
+  res.by = best.y0;
+  res.bw = best.x1 - best.x0 + 1;
+  res.bh = best.y1 - best.y0 + 1;
+  res.confidence = conf;
+  if (geo_) {
+    GroundPos g;
+    bool ok = false;
+    if (params_.anchor == RegionParams::Anchor::centroid)
+      ok = geo_->to_ground(res.u, res.v, params_.anchor_height_m, g);
+    else
+      ok = geo_->to_ground(static_cast<float>(best.x0 + best.x1) * 0.5f, static_cast<float>(best.y1) + 0.5f, 0.f, g);
+    if (ok) {
+      res.on_ground = true;
+      res.ground = g;
+      res.distance_m = std::sqrt(g.x * g.x + g.y * g.y);
+    }
+  }
+  next.known = true;
+  next.u = res.u;
+  next.v = res.v;
+  next.misses = 0;
+  next.last_sequence = info.sequence;
+  return TrackError::ok;
+}
+
+}  // namespace reflex::vision

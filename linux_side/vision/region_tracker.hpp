@@ -1,0 +1,75 @@
+// Region-growing tracker (the paper's section 3): from the object's last position (frame centre if
+// unknown) a candidate search walks outwards in square rings over a grid of pixels; a pixel of the
+// object's colour seeds an expansion queue that grows the 4-connected region; the region is then
+// validated (area, aspect, fill, surrounding colours, touching colours). A refused region stays
+// marked visited and the search goes on; the worst case is one pass over the whole grid.
+// No allocation per call: the visited map and the queue are sized at create().
+#pragma once
+
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "linux_side/vision/tracker.hpp"
+#include "linux_side/vision/ymp.hpp"
+#include "shared/error.hpp"
+
+namespace reflex::vision {
+
+struct RegionParams {
+  std::string kind = "region";
+  ColourClass target = ColourClass::ball;
+  /// Candidate grid step (px). Any region containing a step x step square of its colour is hit, so
+  /// a ball of diameter d >= step * sqrt(2) is always found; the full scan reads w*h/step^2 pixels.
+  int candidate_step = 2;
+  std::uint32_t min_area = 6, max_area = 1u << 30;
+  float min_aspect = 0, max_aspect = 1e9f;  // bbox height / width
+  float min_fill = 0;                       // area / bbox area
+  ClassMask surround = 0;                   // colours expected around the region
+  float min_surround = 0;                   // fraction of the region's outside neighbours in `surround`
+  ClassMask touch_below = 0;                // colours expected just below the region (goal on the field)
+  float min_touch_below = 0;                // fraction of the region's lower-border neighbours in it
+  /// Where the ground position is taken: at the centroid projected to `anchor_height_m` (ball:
+  /// its radius), or at the bottom centre of the bounding box on the floor (goal, post).
+  enum class Anchor : std::uint8_t { centroid, bottom_centre } anchor = Anchor::centroid;
+  float anchor_height_m = 0;
+  std::uint32_t forget_after = 20;  // misses after which the last position is dropped
+};
+
+/// Parameters of the registry's kinds (ball_front, ball_omni, blue_goal, yellow_goal, blue_post,
+/// yellow_post). False for another name.
+bool region_params_for(std::string_view kind, RegionParams& out);
+
+class RegionTracker final : public Tracker {
+ public:
+  /// [init-only] Sizes the work buffers for width x height frames. `table` and `geometry` (may be
+  /// null: no ground positions) are borrowed and must outlive the tracker.
+  static Result<std::unique_ptr<RegionTracker>> create(const RegionParams& p, int width, int height,
+                                                       const ColourTable& table, const ImageToGround* geometry);
+
+  std::string_view kind() const noexcept override { return params_.kind; }
+  TrackError track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept override;
+  int width() const noexcept override { return w_; }
+  int height() const noexcept override { return h_; }
+  const RegionParams& params() const noexcept { return params_; }
+
+  /// [rt-safe] The bare search, for callers without a TrackOutput: result and next state.
+  TrackError find(const ImageView& frame, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
+                  TrackerState& next) noexcept;
+
+ private:
+  RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const ImageToGround* g);
+  struct Region;
+  bool grow(const ImageView& f, int x0, int y0, Region& r) noexcept;
+  bool validate(const Region& r, float& confidence) const noexcept;
+
+  RegionParams params_;
+  int w_, h_;
+  const ColourTable* table_;
+  const ImageToGround* geo_;
+  std::vector<std::uint16_t> visited_;  // epoch per pixel: == epoch_ means visited in this call
+  std::vector<std::int32_t> queue_;     // expansion queue (pixel indices), capacity w*h
+  std::uint16_t epoch_ = 0;
+};
+
+}  // namespace reflex::vision

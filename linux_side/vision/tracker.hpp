@@ -1,0 +1,90 @@
+// Tracker interface: one activation is a pure function (frame, state in) -> (result, state out).
+// Trackers own work buffers sized at creation, so track() never allocates, locks or logs and may run
+// in a hard or a soft process. One instance is used by one thread at a time (its buffers are scratch).
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <string_view>
+
+#include "linux_side/vision/image.hpp"
+#include "linux_side/vision/result.hpp"
+
+namespace reflex::vision {
+
+/// What a tracker carries from one activation to the next (trivially copyable: it may live in shm).
+struct TrackerState {
+  bool known = false;          // last position known; else the search starts at the frame centre
+  std::uint8_t reserved[3]{};
+  float u = 0, v = 0;          // last image position
+  std::uint32_t misses = 0;    // consecutive activations without the object
+  std::uint64_t last_sequence = 0;
+};
+
+/// A field-line point seen by the omni camera, with its classification.
+enum class LineKind : std::uint8_t { unclassified, straight, curved };
+struct LinePoint {
+  float u = 0, v = 0;
+  GroundPos ground{};
+  std::uint8_t line_id = 0xff;  // index into LineSet::lines, 0xff if none
+  LineKind kind = LineKind::unclassified;
+  std::uint8_t reserved[2]{};
+};
+/// A straight field line fitted through line points: ground-plane normal form x cos(a) + y sin(a) = r.
+struct FieldLine {
+  float angle_rad = 0, distance_m = 0;
+  std::uint16_t points = 0;
+  std::uint16_t reserved = 0;
+};
+inline constexpr int kMaxLinePoints = 256;
+inline constexpr int kMaxFieldLines = 8;
+struct LineSet {
+  std::uint16_t n_points = 0, n_lines = 0;
+  std::array<LinePoint, kMaxLinePoints> points{};
+  std::array<FieldLine, kMaxFieldLines> lines{};
+};
+
+/// Nearest obstacle in one angular sector of a scan.
+struct ObstacleSector {
+  bool found = false;
+  std::uint8_t reserved[3]{};
+  float angle_from_rad = 0, angle_to_rad = 0;  // image angles around the scan centre
+  float u = 0, v = 0;                          // image point of the nearest obstacle pixel
+  float distance_m = 0;                        // ground distance (or image radius in px without geometry)
+  float bearing_rad = 0;                       // ground bearing (atan2(y, x)); image angle without geometry
+};
+inline constexpr int kMaxSectors = 32;
+struct ObstacleScanResult {
+  std::uint16_t n_sectors = 0;
+  bool metric = false;  // distances in metres (geometry given) or in pixels
+  std::uint8_t reserved = 0;
+  std::array<ObstacleSector, kMaxSectors> sectors{};
+};
+
+/// Everything one activation produces. Fixed-size; callers preallocate it.
+struct TrackOutput {
+  ObjectResult object{};     // ball, goal, post, goal line (KGoal: u, v = closest point; ground = foot)
+  TrackerState state{};      // the state for the next activation
+  LineSet lines{};           // Line, KGoal
+  ObstacleScanResult obstacles{};  // Avoid_*
+};
+static_assert(std::is_trivially_copyable_v<TrackOutput>);
+
+class Tracker {
+ public:
+  virtual ~Tracker() = default;
+  /// The registry name ("ball_front", ...).
+  virtual std::string_view kind() const noexcept = 0;
+  /// [rt-safe] One activation. The frame is checked (format, size, buffer length) before any pixel
+  /// is read; on error `out` holds a not-found result with the frame info and the state unchanged.
+  virtual TrackError track(const ImageView& frame, const FrameInfo& info, const TrackerState& in,
+                           TrackOutput& out) noexcept = 0;
+  /// Frame geometry the tracker was created for.
+  virtual int width() const noexcept = 0;
+  virtual int height() const noexcept = 0;
+};
+
+/// [rt-safe] Map an ImageView::check() outcome to a TrackError.
+TrackError check_frame(const ImageView& f, int width, int height) noexcept;
+
+}  // namespace reflex::vision

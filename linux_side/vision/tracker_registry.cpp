@@ -1,0 +1,36 @@
+// Tracker registry: kind name -> parameters -> tracker.
+#include "linux_side/vision/tracker_registry.hpp"
+
+#include <array>
+#include <string>
+
+#include "linux_side/vision/line_tracker.hpp"
+#include "linux_side/vision/obstacle_scan.hpp"
+#include "linux_side/vision/region_tracker.hpp"
+
+namespace reflex::vision {
+
+namespace {
+constexpr std::array<std::string_view, 10> kKinds = {"ball_front", "ball_omni",   "blue_goal",  "yellow_goal",
+                                                     "blue_post",  "yellow_post", "lines_omni", "kgoal_omni",
+                                                     "obstacles_front", "obstacles_omni"};
+template <class T>
+Result<std::unique_ptr<Tracker>> up(Result<std::unique_ptr<T>> r) {
+  if (!r) return Unexpected<Error>{r.error()};
+  return std::unique_ptr<Tracker>(std::move(*r));
+}
+}  // namespace
+
+std::span<const std::string_view> tracker_kinds() noexcept { return kKinds; }
+
+Result<std::unique_ptr<Tracker>> make_tracker(std::string_view kind, const TrackerSetup& s) {
+  if (!s.table) return fail(Errc::invalid_argument, "make_tracker(" + std::string(kind) + "): no colour table given");
+  if (RegionParams rp; region_params_for(kind, rp)) return up(RegionTracker::create(rp, s.width, s.height, *s.table, s.geometry));
+  if (ScanParams sp; scan_params_for(kind, sp)) return up(ObstacleScan::create(sp, s.width, s.height, *s.table, s.geometry));
+  if (LineParams lp; line_params_for(kind, lp)) return up(LineTracker::create(lp, s.width, s.height, *s.table, s.geometry));
+  std::string known;
+  for (auto k : kKinds) known += (known.empty() ? "" : ", ") + std::string(k);
+  return fail(Errc::not_found, "unknown tracker kind '" + std::string(kind) + "' (known: " + known + ")");
+}
+
+}  // namespace reflex::vision

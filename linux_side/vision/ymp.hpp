@@ -1,0 +1,95 @@
+// YMP colour space (the paper's section 3) and the colour lookup table: Y as in YUV, M = modulus and
+// P = phase of (U-128, V-128). A compiled ColourTable classifies a YUYV pixel into a class bit mask
+// with two table reads; it is immutable after build, so any number of threads may share it.
+#pragma once
+
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <string_view>
+
+namespace reflex::vision {
+
+/// The colour classes the trackers know (at most 8: a class mask is one byte). Config files name
+/// them by these lower-case names; any other name is an error.
+enum class ColourClass : std::uint8_t { ball, field, line, blue, yellow, obstacle, cyan, magenta };
+inline constexpr int kColourClassCount = 8;
+using ClassMask = std::uint8_t;
+
+constexpr ClassMask bit(ColourClass c) noexcept { return static_cast<ClassMask>(1u << static_cast<unsigned>(c)); }
+inline constexpr std::array<std::string_view, kColourClassCount> kColourClassNames = {
+    "ball", "field", "line", "blue", "yellow", "obstacle", "cyan", "magenta"};
+constexpr std::string_view to_string(ColourClass c) noexcept { return kColourClassNames[static_cast<unsigned>(c)]; }
+/// [rt-safe] Class by name; false if the name is not one of kColourClassNames.
+bool colour_class_from_name(std::string_view name, ColourClass& out) noexcept;
+
+/// A point of YMP space. m in [0, ~181.02], p in degrees [0, 360).
+struct Ymp {
+  double y = 0, m = 0, p = 0;
+};
+
+/// [rt-safe] The YMP coordinates of a YUV triple (the definition; the table is compiled from it).
+inline Ymp to_ymp(std::uint8_t y, std::uint8_t u, std::uint8_t v) noexcept {
+  const double du = static_cast<double>(u) - 128.0, dv = static_cast<double>(v) - 128.0;
+  double p = std::atan2(dv, du) * (180.0 / 3.14159265358979323846);
+  if (p < 0) p += 360.0;
+  if (p >= 360.0) p -= 360.0;
+  return Ymp{static_cast<double>(y), std::sqrt(du * du + dv * dv), p};
+}
+
+/// One class's region of YMP space: a Y range, an M range and a P range (degrees). Phase ranges
+/// wrap: p_from > p_to means [p_from, 360) U [0, p_to]. Bounds are inclusive.
+struct YmpRange {
+  double y_min = 0, y_max = 255;
+  double m_min = 0, m_max = 256;
+  double p_from = 0, p_to = 360;
+  bool contains_y(double y) const noexcept { return y >= y_min && y <= y_max; }
+  bool contains_mp(double m, double p) const noexcept {
+    if (m < m_min || m > m_max) return false;
+    if (p_from <= p_to) return p >= p_from && p <= p_to;
+    return p >= p_from || p <= p_to;
+  }
+};
+
+/// The compiled lookup table.
+///
+/// Layout choice: a class's region is a product (Y range) x (region of the UV plane), because M
+/// and P depend on U and V only. So the class mask of (Y, U, V) is exactly
+///   y_mask[Y] & uv_mask[U][V]
+/// — two reads from a 256-byte and a 64 KiB table (fits L2, the hot part stays in L1), at full
+/// 8-bit resolution with no quantisation. A 64x64x64 table (256 KiB) would lose the low 2 bits of
+/// every channel, and 32x256x256 (2 MiB) would thrash the cache. In YUYV two pixels share U and V,
+/// so a pixel pair costs three reads.
+class ColourTable {
+ public:
+  ColourTable() noexcept;  // empty: every pixel classifies as 0 (no class)
+
+  /// [init-only] Add a class region (OR-ed into the table).
+  void add(ColourClass c, const YmpRange& r) noexcept;
+
+  /// [rt-safe] The class mask of one YUV triple.
+  ClassMask classify(std::uint8_t y, std::uint8_t u, std::uint8_t v) const noexcept {
+    return static_cast<ClassMask>(y_mask_[y] & uv_mask_[(static_cast<unsigned>(u) << 8) | v]);
+  }
+  /// [rt-safe] The two halves, for code that reuses a pair's UV (YUYV).
+  ClassMask uv(std::uint8_t u, std::uint8_t v) const noexcept { return uv_mask_[(static_cast<unsigned>(u) << 8) | v]; }
+  ClassMask y(std::uint8_t yv) const noexcept { return y_mask_[yv]; }
+
+  /// [rt-safe] Classify a run of YUYV pixels (width even) into one mask byte per pixel.
+  void classify_yuyv_row(const std::uint8_t* yuyv, int width, ClassMask* out) const noexcept;
+
+  /// Classes that have at least one region.
+  ClassMask defined() const noexcept { return defined_; }
+
+ private:
+  alignas(64) std::array<ClassMask, 256> y_mask_{};
+  alignas(64) std::array<ClassMask, 65536> uv_mask_{};
+  // y_mask_ holds, per Y, the bits of the classes whose Y range contains it; uv_mask_ the bits of
+  // the classes whose MP region contains (U, V). With several regions for one class the product
+  // form would not be exact, so add() keeps one region per class (a later add() replaces it).
+  std::array<YmpRange, kColourClassCount> ranges_{};
+  ClassMask defined_ = 0;
+  void rebuild() noexcept;
+};
+
+}  // namespace reflex::vision
