@@ -26,13 +26,22 @@ Result<std::string> normalise_name(std::string_view name) {
   return n;
 }
 
-std::uint64_t process_starttime(pid_t pid) {
+namespace {
+
+// Fields 3.. of /proc/<pid>/stat (after "pid (comm) "), or empty if the process does not exist.
+std::string stat_fields(pid_t pid) {
   std::ifstream f("/proc/" + std::to_string(pid) + "/stat");
   std::string s;
-  if (!std::getline(f, s)) return 0;
+  if (!std::getline(f, s)) return {};
   auto rp = s.rfind(')');  // comm may contain spaces and parentheses
-  if (rp == std::string::npos) return 0;
-  std::istringstream in(s.substr(rp + 2));
+  if (rp == std::string::npos || rp + 2 > s.size()) return {};
+  return s.substr(rp + 2);
+}
+
+}  // namespace
+
+std::uint64_t process_starttime(pid_t pid) {
+  std::istringstream in(stat_fields(pid));
   std::string field;
   // fields after comm start at field 3 (state); starttime is field 22
   for (int i = 3; i <= 22; ++i) {
@@ -44,6 +53,9 @@ std::uint64_t process_starttime(pid_t pid) {
 bool process_alive(pid_t pid, std::uint64_t starttime) {
   if (pid <= 0) return false;
   if (::kill(pid, 0) != 0 && errno == ESRCH) return false;
+  const std::string f = stat_fields(pid);
+  // A zombie (killed, not yet reaped) or dead task holds nothing any more: it is gone for us.
+  if (!f.empty() && (f[0] == 'Z' || f[0] == 'X')) return false;
   if (starttime != 0) {
     auto now = process_starttime(pid);
     if (now != 0 && now != starttime) return false;  // pid reused by another process

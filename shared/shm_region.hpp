@@ -95,6 +95,7 @@ Result<std::string> normalise_name(std::string_view name);
 std::uint64_t process_starttime(pid_t pid);
 
 /// [non-rt] True if `pid` runs and (when starttime != 0) is the same process that had `starttime`.
+/// A zombie (dead, not yet reaped by its parent) counts as gone.
 bool process_alive(pid_t pid, std::uint64_t starttime = 0);
 
 }  // namespace reflex::shm
