@@ -1,0 +1,27 @@
+# linux_side/rtdb: the local real-time database (CAMBADA-compatible C API + typed C++ API), the
+# rtdb.conf parser, the datatype registry and the reflex-rtdb tool. Target: reflex_rtdb.
+add_library(reflex_rtdb STATIC
+  rtdb_conf.cpp
+  type_registry.cpp
+  rtdb.cpp
+  rtdb_c.cpp)
+target_include_directories(reflex_rtdb PUBLIC
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)  # CAMBADA code says #include "rtdb.h"
+target_compile_definitions(reflex_rtdb PRIVATE
+  REFLEX_RTDB_INSTALLED_CONF="${CMAKE_INSTALL_FULL_SYSCONFDIR}/reflex/rtdb.conf"
+  REFLEX_RTDB_SOURCE_CONF="${PROJECT_SOURCE_DIR}/config/rtdb.conf")
+target_link_libraries(reflex_rtdb PUBLIC reflex_shared)
+reflex_target(reflex_rtdb)
+
+find_package(CLI11 REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+add_executable(reflex-rtdb rtdb_tool.cpp)
+target_link_libraries(reflex-rtdb PRIVATE reflex_rtdb nlohmann_json::nlohmann_json CLI11::CLI11)
+target_compile_definitions(reflex-rtdb PRIVATE
+  REFLEX_RTDB_ITEMS_INCLUDE="${CMAKE_CURRENT_SOURCE_DIR}/include")
+reflex_target(reflex-rtdb)
+
+install(TARGETS reflex-rtdb RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(FILES ${PROJECT_SOURCE_DIR}/config/rtdb.conf DESTINATION ${CMAKE_INSTALL_SYSCONFDIR}/reflex)
+install(FILES include/rtdb.h include/reflex_items.h DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/reflex)

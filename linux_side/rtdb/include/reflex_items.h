@@ -1,0 +1,144 @@
+/* reflex's own RTDB items: what the vision pipeline writes (ball, goals, posts, field lines,
+ * obstacles, vision health). Plain C, fixed size, no pointers, explicit padding: the same bytes in
+ * C and C++, in every process and on the wire of the team bridge. Sizes are static_asserted. */
+#ifndef REFLEX_ITEMS_H
+#define REFLEX_ITEMS_H
+
+#include <stdint.h>
+
+#ifdef __cplusplus
+#define REFLEX_STATIC_ASSERT(c, m) static_assert(c, m)
+extern "C" {
+#else
+#define REFLEX_STATIC_ASSERT(c, m) _Static_assert(c, m)
+#endif
+
+/* Cameras (the paper's front and omni cameras). */
+#define REFLEX_CAMERA_FRONT 0
+#define REFLEX_CAMERA_OMNI 1
+
+/* Capacities. Changing one changes the item sizes: regenerate tables and bump nothing else. */
+#define REFLEX_MAX_LINE_POINTS 128
+#define REFLEX_OBSTACLE_SECTORS 36
+#define REFLEX_MAX_VISION_TASKS 16
+#define REFLEX_TASK_NAME_LEN 16
+
+/* Distances are metres in the robot frame (x forward, y left), image coordinates pixels,
+ * angles radians (counter-clockwise, 0 = forward). */
+
+/* BALL: the ball as one camera's tracker last saw it. */
+typedef struct ReflexBall {
+  uint64_t frame_seq;   /* frame the result was computed from */
+  int32_t found;        /* 1: seen in that frame; 0: not seen (other fields keep the last sighting) */
+  int32_t camera;       /* REFLEX_CAMERA_* */
+  float image_x;        /* px, centre */
+  float image_y;
+  float radius_px;
+  float ground_x;       /* m */
+  float ground_y;
+  float distance_m;
+  float confidence;     /* 0..1 */
+  uint32_t reserved;
+} ReflexBall;
+REFLEX_STATIC_ASSERT(sizeof(ReflexBall) == 48, "ReflexBall layout");
+
+/* One goal (or one post) as seen by the front/omni camera. */
+typedef struct ReflexGoal {
+  int32_t found;
+  int32_t camera;
+  float image_x;        /* px, centre of the goal mouth (or post base) */
+  float image_y;
+  float ground_x;       /* m */
+  float ground_y;
+  float distance_m;
+  float bearing_rad;
+  float width_rad;      /* apparent angular width */
+  float confidence;
+} ReflexGoal;
+REFLEX_STATIC_ASSERT(sizeof(ReflexGoal) == 40, "ReflexGoal layout");
+
+/* A post has the shape of a goal (one tracker each: BPost, YPost). */
+typedef ReflexGoal ReflexPost;
+
+/* GOALS / POSTS: both colours in one item, for a single writer that merges the trackers' results
+ * (a world-state process). config/rtdb.conf gives each tracker its own ReflexGoal item instead,
+ * because every RTDB item has exactly one producer. */
+typedef struct ReflexGoals {
+  uint64_t frame_seq;
+  ReflexGoal blue;
+  ReflexGoal yellow;
+} ReflexGoals;
+REFLEX_STATIC_ASSERT(sizeof(ReflexGoals) == 88, "ReflexGoals layout");
+
+typedef struct ReflexPosts {
+  uint64_t frame_seq;
+  ReflexGoal blue;
+  ReflexGoal yellow;
+} ReflexPosts;
+REFLEX_STATIC_ASSERT(sizeof(ReflexPosts) == 88, "ReflexPosts layout");
+
+/* Line point classification. */
+#define REFLEX_LINE_UNKNOWN 0
+#define REFLEX_LINE_FIELD 1     /* white field marking */
+#define REFLEX_LINE_BORDER 2    /* field border */
+#define REFLEX_LINE_CIRCLE 3    /* centre circle */
+#define REFLEX_LINE_GOAL_AREA 4
+
+typedef struct ReflexLinePoint {
+  float x;              /* m */
+  float y;
+  uint8_t classification; /* REFLEX_LINE_* */
+  uint8_t reserved[3];
+} ReflexLinePoint;
+REFLEX_STATIC_ASSERT(sizeof(ReflexLinePoint) == 12, "ReflexLinePoint layout");
+
+/* FIELD_LINES: up to REFLEX_MAX_LINE_POINTS line points (tracker Line). */
+typedef struct ReflexFieldLines {
+  uint64_t frame_seq;
+  int32_t camera;
+  uint32_t count;       /* valid entries of points[] */
+  ReflexLinePoint points[REFLEX_MAX_LINE_POINTS];
+} ReflexFieldLines;
+REFLEX_STATIC_ASSERT(sizeof(ReflexFieldLines) == 16 + 12 * REFLEX_MAX_LINE_POINTS, "ReflexFieldLines layout");
+
+/* No obstacle in a sector. */
+#define REFLEX_OBSTACLE_NONE (-1.0f)
+
+/* OBSTACLES: nearest obstacle per angular sector (hard tasks Avoid_Fr, Avoid_Om). Sector i covers
+ * [first_sector_rad + i * sector_width_rad, first_sector_rad + (i + 1) * sector_width_rad). */
+typedef struct ReflexObstacles {
+  uint64_t frame_seq;
+  int32_t camera;
+  uint32_t sector_count;  /* valid entries of nearest_m[], <= REFLEX_OBSTACLE_SECTORS */
+  float first_sector_rad;
+  float sector_width_rad;
+  float nearest_m[REFLEX_OBSTACLE_SECTORS]; /* m, or REFLEX_OBSTACLE_NONE */
+} ReflexObstacles;
+REFLEX_STATIC_ASSERT(sizeof(ReflexObstacles) == 24 + 4 * REFLEX_OBSTACLE_SECTORS, "ReflexObstacles layout");
+
+/* Timing health of one vision task (hard task or soft tracker). */
+typedef struct ReflexTaskHealth {
+  char name[REFLEX_TASK_NAME_LEN];  /* NUL-terminated, e.g. "Ball_Fr" */
+  uint32_t activations;
+  uint32_t overruns;
+  uint32_t skipped_frames;
+  uint32_t deadline_misses;
+  uint32_t max_interval_us;       /* longest time between two activations */
+  uint32_t last_response_us;      /* release to end of the last activation */
+} ReflexTaskHealth;
+REFLEX_STATIC_ASSERT(sizeof(ReflexTaskHealth) == 40, "ReflexTaskHealth layout");
+
+/* VISION_HEALTH: one entry per vision task. */
+typedef struct ReflexVisionHealth {
+  uint64_t frame_seq;             /* newest frame any task used */
+  uint32_t task_count;            /* valid entries of tasks[] */
+  uint32_t reserved;
+  ReflexTaskHealth tasks[REFLEX_MAX_VISION_TASKS];
+} ReflexVisionHealth;
+REFLEX_STATIC_ASSERT(sizeof(ReflexVisionHealth) == 16 + 40 * REFLEX_MAX_VISION_TASKS, "ReflexVisionHealth layout");
+
+#ifdef __cplusplus
+}
+#endif
+
+#endif /* REFLEX_ITEMS_H */
