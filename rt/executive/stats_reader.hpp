@@ -1,0 +1,47 @@
+// ExecStatsReader: another process's view of a running executive — its tasks, their latest stats
+// (consistent copies, never blocking the executive) and, for ONE reader per executive, the
+// trace rings. Opens the "reflex.exec" region read/write (the ring's consumer index lives there).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "rt/executive/exec_layout.hpp"
+#include "shared/error.hpp"
+#include "shared/shm_region.hpp"
+
+namespace reflex::exec {
+
+struct TaskInfo {
+  std::string name, module;
+  int priority = 0, cpu = 0;
+  bool event = false, best_effort = false;
+  Duration period{}, deadline{}, watchdog{};
+};
+
+class ExecStatsReader {
+ public:
+  /// [non-rt] Open the region of the executive named `shm_name` (ExecutiveConfig::shm_name).
+  static Result<ExecStatsReader> open(const std::string& shm_name);
+  std::size_t task_count() const noexcept { return infos_.size(); }
+  const TaskInfo& info(std::size_t i) const noexcept { return infos_[i]; }
+  /// [rt-safe] Latest stats of task i.
+  TaskStats read(std::size_t i) const noexcept { return cells_[i].read(); }
+  bool best_effort() const noexcept { return header().best_effort != 0; }
+  bool running() const noexcept { return header().running != 0; }
+  bool creator_alive() const;
+  int pid() const noexcept { return header().pid; }
+  /// [non-rt] Trace consumer for task i (only one consumer per ring across all processes).
+  bool try_pop_trace(std::size_t i, TraceRecord& out) noexcept { return rings_[i].try_pop(out); }
+
+ private:
+  explicit ExecStatsReader(shm::Region r) : region_(std::move(r)) {}
+  const ExecHeader& header() const noexcept { return *static_cast<const ExecHeader*>(region_.payload()); }
+  shm::Region region_;
+  std::vector<TaskInfo> infos_;
+  std::vector<LatestCell<TaskStats>> cells_;
+  std::vector<SpscRing<TraceRecord>> rings_;
+};
+
+}  // namespace reflex::exec
