@@ -1,0 +1,28 @@
+%YAML:1.0
+---
+# Front camera of the robot: ~106 deg horizontal field of view webcam lens at 320x240, 0.8 m above
+# the floor, tilted 25 deg down. OpenCV calibration-file format (cv::FileStorage, as OpenCV's
+# calibration tools write it: camera_matrix, distortion_coefficients k1 k2 p1 p2 k3) plus the
+# mount pose. Other resolutions of the same aspect ratio scale the intrinsics.
+camera_name: front
+camera_type: perspective
+calibration_time: "2026-12-12 (synthetic reference lens, matches the simulator)"
+image_width: 320
+image_height: 240
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 160.6, 0., 160.7, 0., 160.6, 118.9, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ -0.30, 0.09, 0.0008, -0.0005, 0.0 ]
+avg_reprojection_error: 0.0
+pose:
+   height_m: 0.8
+   tilt_deg: 25.0
+   yaw_deg: 0.0
+   forward_m: 0.0
+   left_m: 0.0

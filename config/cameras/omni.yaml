@@ -1,0 +1,29 @@
+%YAML:1.0
+---
+# Omni (floor-looking) camera of the robot at 320x240: the floor around the robot, about 1 m of
+# range at the image's half height. OpenCV calibration-file format (camera_matrix: centre cx, cy
+# and the scale used to normalise distortion; distortion_coefficients: zero here, the radial map
+# holds lens and mirror) plus the radial distance map: ground distance (m) at image radius (px)
+# from the centre, interpolated linearly. forward_angle_deg: image direction of the robot's
+# forward axis, counter-clockwise from image up.
+camera_name: omni
+camera_type: omni
+calibration_time: "2026-12-12 (synthetic reference mapping, matches the simulator)"
+image_width: 320
+image_height: 240
+camera_matrix: !!opencv-matrix
+   rows: 3
+   cols: 3
+   dt: d
+   data: [ 160., 0., 159.5, 0., 160., 119.5, 0., 0., 1. ]
+distortion_coefficients: !!opencv-matrix
+   rows: 1
+   cols: 5
+   dt: d
+   data: [ 0., 0., 0., 0., 0. ]
+pose:
+   height_m: 0.8
+radial_map:
+   radius_px: [ 0., 20., 40., 60., 80., 100., 120., 140., 160., 180., 200., 220. ]
+   distance_m: [ 0., 0.135, 0.28, 0.435, 0.6, 0.775, 0.96, 1.155, 1.36, 1.575, 1.8, 2.035 ]
+   forward_angle_deg: 0.
