@@ -13,20 +13,21 @@ cameras:
     height: 240
     fps: 20
     pool_slots: 0         # frame pool slots; 0 = readers + 2, the bound at which the writer never waits
+    calibration: config/cameras/front.yaml   # OpenCV calibration file + pose (linux_side/geometry)
   omni:                   # looking at the floor, ~1 m around the robot
     source: synthetic
     width: 320
     height: 240
     fps: 20
+    calibration: config/cameras/omni.yaml
 
 colours: config/colours.yaml
 rtdb:
   conf: config/rtdb.conf
 
 sim:
-  seed: 7                 # the synthetic field is deterministic for a seed
-  field: config/field.yaml
-  cameras: config/cameras
+  config: config/sim.yaml # the synthetic field (field, camera calibrations, what moves)
+  seed: 7                 # deterministic for a seed (0: the seed of config/sim.yaml)
 
 # period_ms: a multiple of the camera period; offset_ms: < period, in whole frames;
 # priority: SCHED_FIFO 1..98 (hard tasks above every soft one); class: hard | soft.
@@ -35,10 +36,10 @@ processes:
   - {name: Avoid_Om, camera: omni,  tracker: obstacles_omni,  period_ms: 50,  priority: 45, offset_ms: 0,   class: hard}
   - {name: Ball_Om,  camera: omni,  tracker: ball_omni,       period_ms: 50,  priority: 40, offset_ms: 0}
   - {name: Ball_Fr,  camera: front, tracker: ball_front,      period_ms: 50,  priority: 35, offset_ms: 0}
-  - {name: KGoal,    camera: omni,  tracker: goal_line,       period_ms: 100, priority: 30, offset_ms: 0}
+  - {name: KGoal,    camera: omni,  tracker: kgoal_omni,      period_ms: 100, priority: 30, offset_ms: 0}
   - {name: BGoal,    camera: front, tracker: blue_goal,       period_ms: 200, priority: 25, offset_ms: 50}
   - {name: YGoal,    camera: front, tracker: yellow_goal,     period_ms: 200, priority: 25, offset_ms: 150}
-  - {name: Line,     camera: omni,  tracker: lines,           period_ms: 400, priority: 20, offset_ms: 0}
+  - {name: Line,     camera: omni,  tracker: lines_omni,      period_ms: 400, priority: 20, offset_ms: 0}
   - {name: BPost,    camera: front, tracker: blue_post,       period_ms: 800, priority: 15, offset_ms: 100}
   - {name: YPost,    camera: front, tracker: yellow_post,     period_ms: 800, priority: 15, offset_ms: 200}
 

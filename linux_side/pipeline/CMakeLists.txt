@@ -3,5 +3,5 @@
 find_package(yaml-cpp REQUIRED)
 
 add_library(reflex_pipeline_core STATIC config.cpp dispatcher.cpp)
-target_link_libraries(reflex_pipeline_core PUBLIC reflex_shared yaml-cpp)
+target_link_libraries(reflex_pipeline_core PUBLIC reflex_shared reflex_vision yaml-cpp)
 reflex_target(reflex_pipeline_core)

@@ -6,6 +6,8 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "linux_side/vision/tracker_registry.hpp"
+
 #include <algorithm>
 #include <cmath>
 #include <filesystem>
@@ -96,7 +98,7 @@ class Parser {
 
 void Parser::parse_camera(CameraConfig& c, const YAML::Node& n, const std::string& key) {
   expect_map(n, key);
-  check_keys(n, key, {"source", "path", "loop", "width", "height", "fps", "pool_slots"});
+  check_keys(n, key, {"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration"});
   c.where = where(n);
   if (n["source"]) {
     c.source = choice<SourceKind>(n["source"], key + ".source",
@@ -109,6 +111,7 @@ void Parser::parse_camera(CameraConfig& c, const YAML::Node& n, const std::strin
   if (n["height"]) c.height = integer(n["height"], key + ".height");
   if (n["fps"]) c.fps = number(n["fps"], key + ".fps");
   if (n["pool_slots"]) c.pool_slots = integer(n["pool_slots"], key + ".pool_slots");
+  if (n["calibration"]) c.calibration = str(n["calibration"], key + ".calibration");
   if (c.width <= 0 || c.width > 1280 || c.width % 2 != 0)
     error(n["width"] ? n["width"] : n, key + ".width", std::to_string(c.width) + " must be even and in 2..1280");
   if (c.height <= 0 || c.height > 960)
@@ -197,10 +200,9 @@ void Parser::parse_root(RobotConfig& cfg, const YAML::Node& root) {
   }
   if (const auto n = root["sim"]) {
     expect_map(n, "sim");
-    check_keys(n, "sim", {"seed", "field", "cameras"});
+    check_keys(n, "sim", {"config", "seed"});
     if (n["seed"]) cfg.sim.seed = u64(n["seed"], "sim.seed");
-    if (n["field"]) cfg.sim.field = str(n["field"], "sim.field");
-    if (n["cameras"]) cfg.sim.cameras_dir = str(n["cameras"], "sim.cameras");
+    if (n["config"]) cfg.sim.config = str(n["config"], "sim.config");
   }
   if (const auto n = root["policy"]) {
     expect_map(n, "policy");
@@ -343,10 +345,9 @@ int RobotConfig::process_index(std::string_view n) const noexcept {
   return -1;
 }
 
-const std::vector<std::string>& known_trackers() {
-  static const std::vector<std::string> k = {"obstacles_front", "obstacles_omni", "ball_front", "ball_omni",
-                                             "blue_goal",       "yellow_goal",    "blue_post",  "yellow_post",
-                                             "lines",           "goal_line"};
+std::vector<std::string> known_trackers() {
+  std::vector<std::string> k;
+  for (const auto& n : vision::tracker_kinds()) k.emplace_back(n);
   return k;
 }
 
@@ -380,7 +381,7 @@ Result<void> validate(const RobotConfig& cfg) {
       for (const auto& c : cfg.cameras) list += (list.empty() ? "" : ", ") + c.name;
       return err(p.where_camera, k + ".camera", "unknown camera '" + p.camera + "' (cameras: " + list + ")");
     }
-    const auto& kt = known_trackers();
+    const auto kt = known_trackers();
     if (std::find(kt.begin(), kt.end(), p.tracker) == kt.end()) {
       std::string list;
       for (const auto& t : kt) list += (list.empty() ? "" : ", ") + t;

@@ -45,6 +45,7 @@ struct CameraConfig {
   int height = 240;
   double fps = 20.0;
   int pool_slots = 0;               // 0: readers + 2 (the frame pool's never-wait bound)
+  std::string calibration;          // OpenCV calibration file; empty: config/cameras/<name>.yaml
   Where where;
   /// Frame period as an exact Duration (rounded to ns).
   Duration period() const noexcept {
@@ -98,9 +99,8 @@ struct DisplayConfig {
 };
 
 struct SimConfig {
-  std::uint64_t seed = 7;
-  std::string field;                // config/field.yaml (empty: simulator default)
-  std::string cameras_dir;          // config/cameras (empty: simulator default)
+  std::string config = "config/sim.yaml";  // the synthetic field's own config (linux_side/sim)
+  std::uint64_t seed = 0;                  // 0: the seed of that file; else overrides it
 };
 
 struct ExperimentConfig {
@@ -131,8 +131,8 @@ struct RobotConfig {
   int process_index(std::string_view name) const noexcept;
 };
 
-/// The tracker kinds the pipeline knows, by the name used in the process table.
-const std::vector<std::string>& known_trackers();
+/// The tracker kinds the pipeline knows (the vision library's registry), by process-table name.
+std::vector<std::string> known_trackers();
 bool is_hard_tracker(std::string_view kind) noexcept;
 
 inline constexpr int kMaxCameras = 4;
