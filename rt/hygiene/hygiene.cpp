@@ -181,7 +181,7 @@ Result<Hygiene> Hygiene::enter(const HygieneOptions& opts) {
 
 std::string HygieneReport::to_text(const std::string& prefix) const {
   std::ostringstream o;
-  o << prefix << "rt: " << (best_effort() ? "BEST-EFFORT" : "full") << " —";
+  o << prefix << "rt: " << (best_effort() ? "BEST-EFFORT" : "full") << " -";
   o << (status.fifo ? " SCHED_FIFO " + std::to_string(status.priority) : std::string(" SCHED_OTHER"));
   o << (status.memory_locked ? ", memory locked" : ", memory NOT locked");
   o << (status.pinned ? ", pinned" : ", not pinned");

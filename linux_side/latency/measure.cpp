@@ -1,0 +1,224 @@
+// reflex-latency's measuring threads (see measure.hpp).
+#include "linux_side/latency/measure.hpp"
+
+#include <sys/syscall.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <ctime>
+#include <latch>
+#include <thread>
+
+#include "rt/periodic.hpp"
+#include "rt/sched.hpp"
+
+namespace reflex::latency {
+
+namespace {
+
+std::string rfc2822_now() {
+  const std::time_t t = std::time(nullptr);
+  std::tm tm{};
+  gmtime_r(&t, &tm);
+  char buf[64];
+  std::strftime(buf, sizeof buf, "%a, %d %b %Y %H:%M:%S +0000", &tm);
+  return buf;
+}
+
+// The live part of a thread's numbers, read by the display while the thread runs.
+struct alignas(64) Live {
+  std::atomic<unsigned long> cycles{0};
+  std::atomic<long> min{0}, act{0}, max{0};
+  std::atomic<long long> sum{0};
+  std::atomic<bool> done{false};
+};
+
+}  // namespace
+
+double ThreadResult::overhead_p99_ns() const {
+  const long b = percentile_us(overhead_hist, 0, 0.99);
+  return b < 0 ? overhead.max_ns() : static_cast<double>(b) * 10.0;
+}
+
+HistogramDump RunResult::histogram() const {
+  HistogramDump h;
+  h.buckets = static_cast<std::size_t>(histogram_us);
+  for (const auto& t : threads) {
+    std::vector<std::uint64_t> c(t.fine.begin(), t.fine.begin() + static_cast<long>(std::min(h.buckets, t.fine.size())));
+    c.resize(h.buckets, 0);
+    std::uint64_t total = 0;
+    for (auto v : c) total += v;
+    h.counts.push_back(std::move(c));
+    h.total.push_back(total);
+    h.min_us.push_back(t.summary.min_us);
+    h.avg_us.push_back(t.summary.avg_us);
+    h.max_us.push_back(t.summary.max_us);
+    h.overflows.push_back(t.overflow_count);
+    h.overflow_cycles.push_back(t.overflow_cycles);
+    h.overflow_others.push_back(t.overflow_count - t.overflow_cycles.size());
+  }
+  return h;
+}
+
+Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const ProgressFn& progress) {
+  RunResult res;
+  res.histogram_us = o.histogram_us;
+  rt::HygieneOptions ho;
+  ho.setup.priority = 0;
+  ho.setup.lock_memory = o.mlockall;
+  ho.hold_dma_latency = true;
+  ho.strict = o.strict;
+  auto hy = rt::Hygiene::enter(ho);
+  if (!hy) return Unexpected<Error>{hy.error()};
+  res.rt = hy->report();
+
+  const auto n = static_cast<std::size_t>(o.threads);
+  res.threads.resize(n);
+  std::vector<Live> live(n);
+  std::vector<std::optional<Error>> errors(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    auto& t = res.threads[i];
+    t.summary.index = static_cast<int>(i);
+    t.summary.priority = o.priority;
+    t.summary.interval_us = o.interval_us + static_cast<long>(i) * o.distance_us;
+    if (o.affinity) t.cpu = o.cpus.empty() ? static_cast<int>(i) : o.cpus[i % o.cpus.size()];
+    t.fine.assign(kFineBuckets, 0);
+    t.overhead_hist.assign(1000, 0);
+    t.overflow_cycles.reserve(static_cast<std::size_t>(o.histogram_us));
+  }
+  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+  for (auto& t : res.threads)
+    if (t.cpu >= ncpu) return fail(Errc::invalid_argument, "-a: CPU " + std::to_string(t.cpu) + " does not exist");
+
+  std::latch ready(static_cast<std::ptrdiff_t>(n) + 1);
+  std::atomic<std::uint32_t> go{0};
+  std::atomic<std::int64_t> origin_ns{0};
+  std::atomic<bool> halt{false};
+  std::vector<std::thread> threads;
+  res.start_time = rfc2822_now();
+  for (std::size_t i = 0; i < n; ++i) {
+    threads.emplace_back([&, i] {
+      auto& t = res.threads[i];
+      auto& lv = live[i];
+      rt::RtSetup s;
+      s.priority = o.priority;
+      if (t.cpu >= 0) s.cpus = {t.cpu};
+      s.lock_memory = false;  // process-wide, done by Hygiene::enter
+      s.strict = o.strict;
+      auto st = rt::apply(s);
+      if (!st) {
+        errors[i] = st.error();
+      } else {
+        t.warnings = st->warnings;
+        t.best_effort = st->best_effort();
+      }
+      t.summary.tid = static_cast<int>(::syscall(SYS_gettid));
+      rt::prefault_stack(64 * 1024);
+      ready.count_down();
+      std::uint32_t g;
+      while ((g = go.load(std::memory_order_acquire)) == 0) go.wait(0, std::memory_order_acquire);
+      if (g != 1) return;
+      // ---- measuring loop: no allocation, no lock, no log from here ----
+      const Duration interval = std::chrono::microseconds(t.summary.interval_us);
+      rt::PeriodicTimer timer(TimePoint(Duration(origin_ns.load(std::memory_order_relaxed))) + interval, interval,
+                              rt::OverrunPolicy::catch_up);
+      const auto hmax = static_cast<std::uint64_t>(o.histogram_us);
+      long long sum = 0;
+      long mn = 0, mx = 0;
+      unsigned long cycles = 0;
+      while (!halt.load(std::memory_order_relaxed) && (o.loops == 0 || cycles < o.loops)) {
+        const rt::WaitResult w = timer.wait_next();
+        const TimePoint body = monotonic_now();  // the task body starts here
+        const Duration lat = body - w.release;
+        const long us = static_cast<long>(lat.count() / 1000);
+        const auto ovh = body - w.woke;
+        t.overhead.add(ovh);
+        const auto ob = static_cast<std::size_t>(std::max<std::int64_t>(0, ovh.count()) / 10);
+        if (ob < t.overhead_hist.size()) ++t.overhead_hist[ob];
+        if (cycles == 0 || us < mn) mn = us;
+        if (cycles == 0 || us > mx) mx = us;
+        sum += us;
+        if (us >= 0 && static_cast<std::size_t>(us) < t.fine.size()) ++t.fine[static_cast<std::size_t>(us)];
+        else ++t.fine_overflow;
+        if (hmax && static_cast<std::uint64_t>(std::max(0L, us)) >= hmax) {
+          if (t.overflow_cycles.size() < hmax) t.overflow_cycles.push_back(cycles);  // reserved: no allocation
+          ++t.overflow_count;
+        }
+        ++cycles;
+        // cyclictest: after a late wake-up, the next sleep is for a release still in the future.
+        t.overruns += timer.skip_passed(monotonic_now());
+        lv.cycles.store(cycles, std::memory_order_relaxed);
+        lv.act.store(us, std::memory_order_relaxed);
+        lv.min.store(mn, std::memory_order_relaxed);
+        lv.max.store(mx, std::memory_order_relaxed);
+        lv.sum.store(sum, std::memory_order_relaxed);
+      }
+      // ---- end of the measuring loop ----
+      t.summary.cycles = cycles;
+      t.summary.min_us = mn;
+      t.summary.max_us = mx;
+      t.summary.act_us = lv.act.load(std::memory_order_relaxed);
+      t.summary.avg_us = cycles ? static_cast<long>(sum / static_cast<long long>(cycles)) : 0;
+      t.avg_exact_us = cycles ? static_cast<double>(sum) / static_cast<double>(cycles) : 0.0;
+      lv.done.store(true, std::memory_order_release);
+    });
+  }
+  ready.count_down();
+  ready.wait();
+  for (std::size_t i = 0; i < n; ++i) {
+    if (errors[i]) {
+      go.store(2, std::memory_order_release);
+      go.notify_all();
+      for (auto& th : threads) th.join();
+      return Unexpected<Error>{*errors[i]};
+    }
+  }
+  origin_ns.store((monotonic_now() + std::chrono::milliseconds(1)).time_since_epoch().count(), std::memory_order_relaxed);
+  go.store(1, std::memory_order_release);
+  go.notify_all();
+
+  const auto t0 = std::chrono::steady_clock::now();
+  for (;;) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+    bool all_done = true;
+    for (auto& lv : live) all_done = all_done && lv.done.load(std::memory_order_acquire);
+    if (all_done) break;
+    if (stop.load() || (o.duration.count() > 0 && std::chrono::steady_clock::now() - t0 >= o.duration))
+      halt.store(true, std::memory_order_relaxed);
+    if (progress) {
+      std::vector<ThreadSummary> v;
+      for (std::size_t i = 0; i < n; ++i) {
+        ThreadSummary s;  // only the fields fixed before the start are read from res (no race)
+        s.index = static_cast<int>(i);
+        s.tid = res.threads[i].summary.tid;
+        s.priority = o.priority;
+        s.interval_us = o.interval_us + static_cast<long>(i) * o.distance_us;
+        const auto c = live[i].cycles.load(std::memory_order_relaxed);
+        s.cycles = c;
+        s.min_us = live[i].min.load(std::memory_order_relaxed);
+        s.act_us = live[i].act.load(std::memory_order_relaxed);
+        s.max_us = live[i].max.load(std::memory_order_relaxed);
+        s.avg_us = c ? static_cast<long>(live[i].sum.load(std::memory_order_relaxed) / static_cast<long long>(c)) : 0;
+        v.push_back(s);
+      }
+      progress(v);
+    }
+  }
+  for (auto& th : threads) th.join();
+  res.end_time = rfc2822_now();
+  res.best_effort = res.rt.best_effort();
+  for (auto& t : res.threads) {
+    res.best_effort = res.best_effort || t.best_effort;
+    for (auto& w : t.warnings) res.rt.status.warnings.push_back("T:" + std::to_string(t.summary.index) + ": " + w);
+  }
+  if (o.priority > 0) {
+    bool all_fifo = true;
+    for (auto& t : res.threads) all_fifo = all_fifo && !t.best_effort;
+    res.rt.status.fifo = all_fifo;
+    res.rt.status.priority = all_fifo ? o.priority : 0;
+  }
+  res.rt.status.pinned = o.affinity;
+  return res;
+}
+
+}  // namespace reflex::latency
