@@ -1,6 +1,7 @@
-// RTDB shared-memory layout: one region holds every agent's area; per (agent, item) one SeqCellRaw
-// whose payload is [write TimePoint][item bytes], so a reader gets value and time from the same
-// write or retries. Offsets only (no pointers); header with layout version, config hash, reserved.
+// RTDB shared-memory layout: one region holds every agent's area; per (agent, item) an ItemHeader and
+// two SeqCellRaw cells whose payload is [write time][write number][item bytes], so a reader gets
+// value, time and version of one write, and never waits for a writer preempted mid-write.
+// Offsets only (no pointers); header with layout version, config hash and reserved bytes.
 #pragma once
 
 #include <atomic>
@@ -23,7 +24,7 @@ namespace reflex::rtdb_layout {
 
 inline constexpr char kKind[] = "reflex.rtdb";
 /// Bump on any change to the structs below or to the cell payload format.
-inline constexpr std::uint32_t kLayoutVersion = 1;
+inline constexpr std::uint32_t kLayoutVersion = 2;  // 2: two cells per item
 inline constexpr std::size_t kMaxAgents = REFLEX_MAX_AGENTS;
 inline constexpr std::size_t kMaxItems = REFLEX_MAX_ITEMS;
 inline constexpr std::size_t kNameLen = 32;      // names incl. NUL
@@ -51,7 +52,7 @@ struct SlotRecord {
   std::uint32_t period_ms;      // 0: not published periodically
   std::uint32_t flags;          // kShared | kLocal
   std::uint32_t reserved0;
-  std::uint64_t cell_offset;    // from the start of the payload (DbHeader), 64-byte aligned
+  std::uint64_t cell_offset;    // item block (ItemHeader + 2 cells), from the payload start, 64-aligned
 };
 static_assert(sizeof(SlotRecord) == 64 && std::is_trivially_copyable_v<SlotRecord>);
 
@@ -75,83 +76,148 @@ static_assert(std::atomic<std::uint32_t>::is_always_lock_free);
 static_assert(offsetof(DbHeader, index) == 256);
 static_assert(sizeof(DbHeader) % 64 == 0);
 
-/// The first payload word of every cell: the write time (for remote items: reception − age at sender).
-struct CellStamp {
-  TimePoint write_time;
+/// Per stored item: an ItemHeader and two SeqCellRaw cells. The writer alternates between the
+/// cells and then publishes the number of its last complete write in `latest`; readers read the
+/// cell of `latest`. So a writer preempted (or killed) in the middle of a write never makes a
+/// reader wait or fail: the other cell holds the previous complete value. A reader retries only
+/// if the writer completes two writes during one read.
+struct alignas(64) ItemHeader {
+  std::atomic<std::uint64_t> latest;     // number of the last complete write (0: none); its cell: latest % 2
+  std::atomic<std::int32_t> writer_pid;  // process of the last writer, to reclaim a cell it left odd
+  std::uint32_t reserved0;
+  std::uint8_t reserved[48];
 };
-static_assert(sizeof(CellStamp) == 8 && std::is_trivially_copyable_v<CellStamp>);
+static_assert(sizeof(ItemHeader) == 64);
+static_assert(std::atomic<std::uint64_t>::is_always_lock_free && std::atomic<std::int32_t>::is_always_lock_free);
+
+/// Cell payload words: [0] write time (Clock::time_point ticks; for team-mates' items the reception
+/// time minus the age at the sender), [1] write number, [2...] the item's bytes.
+inline constexpr std::size_t kStampWords = 2;
 
 constexpr std::size_t round_up64(std::size_t n) noexcept { return (n + 63) / 64 * 64; }
 
-/// Bytes one cell of an item of `item_size` bytes occupies (64-byte aligned).
-constexpr std::size_t cell_bytes(std::size_t item_size) noexcept {
-  return round_up64(SeqCellRaw::bytes_for(sizeof(CellStamp) + item_size));
+/// Bytes of one cell of an item of `item_size` bytes (64-byte aligned).
+constexpr std::size_t cell_stride(std::size_t item_size) noexcept {
+  return round_up64(SeqCellRaw::bytes_for(kStampWords * 8 + item_size));
+}
+/// Bytes of one item block: header + two cells.
+constexpr std::size_t item_bytes(std::size_t item_size) noexcept {
+  return sizeof(ItemHeader) + 2 * cell_stride(item_size);
 }
 
-/// Write results, small enough for RT paths.
-enum class WriteStatus : std::uint8_t { ok, busy };
+/// A stored item, resolved to this process's addresses (never stored in shm).
+struct ItemRef {
+  ItemHeader* header = nullptr;
+  std::size_t size = 0;  // item bytes
+  SeqCellRaw* cell(std::uint64_t k) const noexcept {
+    return reinterpret_cast<SeqCellRaw*>(reinterpret_cast<std::byte*>(header) + sizeof(ItemHeader) +
+                                         (k & 1u) * cell_stride(size));
+  }
+};
 
-/// [rt-safe] Publish (time, bytes) into a cell laid out by cell_bytes(n). Never waits for readers.
-/// Claims the cell with a CAS from even to odd, so that a second concurrent writer (a bug in the
-/// caller: each item has one producer) gets `busy` instead of corrupting the seqlock; otherwise the
-/// protocol is SeqCellRaw::write's (Boehm 2012), with the stamp in payload word 0.
-inline WriteStatus write_item(SeqCellRaw& c, TimePoint t, const void* src, std::size_t n) noexcept {
+/// [init-only] Zero an item block in place.
+inline ItemRef init_item(void* block, std::size_t item_size) noexcept {
+  auto* h = static_cast<ItemHeader*>(block);
+  h->latest.store(0, std::memory_order_relaxed);
+  h->writer_pid.store(0, std::memory_order_relaxed);
+  ItemRef r{h, item_size};
+  SeqCellRaw::init(r.cell(0), kStampWords * 8 + item_size);
+  SeqCellRaw::init(r.cell(1), kStampWords * 8 + item_size);
+  return r;
+}
+
+/// Results small enough for RT paths.
+enum class WriteStatus : std::uint8_t {
+  ok,
+  busy,    // the next cell is odd: another writer is in it, or one died in it (see writer_pid)
+};
+enum class ReadStatus : std::uint8_t { ok, empty, retry };
+
+/// [rt-safe] Publish (time, bytes) as the next write of the item. Never waits for readers.
+/// One producer per item (the caller's contract); the cell is claimed with a CAS from even to odd
+/// so that a second concurrent writer gets `busy` instead of corrupting it. Per cell the protocol
+/// is SeqCellRaw::write's (Boehm 2012).
+inline WriteStatus write_item(const ItemRef& it, TimePoint t, const void* src, std::size_t n,
+                              std::int32_t pid) noexcept {
+  ItemHeader& h = *it.header;
+  // Acquire: a writer process that replaces a dead one sees the count its predecessor published.
+  const std::uint64_t w = h.latest.load(std::memory_order_acquire);
+  SeqCellRaw& c = *it.cell(w + 1);
   std::uint64_t s = c.seq.load(std::memory_order_relaxed);
-  if ((s & 1u) || !c.seq.compare_exchange_strong(s, s + 1, std::memory_order_relaxed, std::memory_order_relaxed))
+  if (s & 1u) return WriteStatus::busy;
+  if (h.writer_pid.load(std::memory_order_relaxed) != pid) h.writer_pid.store(pid, std::memory_order_relaxed);
+  if (!c.seq.compare_exchange_strong(s, s + 1, std::memory_order_relaxed, std::memory_order_relaxed))
     return WriteStatus::busy;
   // Release fence: the odd seq is visible no later than any payload word below (pairs with the
   // reader's acquire fence before its second seq load).
   std::atomic_thread_fence(std::memory_order_release);
   auto* d = c.data();
   d[0].store(static_cast<std::uint64_t>(t.time_since_epoch().count()), std::memory_order_relaxed);
+  d[1].store(w + 1, std::memory_order_relaxed);
   const auto* b = static_cast<const std::byte*>(src);
   std::size_t i = 0;
   for (; (i + 1) * 8 <= n; ++i) {
-    std::uint64_t w;
-    std::memcpy(&w, b + i * 8, 8);
-    d[1 + i].store(w, std::memory_order_relaxed);
+    std::uint64_t x;
+    std::memcpy(&x, b + i * 8, 8);
+    d[kStampWords + i].store(x, std::memory_order_relaxed);
   }
   if (i * 8 < n) {
-    std::uint64_t w = 0;
-    std::memcpy(&w, b + i * 8, n - i * 8);
-    d[1 + i].store(w, std::memory_order_relaxed);
+    std::uint64_t x = 0;
+    std::memcpy(&x, b + i * 8, n - i * 8);
+    d[kStampWords + i].store(x, std::memory_order_relaxed);
   }
-  // Release store: payload before the even seq (pairs with the reader's first acquire load).
+  // Release store: payload before the even seq (pairs with the reader's first acquire seq load).
   c.seq.store(s + 2, std::memory_order_release);
+  // Release store: the complete cell before the new count (pairs with the reader's acquire load).
+  h.latest.store(w + 1, std::memory_order_release);
   return WriteStatus::ok;
 }
 
-/// [rt-safe] One read attempt: false if a write overlapped (or is in progress). On true, `t`,
-/// `dst[0..n)` and `*seq_out` (even; seq/2 = number of completed writes) come from one write.
-inline bool try_read_item(const SeqCellRaw& c, TimePoint& t, void* dst, std::size_t n,
-                          std::uint64_t* seq_out) noexcept {
-  const std::uint64_t s1 = c.seq.load(std::memory_order_acquire);  // pairs with the writer's final release
-  if (s1 & 1u) return false;
+/// [rt-safe] One read attempt of the newest complete write. On ok, `t`, `dst[0..n)` and `version`
+/// (the write's number, 1 = first) all come from one write.
+inline ReadStatus try_read_item(const ItemRef& it, TimePoint& t, void* dst, std::size_t n,
+                                std::uint64_t& version) noexcept {
+  // Acquire: pairs with the writer's release store of latest; the cell it names is complete.
+  const std::uint64_t w = it.header->latest.load(std::memory_order_acquire);
+  if (w == 0) return ReadStatus::empty;
+  const SeqCellRaw& c = *it.cell(w);
+  const std::uint64_t s1 = c.seq.load(std::memory_order_acquire);  // pairs with the writer's final seq release
+  if (s1 & 1u) return ReadStatus::retry;  // the writer lapped us (two writes since our load of latest)
   const auto* d = c.data();
   const std::uint64_t w0 = d[0].load(std::memory_order_relaxed);
+  const std::uint64_t w1 = d[1].load(std::memory_order_relaxed);
   auto* b = static_cast<std::byte*>(dst);
   std::size_t i = 0;
   for (; (i + 1) * 8 <= n; ++i) {
-    const std::uint64_t w = d[1 + i].load(std::memory_order_relaxed);
-    std::memcpy(b + i * 8, &w, 8);
+    const std::uint64_t x = d[kStampWords + i].load(std::memory_order_relaxed);
+    std::memcpy(b + i * 8, &x, 8);
   }
   if (i * 8 < n) {
-    const std::uint64_t w = d[1 + i].load(std::memory_order_relaxed);
-    std::memcpy(b + i * 8, &w, n - i * 8);
+    const std::uint64_t x = d[kStampWords + i].load(std::memory_order_relaxed);
+    std::memcpy(b + i * 8, &x, n - i * 8);
   }
   // Acquire fence: the payload loads happen before the seq re-load (pairs with the writer's
   // release fence after it made seq odd).
   std::atomic_thread_fence(std::memory_order_acquire);
-  const std::uint64_t s2 = c.seq.load(std::memory_order_relaxed);
-  if (s1 != s2) return false;
+  if (c.seq.load(std::memory_order_relaxed) != s1) return ReadStatus::retry;
   t = TimePoint(Duration(static_cast<Duration::rep>(w0)));
-  if (seq_out) *seq_out = s1;
-  return true;
+  version = w1;
+  return ReadStatus::ok;
 }
 
-/// [rt-safe] The cell of slot `s`, given the payload base.
-inline SeqCellRaw* cell_at(void* payload, const SlotRecord& s) noexcept {
-  return reinterpret_cast<SeqCellRaw*>(static_cast<std::byte*>(payload) + s.cell_offset);
+/// [non-rt] Give up the write a dead process left in the item's next cell (seq odd -> even), so
+/// that the next write can proceed. The caller has checked that writer_pid is gone. Readers never
+/// look at that cell until a later complete write publishes it.
+inline bool abandon_dead_write(const ItemRef& it) noexcept {
+  const std::uint64_t w = it.header->latest.load(std::memory_order_acquire);
+  SeqCellRaw& c = *it.cell(w + 1);
+  std::uint64_t s = c.seq.load(std::memory_order_relaxed);
+  return (s & 1u) && c.seq.compare_exchange_strong(s, s + 1, std::memory_order_relaxed, std::memory_order_relaxed);
+}
+
+/// [rt-safe] The item block of slot `s`, given the payload base.
+inline ItemRef item_at(void* payload, const SlotRecord& s) noexcept {
+  return ItemRef{reinterpret_cast<ItemHeader*>(static_cast<std::byte*>(payload) + s.cell_offset), s.size};
 }
 
 }  // namespace reflex::rtdb_layout

@@ -18,12 +18,12 @@ namespace L = rtdb_layout;
 
 namespace {
 
-// A reader gives up (busy) after this many overlapping writes in a row: a writer preempted or
-// killed in the middle of a write must not make a reader spin forever.
+// A reader gives up (busy) after this many attempts in a row, each overlapped by two complete
+// writes (possible only with a writer far faster than any real item rate).
 constexpr int kMaxReadAttempts = 1000;
 
 struct Entry {
-  SeqCellRaw* cell = nullptr;
+  L::ItemRef item;           // item.header == nullptr: not stored
   std::uint32_t size = 0;
   std::uint32_t flags = 0;
 };
@@ -83,7 +83,7 @@ Plan make_plan(const Config& cfg, int self) {
   std::uint64_t off = p.cells_offset;
   for (const auto& s : p.slots) {
     p.cell_offsets.push_back(off);
-    off += L::cell_bytes(s.size);
+    off += L::item_bytes(s.size);
   }
   p.total = off;
   return p;
@@ -116,6 +116,7 @@ struct Rtdb::Impl {
   int n_agents = 0;
   int n_items = 0;
   NowFn now = &clock_now;
+  std::int32_t pid = 0;
   bool created = false;
   std::array<Entry, L::kMaxAgents * L::kMaxItems> table{};
 
@@ -257,7 +258,7 @@ Result<Rtdb> Rtdb::open(Config cfg, const OpenOptions& opts) {
       rec.cell_offset = plan.cell_offsets[i];
       if (agents[s.agent].n_slots++ == 0) agents[s.agent].first_slot = static_cast<std::uint32_t>(i);
       h->index[s.agent][s.item] = static_cast<std::int32_t>(i);
-      SeqCellRaw::init(L::cell_at(base, rec), sizeof(L::CellStamp) + s.size);
+      L::init_item(static_cast<std::byte*>(base) + rec.cell_offset, s.size);
     }
     // Pairs with the acquire load below in other processes: the tables and cells are initialised.
     h->ready.store(1, std::memory_order_release);
@@ -288,10 +289,11 @@ Result<Rtdb> Rtdb::open(Config cfg, const OpenOptions& opts) {
   impl->n_items = static_cast<int>(cfg.items.size());
   impl->now = opts.now ? opts.now : &clock_now;
   impl->created = created;
+  impl->pid = static_cast<std::int32_t>(::getpid());
   const auto* slots = reinterpret_cast<const L::SlotRecord*>(static_cast<const std::byte*>(base) + plan.slots_offset);
   for (std::size_t i = 0; i < plan.slots.size(); ++i) {
     auto& e = impl->table[slots[i].agent * L::kMaxItems + slots[i].item];
-    e.cell = L::cell_at(base, slots[i]);
+    e.item = L::item_at(base, slots[i]);
     e.size = slots[i].size;
     e.flags = slots[i].flags;
   }
@@ -304,12 +306,26 @@ Rtdb::Rtdb(Rtdb&&) noexcept = default;
 Rtdb& Rtdb::operator=(Rtdb&&) noexcept = default;
 Rtdb::~Rtdb() = default;
 
+namespace {
+
+// [rt-safe] The write, with the rare reclaim of a cell a dead writer left odd (one kill(pid, 0)
+// and a /proc read, only on that path).
+Expected<void, DbError> write(const Entry& e, TimePoint t, const void* data, std::int32_t pid) noexcept {
+  if (L::write_item(e.item, t, data, e.size, pid) == L::WriteStatus::ok) return {};
+  const std::int32_t owner = e.item.header->writer_pid.load(std::memory_order_relaxed);
+  if (owner != pid && owner > 0 && !shm::process_alive(owner) && L::abandon_dead_write(e.item) &&
+      L::write_item(e.item, t, data, e.size, pid) == L::WriteStatus::ok)
+    return {};
+  return Unexpected<DbError>{DbError::busy};
+}
+
+}  // namespace
+
 Expected<void, DbError> Rtdb::put_raw(int id, const void* data, std::size_t n) noexcept {
   const Entry* e = impl_->entry(impl_->self, id);
-  if (!e || !e->cell) return Unexpected<DbError>{DbError::unknown_item};
+  if (!e || !e->item.header) return Unexpected<DbError>{DbError::unknown_item};
   if (n != e->size) return Unexpected<DbError>{DbError::size_mismatch};
-  if (L::write_item(*e->cell, impl_->now(), data, n) != L::WriteStatus::ok) return Unexpected<DbError>{DbError::busy};
-  return {};
+  return write(*e, impl_->now(), data, impl_->pid);
 }
 
 Expected<void, DbError> Rtdb::write_remote(int agent, int id, const void* data, std::size_t n,
@@ -317,32 +333,31 @@ Expected<void, DbError> Rtdb::write_remote(int agent, int id, const void* data, 
   if (agent == impl_->self) return Unexpected<DbError>{DbError::own_agent};
   if (static_cast<unsigned>(agent) >= static_cast<unsigned>(impl_->n_agents)) return Unexpected<DbError>{DbError::unknown_agent};
   const Entry* e = impl_->entry(agent, id);
-  if (!e || !e->cell) return Unexpected<DbError>{DbError::unknown_item};
+  if (!e || !e->item.header) return Unexpected<DbError>{DbError::unknown_item};
   if (n != e->size) return Unexpected<DbError>{DbError::size_mismatch};
   if (age_at_sender < Duration::zero()) age_at_sender = Duration::zero();
-  if (L::write_item(*e->cell, impl_->now() - age_at_sender, data, n) != L::WriteStatus::ok)
-    return Unexpected<DbError>{DbError::busy};
-  return {};
+  return write(*e, impl_->now() - age_at_sender, data, impl_->pid);
 }
 
 Expected<RawSample, DbError> Rtdb::get_raw(int agent, int id, void* out, std::size_t n) const noexcept {
   if (static_cast<unsigned>(agent) >= static_cast<unsigned>(impl_->n_agents)) return Unexpected<DbError>{DbError::unknown_agent};
   const Entry* e = impl_->entry(agent, id);
-  if (!e || !e->cell) return Unexpected<DbError>{DbError::unknown_item};
+  if (!e || !e->item.header) return Unexpected<DbError>{DbError::unknown_item};
   if (n != e->size) return Unexpected<DbError>{DbError::size_mismatch};
   TimePoint t{};
-  std::uint64_t seq = 0;
+  std::uint64_t version = 0;
   for (int i = 0;; ++i) {
-    if (L::try_read_item(*e->cell, t, out, n, &seq)) break;
+    const L::ReadStatus st = L::try_read_item(e->item, t, out, n, version);
+    if (st == L::ReadStatus::ok) break;
+    if (st == L::ReadStatus::empty) return Unexpected<DbError>{DbError::no_data};
     if (i + 1 >= kMaxReadAttempts) return Unexpected<DbError>{DbError::busy};
 #if defined(__x86_64__) || defined(__i386__)
     __builtin_ia32_pause();
 #endif
   }
-  if (seq == 0) return Unexpected<DbError>{DbError::no_data};
   Duration age = impl_->now() - t;
   if (age < Duration::zero()) age = Duration::zero();
-  return RawSample{age, seq / 2};
+  return RawSample{age, version};
 }
 
 int Rtdb::self() const noexcept { return impl_->self; }
@@ -352,7 +367,7 @@ int Rtdb::agent_count() const noexcept { return impl_->n_agents; }
 int Rtdb::item_count() const noexcept { return impl_->n_items; }
 std::size_t Rtdb::item_size(int agent, int id) const noexcept {
   const Entry* e = impl_->entry(agent, id);
-  return (e && e->cell) ? e->size : 0;
+  return (e && e->item.header) ? e->size : 0;
 }
 const Config& Rtdb::config() const noexcept { return impl_->cfg; }
 const std::string& Rtdb::region_name() const noexcept { return impl_->region.name(); }
@@ -369,7 +384,7 @@ std::vector<ItemEntry> Rtdb::items(int agent) const {
   std::vector<ItemEntry> v;
   for (int id = 0; id < impl_->n_items; ++id) {
     const Entry* e = impl_->entry(agent, id);
-    if (!e || !e->cell) continue;
+    if (!e || !e->item.header) continue;
     const auto& it = impl_->cfg.items[static_cast<std::size_t>(id)];
     v.push_back({id, it.name, it.datatype, e->size, it.period_ms, (e->flags & L::kShared) != 0});
   }
