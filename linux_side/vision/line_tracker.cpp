@@ -85,34 +85,39 @@ TrackError LineTracker::track(const ImageView& f, const FrameInfo& info, const T
     const Point* b = pts_.data() + ray_start_[static_cast<std::size_t>(r)];
     const Point* e = pts_.data() + ray_start_[static_cast<std::size_t>(r) + 1];
     const std::uint16_t first_on_ray = ls.n_points;
-    bool after_field = false;
-    int run = 0;
-    const Point* run_start = nullptr;
+    // Indices along the ray; a gap of up to kGap unclassified pixels (blended chroma at colour
+    // edges) may separate field and line.
+    constexpr std::ptrdiff_t kGap = 3;
+    std::ptrdiff_t last_field = -100, run_start = -1, run_end = -100, field_before = -100;
     std::ptrdiff_t goal_at = -1;
     for (const Point* p = b; p != e; ++p) {
+      const std::ptrdiff_t k = p - b;
       const std::uint8_t* pair = f.row(p->y) + (static_cast<std::size_t>(p->x) >> 1) * 4;
       const ClassMask m = static_cast<ClassMask>(table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3]));
-      if ((m & goal) && goal_at < 0) goal_at = p - b;
+      if ((m & goal) && goal_at < 0) goal_at = k;
       if (m & line) {
-        if (run++ == 0) run_start = p;
-        continue;
-      }
-      if (m & field) {
-        if (after_field && run >= params_.min_width_px && run <= params_.max_width_px && ls.n_points < kMaxLinePoints) {
-          const Point* mid = run_start + run / 2;
-          auto& lp = ls.points[ls.n_points];
-          lp = LinePoint{};
-          lp.u = mid->x;
-          lp.v = mid->y;
-          lp.ground = GroundPos{mid->gx, mid->gy};
-          goal_beyond_[ls.n_points] = false;
-          ++ls.n_points;
+        if (run_start < 0 || k - run_end > kGap) {
+          run_start = k;
+          field_before = last_field;
         }
-        after_field = true;
-      } else {
-        after_field = false;
+        run_end = k;
+      } else if (m & field) {
+        if (run_start >= 0 && k - run_end <= kGap && run_start - field_before <= kGap) {
+          const auto width = run_end - run_start + 1;
+          if (width >= params_.min_width_px && width <= params_.max_width_px && ls.n_points < kMaxLinePoints) {
+            const Point* mid = b + (run_start + run_end) / 2;
+            auto& lp = ls.points[ls.n_points];
+            lp = LinePoint{};
+            lp.u = mid->x;
+            lp.v = mid->y;
+            lp.ground = GroundPos{mid->gx, mid->gy};
+            goal_beyond_[ls.n_points] = false;
+            ++ls.n_points;
+          }
+        }
+        run_start = -1;
+        last_field = k;
       }
-      run = 0;
     }
     reads += static_cast<std::uint32_t>(e - b);
     // Goal colour further out on the same ray than a line point: that point may be on the goal line.

@@ -23,7 +23,7 @@ struct LineParams {
   float r_min = 0.08f, r_max = 0.48f;  // fractions of image height
   int rays = 96;
   int min_width_px = 1, max_width_px = 12;  // line width along a ray
-  int min_votes = 4;                        // points a straight line needs
+  int min_votes = 8;                        // points a straight line needs (fewer: chords of arcs)
   float tolerance = 0.04f;                  // distance of a point to its line (m, or px/100 without geometry)
 };
 

@@ -37,7 +37,7 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
   if (kind == "ball_front" || kind == "ball_omni") {
     p.target = ColourClass::ball;
     p.candidate_step = 2;
-    p.min_area = 8;  // a 4 px disc has ~12 px; noise specks are smaller
+    p.min_area = 4;  // a 4 px disc has ~12 px, about half of them keep pure ball chroma after 4:2:2 subsampling
     p.min_aspect = 0.4f;
     p.max_aspect = 2.5f;
     p.min_fill = 0.45f;
@@ -98,6 +98,7 @@ Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams&
 }
 
 namespace {
+constexpr int kSurroundGap = 2;  // surroundings are sampled this many pixels beyond the border
 // [rt-safe] Class mask of pixel (x, y) of a checked YUYV frame.
 inline ClassMask pixel_mask(const ColourTable& t, const std::uint8_t* row, int x) noexcept {
   const std::uint8_t* pair = row + (static_cast<std::size_t>(x) >> 1) * 4;
@@ -137,12 +138,19 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
       if (m & want) {
         vis[n] = ep;
         q[tail++] = n;  // each pixel enters once (marked on push): tail <= w*h
-      } else {
+      } else if (sur || below) {
+        // Judge the surroundings a few pixels further out: the ring next to a region has blended
+        // chroma (4:2:2 subsampling, lens blur) and belongs to neither colour.
+        const int ox = nx[k] + kSurroundGap * (nx[k] - x), oy = ny[k] + kSurroundGap * (ny[k] - y);
+        if (ox < 0 || ox >= w_ || oy < 0 || oy >= h_) continue;
+        ++r.reads;
+        const ClassMask o = pixel_mask(*table_, f.row(oy), ox);
+        if (o & want) continue;  // the region again (a concavity): neither in nor out
         ++r.border;
-        if (m & sur) ++r.border_ok;
+        if (o & sur) ++r.border_ok;
         if (k == 3) {
           ++r.below;
-          if (m & below) ++r.below_ok;
+          if (o & below) ++r.below_ok;
         }
       }
     }

@@ -1,0 +1,113 @@
+// Obstacle scans: constant cost whatever the scene, nearest obstacle per sector, frame checks.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+
+#include "linux_side/vision/colour_config.hpp"
+#include "linux_side/vision/obstacle_scan.hpp"
+#include "paint.hpp"
+
+using namespace reflex::vision;
+using namespace reflex::vision::test;
+
+namespace {
+const ColourTable& table() {
+  static const ColourTable t = compile(default_colour_config());
+  return t;
+}
+std::unique_ptr<ObstacleScan> make(std::string_view kind, int w = 320, int h = 240) {
+  ScanParams p;
+  EXPECT_TRUE(scan_params_for(kind, p));
+  auto r = ObstacleScan::create(p, w, h, table(), nullptr);
+  EXPECT_TRUE(r) << r.error().message;
+  return std::move(*r);
+}
+}  // namespace
+
+TEST(ObstacleScan, CostIsTheSameForEveryScene) {
+  for (auto kind : {"obstacles_front", "obstacles_omni"}) {
+    auto s = make(kind);
+    EXPECT_LE(s->pixels_per_scan(), s->cost_bound()) << kind;
+    EXPECT_GT(s->pixels_per_scan(), s->cost_bound() / 2) << kind;
+    std::mt19937 rng(42);
+    std::vector<std::uint32_t> costs;
+    for (int scene = 0; scene < 30; ++scene) {
+      Scene sc(320, 240, kField);
+      std::uniform_real_distribution<double> X(0, 320), Y(0, 240), R(3, 40);
+      const int n = scene % 10;  // 0..9 obstacles
+      for (int i = 0; i < n; ++i) disc(sc, X(rng), Y(rng), R(rng), kBlack);
+      if (scene == 29) sc = Scene(320, 240, kBlack);  // all obstacle
+      ObstacleScanResult out;
+      ObjectResult sum;
+      ASSERT_EQ(s->scan(sc.view(), FrameInfo{std::uint64_t(scene), {}}, out, sum), TrackError::ok);
+      costs.push_back(sum.pixels_visited);
+      if (n == 0 && scene != 29) {
+        EXPECT_FALSE(sum.found);
+      }
+    }
+    for (auto c : costs) EXPECT_EQ(c, s->pixels_per_scan()) << kind;
+  }
+}
+
+TEST(ObstacleScan, NearestObstaclePerSector) {
+  auto s = make("obstacles_omni");
+  Scene sc(320, 240, kField);
+  // Centre (159.5, 119.5). Obstacle straight up (image angle 0) at radius ~60 px, a farther one
+  // in the same sector at ~100 px, and one to the right (90 deg) at ~40 px.
+  disc(sc, 159.5, 119.5 - 65, 6, kBlack);
+  disc(sc, 159.5 + 3, 119.5 - 100, 6, kBlack);
+  disc(sc, 159.5 + 45, 119.5, 6, kBlack);
+  ObstacleScanResult out;
+  ObjectResult sum;
+  ASSERT_EQ(s->scan(sc.view(), {}, out, sum), TrackError::ok);
+  ASSERT_EQ(out.n_sectors, 16);
+  // Sectors of 22.5 deg from -180: angle 0 is the start of sector 8, angle 90 of sector 12;
+  // rays at sector edges belong to the sector they start.
+  int found = 0;
+  for (int i = 0; i < out.n_sectors; ++i) found += out.sectors[std::size_t(i)].found;
+  EXPECT_GE(found, 2);
+  EXPECT_LE(found, 4);  // each disc spans at most two sectors
+  const auto& up = out.sectors[8].found ? out.sectors[8] : out.sectors[7];
+  ASSERT_TRUE(up.found);
+  EXPECT_NEAR(up.distance_m, 59, 2);  // pixels without geometry: the near disc's edge
+  const auto& right = out.sectors[12].found ? out.sectors[12] : out.sectors[11];
+  ASSERT_TRUE(right.found);
+  EXPECT_NEAR(right.distance_m, 39, 2);
+  EXPECT_TRUE(sum.found);
+  EXPECT_NEAR(sum.distance_m, 39, 2);
+}
+
+TEST(ObstacleScan, NoiseShorterThanMinRunIsIgnored) {
+  auto s = make("obstacles_front");
+  Scene sc(320, 240, kField);
+  for (int y = 0; y < 240; y += 3)
+    for (int x = 0; x < 320; x += 3) put(sc, x, y, kBlack);  // isolated dark pixels
+  ObstacleScanResult out;
+  ObjectResult sum;
+  ASSERT_EQ(s->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_FALSE(sum.found);
+}
+
+TEST(ObstacleScan, BadFramesAndParameters) {
+  auto s = make("obstacles_front");
+  Image im = Scene(320, 240, kField).yuyv();
+  ObstacleScanResult out;
+  ObjectResult sum;
+  ImageView v = im.view();
+  v.size_bytes = 1000;
+  EXPECT_EQ(s->scan(v, {}, out, sum), TrackError::truncated);
+  v = im.view();
+  v.height = 200;
+  EXPECT_EQ(s->scan(v, {}, out, sum), TrackError::wrong_size);
+  v = im.view();
+  v.format = PixelFormat::gray8;
+  EXPECT_EQ(s->scan(v, {}, out, sum), TrackError::bad_format);
+  ScanParams p;
+  p.rays = 50;
+  p.sectors = 16;
+  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, table(), nullptr));
+  p.sectors = 40;
+  p.rays = 80;
+  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, table(), nullptr));
+}

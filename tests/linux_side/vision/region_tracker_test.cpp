@@ -1,0 +1,202 @@
+// Region-growing tracker on painted scenes: finds, refuses, costs, frame checks, no allocation.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cstdlib>
+#include <new>
+
+#include "linux_side/vision/colour_config.hpp"
+#include "linux_side/vision/region_tracker.hpp"
+#include "linux_side/vision/tracker_registry.hpp"
+#include "paint.hpp"
+
+using namespace reflex::vision;
+using namespace reflex::vision::test;
+
+// Count heap allocations made by this test binary (operator new is replaceable).
+// (-Wmismatched-new-delete: gcc sees free() on new's result; they pair here by construction.)
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+static std::atomic<long> g_allocs{0};
+void* operator new(std::size_t n) {
+  g_allocs.fetch_add(1, std::memory_order_relaxed);
+  if (void* p = std::malloc(n ? n : 1)) return p;
+  throw std::bad_alloc();
+}
+void operator delete(void* p) noexcept { std::free(p); }
+void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+
+namespace {
+const ColourTable& table() {
+  static const ColourTable t = compile(default_colour_config());
+  return t;
+}
+std::unique_ptr<RegionTracker> make(std::string_view kind, int w = 320, int h = 240) {
+  RegionParams p;
+  EXPECT_TRUE(region_params_for(kind, p));
+  auto r = RegionTracker::create(p, w, h, table(), nullptr);
+  EXPECT_TRUE(r);
+  return std::move(*r);
+}
+}  // namespace
+
+TEST(RegionTracker, FindsBallAtManyPositionsAndSizes) {
+  auto t = make("ball_front");
+  for (double r : {2.0, 3.0, 6.0, 15.0}) {
+    for (double cx : {10.5, 100.0, 160.0, 301.0}) {
+      for (double cy : {12.0, 120.0, 200.5}) {
+        if (cx - r < 0 || cy - r < 0) continue;  // clipped by the image edge: centroid is not the centre
+        Scene im = filled(320, 240, kField);
+        disc(im, cx, cy, r, kBall);
+        ObjectResult res;
+        TrackerState st;
+        ASSERT_EQ(t->find(im.view(), FrameInfo{7, {}}, TrackerState{}, res, st), TrackError::ok);
+        ASSERT_TRUE(res.found) << "r=" << r << " at " << cx << "," << cy;
+        EXPECT_NEAR(res.u, cx, 0.8);
+        EXPECT_NEAR(res.v, cy, 0.8);
+        EXPECT_EQ(res.frame.sequence, 7u);
+        EXPECT_TRUE(st.known);
+        EXPECT_GT(res.confidence, 0.3f);
+      }
+    }
+  }
+}
+
+TEST(RegionTracker, AbsentBallIsAFullGridScan) {
+  auto t = make("ball_front");
+  Scene im = filled(320, 240, kField);
+  segment(im, 0, 100, 319, 100, 2, kLine);
+  ObjectResult res;
+  TrackerState st;
+  ASSERT_EQ(t->find(im.view(), {}, TrackerState{}, res, st), TrackError::ok);
+  EXPECT_FALSE(res.found);
+  EXPECT_EQ(res.pixels_visited, 160u * 120u);  // step 2: every grid point exactly once
+  EXPECT_EQ(st.misses, 1u);
+}
+
+TEST(RegionTracker, LastPositionMakesTheSearchCheaper) {
+  auto t = make("ball_front");
+  Scene im = filled(320, 240, kField);
+  disc(im, 40, 40, 5, kBall);
+  ObjectResult cold, warm;
+  TrackerState s1, s2;
+  ASSERT_EQ(t->find(im.view(), {}, TrackerState{}, cold, s1), TrackError::ok);
+  ASSERT_TRUE(cold.found);
+  ASSERT_EQ(t->find(im.view(), {}, s1, warm, s2), TrackError::ok);
+  ASSERT_TRUE(warm.found);
+  EXPECT_LT(warm.pixels_visited * 10, cold.pixels_visited);
+}
+
+TEST(RegionTracker, RefusedCandidateIsSkippedAndSearchGoesOn) {
+  auto t = make("ball_front");
+  Scene im = filled(320, 240, kField);
+  rect(im, 140, 100, 180, 140, kBlack);  // a robot...
+  disc(im, 160, 120, 6, kBall);          // ...with an orange marker: not surrounded by field
+  rect(im, 20, 20, 200, 24, kBall);      // a long orange stripe: fails aspect/fill
+  disc(im, 280, 200, 5, kBall);          // the real ball
+  ObjectResult res;
+  TrackerState st;
+  ASSERT_EQ(t->find(im.view(), {}, TrackerState{}, res, st), TrackError::ok);
+  ASSERT_TRUE(res.found);
+  EXPECT_NEAR(res.u, 280, 1);
+  EXPECT_NEAR(res.v, 200, 1);
+  EXPECT_EQ(res.regions_rejected, 2u);
+}
+
+TEST(RegionTracker, TinySpecksAreNotBalls) {
+  auto t = make("ball_front");
+  Scene im = filled(320, 240, kField);
+  for (int i = 0; i < 40; ++i) { put(im, 7 * i + 3, 5 * i + 2, kBall); put(im, 7 * i + 4, 5 * i + 2, kBall); }
+  ObjectResult res;
+  TrackerState st;
+  ASSERT_EQ(t->find(im.view(), {}, TrackerState{}, res, st), TrackError::ok);
+  EXPECT_FALSE(res.found);
+}
+
+TEST(RegionTracker, GoalTouchesFieldAndPostIsTallAndThin) {
+  auto goal = make("blue_goal");
+  auto post = make("yellow_post");
+  Scene im = filled(320, 240, kField);
+  rect(im, 0, 0, 319, 40, kGrey);           // background above the field
+  rect(im, 100, 30, 220, 80, kBlue);        // goal mouth standing on the field
+  rect(im, 20, 10, 27, 80, kYellow);        // post
+  rect(im, 260, 100, 300, 110, kYellow);    // a flat yellow patch: not a post
+  ObjectResult g, p;
+  TrackerState s;
+  ASSERT_EQ(goal->find(im.view(), {}, TrackerState{}, g, s), TrackError::ok);
+  ASSERT_TRUE(g.found);
+  EXPECT_NEAR(g.bx, 100, 1);
+  EXPECT_NEAR(g.bw, 121, 2);
+  ASSERT_EQ(post->find(im.view(), {}, TrackerState{}, p, s), TrackError::ok);
+  ASSERT_TRUE(p.found);
+  EXPECT_NEAR(p.u, 23.5, 0.6);
+  EXPECT_EQ(p.bh, 71);  // rows are not subsampled
+  // A blue block floating in grey (not on the field) is no goal.
+  Scene im2 = filled(320, 240, kGrey);
+  rect(im2, 100, 30, 220, 80, kBlue);
+  ASSERT_EQ(goal->find(im2.view(), {}, TrackerState{}, g, s), TrackError::ok);
+  EXPECT_FALSE(g.found);
+}
+
+TEST(RegionTracker, BadFramesAreErrorsNotReads) {
+  auto t = make("ball_front");
+  Scene im = filled(320, 240, kField);
+  ObjectResult res;
+  TrackerState st;
+  Image img = im.yuyv();
+  ImageView v = img.view();
+  v.size_bytes -= 1;  // truncated by one byte
+  EXPECT_EQ(t->find(v, {}, TrackerState{}, res, st), TrackError::truncated);
+  v = img.view();
+  v.width = 640;
+  v.height = 480;
+  v.stride = 1280;
+  EXPECT_EQ(t->find(v, {}, TrackerState{}, res, st), TrackError::wrong_size);
+  v = img.view();
+  v.format = PixelFormat::unknown;
+  EXPECT_EQ(t->find(v, {}, TrackerState{}, res, st), TrackError::bad_format);
+  v.format = PixelFormat::bgr24;
+  EXPECT_EQ(t->find(v, {}, TrackerState{}, res, st), TrackError::bad_format);
+  v = img.view();
+  v.data = nullptr;
+  EXPECT_EQ(t->find(v, {}, TrackerState{}, res, st), TrackError::bad_frame);
+  v = img.view();
+  v.stride = 100;
+  EXPECT_NE(t->find(v, {}, TrackerState{}, res, st), TrackError::ok);
+  // A heap buffer of exactly the image: ASan would flag any read past it.
+  std::vector<std::uint8_t> exact(img.bytes);
+  v = ImageView{exact.data(), exact.size(), 320, 240, 640, PixelFormat::yuyv};
+  EXPECT_EQ(t->find(v, {}, TrackerState{}, res, st), TrackError::ok);
+  EXPECT_FALSE(res.found);
+}
+
+TEST(RegionTracker, TrackDoesNotAllocate) {
+  TrackerSetup s{320, 240, &table(), nullptr};
+  std::vector<std::unique_ptr<Tracker>> ts;
+  for (auto k : tracker_kinds()) {
+    auto r = make_tracker(k, s);
+    ASSERT_TRUE(r) << r.error().message;
+    ts.push_back(std::move(*r));
+  }
+  Scene empty = filled(320, 240, kField);
+  Scene busy = filled(320, 240, kField);
+  disc(busy, 100, 100, 8, kBall);
+  rect(busy, 150, 20, 250, 60, kBlue);
+  rect(busy, 10, 150, 40, 200, kBlack);
+  segment(busy, 0, 180, 319, 170, 2, kLine);
+  const Image e_img = empty.yuyv(), b_img = busy.yuyv();
+  auto out = std::make_unique<TrackOutput>();
+  const long before = g_allocs.load();
+  for (int i = 0; i < 5; ++i)
+    for (auto& t : ts) {
+      ASSERT_EQ(t->track((i % 2 ? b_img : e_img).view(), FrameInfo{std::uint64_t(i), {}}, out->state, *out), TrackError::ok);
+    }
+  EXPECT_EQ(g_allocs.load() - before, 0);
+}
+
+TEST(RegionTracker, CreateRejectsBadParameters) {
+  RegionParams p;
+  p.candidate_step = 0;
+  EXPECT_FALSE(RegionTracker::create(p, 320, 240, table(), nullptr));
+  EXPECT_FALSE(RegionTracker::create(RegionParams{}, 321, 240, table(), nullptr));
+  EXPECT_FALSE(RegionTracker::create(RegionParams{}, 0, 240, table(), nullptr));
+}
