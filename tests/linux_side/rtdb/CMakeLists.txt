@@ -9,3 +9,10 @@ target_compile_definitions(rtdb_c_api_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_
 
 reflex_test(NAME rtdb_concurrency_test SOURCES rtdb_concurrency_test.cpp LIBS reflex_rtdb
             LABELS concurrency TIMEOUT 60)
+
+find_package(nlohmann_json 3 REQUIRED)
+reflex_test(NAME rtdb_tool_test SOURCES rtdb_tool_test.cpp LIBS reflex_rtdb nlohmann_json::nlohmann_json
+            LABELS integration TIMEOUT 60)
+target_compile_definitions(rtdb_tool_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           REFLEX_RTDB_TOOL="$<TARGET_FILE:reflex-rtdb>")
+add_dependencies(rtdb_tool_test reflex-rtdb)
