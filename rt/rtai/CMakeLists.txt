@@ -1,0 +1,20 @@
+# rt/rtai/: the RTAI LXRT-compatible C API (include/rtai_*.h) over a C++ core.
+# reflex_rtai: SHARED library for C programs (`cc prog.c -Irt/rtai/include -lreflex_rtai`; only the
+# C API is exported, see exports.map). reflex_rtai_static: the same objects as a static library, for
+# reflex's own C++ code and tests (one copy of reflex::Clock per binary).
+set(REFLEX_RTAI_SOURCES core.cpp tasks.cpp ipc.cpp shm.cpp)
+
+add_library(reflex_rtai_static STATIC ${REFLEX_RTAI_SOURCES})
+target_include_directories(reflex_rtai_static PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
+target_link_libraries(reflex_rtai_static PUBLIC reflex_rt reflex_shared Threads::Threads)
+reflex_target(reflex_rtai_static)
+
+add_library(reflex_rtai SHARED ${REFLEX_RTAI_SOURCES})
+target_include_directories(reflex_rtai PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+                                              $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/reflex-rtai>)
+target_link_libraries(reflex_rtai PRIVATE reflex_rt reflex_shared PUBLIC Threads::Threads)
+target_link_options(reflex_rtai PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_SOURCE_DIR}/exports.map"
+                                        "LINKER:--no-undefined")
+set_target_properties(reflex_rtai PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                                             LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
+reflex_target(reflex_rtai)

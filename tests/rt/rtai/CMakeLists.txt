@@ -1,0 +1,15 @@
+# Tests of the RTAI API (rt/rtai). Each binary uses its own registry namespace (rtai_test_env.hpp).
+set(RTAI_TEST_LIBS reflex_rtai_static)
+reflex_test(NAME rtai_names_time_test SOURCES names_time_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit" TIMEOUT 60)
+reflex_test(NAME rtai_periodic_test SOURCES periodic_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit" TIMEOUT 60)
+reflex_test(NAME rtai_sem_mbx_msg_test SOURCES sem_mbx_msg_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
+reflex_test(NAME rtai_process_test SOURCES process_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
+reflex_test(NAME rtai_priority_test SOURCES priority_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
+
+# The RTAI-style example, built as C against the shared library, and the test that runs it.
+add_executable(rtai_example rtai_example.c)
+target_link_libraries(rtai_example PRIVATE reflex_rtai)
+reflex_target(rtai_example)
+reflex_test(NAME rtai_example_test SOURCES example_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "integration" TIMEOUT 60)
+target_compile_definitions(rtai_example_test PRIVATE REFLEX_RTAI_EXAMPLE="$<TARGET_FILE:rtai_example>")
+add_dependencies(rtai_example_test rtai_example)

@@ -1,0 +1,110 @@
+// rt_task_wait_period: exact one-period advance, RTE_TMROVRN on late releases (the task is made
+// late deterministically by busy-sleeping over several periods), catch-up versus skip, overrun
+// counts, and rt_get_exectime. Assertions are on counts and orders, never on absolute latencies.
+#include <vector>
+
+#include "rtai_test_env.hpp"
+
+namespace {
+
+constexpr RTIME kPeriodNs = 10'000'000;  // 10 ms
+constexpr int kLateBy = 5;               // busy for 5.5 periods: releases k+1..k+5 pass
+
+struct Task {
+  RT_TASK* t = nullptr;
+  Task() { t = rt_task_init_schmod(0, 50, 0, 0, SCHED_OTHER, 0xFF); }
+  ~Task() {
+    if (t) rt_task_delete(t);
+  }
+};
+
+// Returns the overruns reported by the first late call and the number of consecutive late calls.
+std::pair<unsigned long, int> late_burst(int policy) {
+  Task task;
+  EXPECT_NE(task.t, nullptr);
+  EXPECT_EQ(rt_task_set_overrun_policy(task.t, policy), 0);
+  EXPECT_EQ(rt_task_make_periodic_relative_ns(task.t, kPeriodNs, kPeriodNs), 0);
+  EXPECT_EQ(rt_task_wait_period(), 0);  // first release: on time
+  rt_busy_sleep(static_cast<int>(kLateBy * kPeriodNs + kPeriodNs / 2));
+  unsigned long first_overruns = 0;
+  int late = 0;
+  for (int i = 0; i < 3 * kLateBy; ++i) {
+    unsigned long ov = 0;
+    const int rc = rt_task_wait_period_overruns(&ov);
+    if (rc != RTE_TMROVRN) {
+      EXPECT_EQ(rc, 0);
+      break;
+    }
+    if (late == 0) first_overruns = ov;
+    ++late;
+  }
+  return {first_overruns, late};
+}
+
+TEST(RtaiPeriodic, OnTimeWaitsReturnZeroAndAdvanceByExactlyOnePeriod) {
+  Task task;
+  ASSERT_NE(task.t, nullptr);
+  const RTIME period = nano2count(kPeriodNs / 2);
+  ASSERT_EQ(rt_task_make_periodic(task.t, rt_get_time() + period, period), 0);
+  const RTIME first = next_period();
+  RTIME prev = first;
+  int zeros = 0;
+  constexpr int kN = 10;
+  for (int i = 0; i < kN; ++i) {
+    const int rc = rt_task_wait_period();
+    EXPECT_TRUE(rc == 0 || rc == RTE_TMROVRN);  // a VM latency spike may make one late; counted, not hidden
+    zeros += rc == 0;
+    const RTIME next = next_period();
+    EXPECT_EQ(next - prev, period) << "one period per call, exactly";
+    prev = next;
+  }
+  EXPECT_EQ(prev - first, kN * period);  // absolute releases: no drift
+  EXPECT_GT(zeros, 0);
+}
+
+TEST(RtaiPeriodic, CatchUpReturnsEveryMissedReleaseWithTimerOverrun) {
+  const auto [first, late] = late_burst(RT_OVERRUN_CATCH_UP);
+  EXPECT_GE(late, kLateBy);            // each passed release is returned once, late
+  EXPECT_GE(first, unsigned(kLateBy)); // and the first call already knows how many passed
+}
+
+TEST(RtaiPeriodic, SkipJumpsToTheNewestReleaseAndReportsTheMissedCount) {
+  const auto [skip_first, skip_late] = late_burst(RT_OVERRUN_SKIP);
+  const auto [catch_first, catch_late] = late_burst(RT_OVERRUN_CATCH_UP);
+  EXPECT_GE(skip_first, unsigned(kLateBy));
+  EXPECT_GE(skip_late, 1);
+  EXPECT_LT(skip_late, catch_late);  // skipping drops the backlog that catch-up works through
+  (void)catch_first;
+}
+
+TEST(RtaiPeriodic, WaitWithoutPeriodIsAnError) {
+  Task task;
+  ASSERT_NE(task.t, nullptr);
+  EXPECT_EQ(rt_task_wait_period(), RTE_OBJINV);
+  EXPECT_EQ(rt_task_set_overrun_policy(task.t, 7), -EINVAL);
+}
+
+TEST(RtaiExectime, CountsCpuTimeSinceMadePeriodic) {
+  Task task;
+  ASSERT_NE(task.t, nullptr);
+  ASSERT_EQ(rt_task_make_periodic_relative_ns(task.t, 0, kPeriodNs), 0);
+  rt_busy_sleep(20'000'000);
+  RTIME busy[3];
+  rt_get_exectime(task.t, busy);
+  EXPECT_GT(busy[0], 0);
+  EXPECT_GT(busy[2], busy[1]);
+  EXPECT_LE(busy[0], busy[2] - busy[1] + nano2count(1'000'000));  // CPU time <= elapsed time
+  rt_sleep(nano2count(20'000'000));
+  RTIME idle[3];
+  rt_get_exectime(task.t, idle);
+  // Sleeping adds elapsed time but (almost) no CPU time: the used fraction drops.
+  const double f_busy = double(busy[0]) / double(busy[2] - busy[1]);
+  const double f_idle = double(idle[0]) / double(idle[2] - idle[1]);
+  EXPECT_LT(f_idle, f_busy);
+  // Another thread may read it too.
+  RTIME other[3] = {0, 0, 0};
+  std::thread([&] { rt_get_exectime(task.t, other); }).join();
+  EXPECT_GE(other[0], idle[0]);
+}
+
+}  // namespace

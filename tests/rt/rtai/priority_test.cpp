@@ -1,0 +1,48 @@
+// Priority order: two tasks pinned to one CPU and released together (same start, same period) run
+// highest RTAI priority first in every period. The observed trace is compared with the expected
+// sequence. Needs SCHED_FIFO (skips with the reason otherwise).
+#include <atomic>
+#include <string>
+#include <vector>
+
+#include "rtai_test_env.hpp"
+
+namespace {
+
+constexpr int kPeriods = 20;
+
+TEST(RtaiPriority, TasksReleasedTogetherRunHighestPriorityFirst) {
+  if (!rtai_test::fifo_permitted())
+    GTEST_SKIP() << "SCHED_FIFO is not permitted here (run as root or grant CAP_SYS_NICE / ulimit -r 99)";
+  const RTIME period = nano2count(5'000'000);
+  const RTIME start = rt_get_time() + nano2count(200'000'000);  // both tasks are waiting well before
+  char trace[2 * kPeriods + 8] = {};
+  std::atomic<int> n{0};
+  std::atomic<int> hard{0};
+  auto body = [&](char id, int prio) {
+    RT_TASK* t = rt_task_init_schmod(0, prio, 0, 0, SCHED_FIFO, 0x1);  // both on CPU 0
+    if (!t) return;
+    rt_make_hard_real_time();
+    hard += rt_is_hard_real_time(t);
+    rt_task_make_periodic(t, start, period);
+    for (int k = 0; k < kPeriods; ++k) {
+      rt_task_wait_period();
+      const int i = n.fetch_add(1);
+      if (i < static_cast<int>(sizeof trace) - 1) trace[i] = id;
+      rt_busy_sleep(200'000);  // some work, so that running order matters
+    }
+    rt_make_soft_real_time();
+    rt_task_delete(t);
+  };
+  // The low-priority task is created first, so creation order cannot explain the result.
+  std::thread low(body, 'L', 20);
+  std::thread high(body, 'H', 10);
+  low.join();
+  high.join();
+  ASSERT_EQ(hard.load(), 2) << "rt_make_hard_real_time did not get SCHED_FIFO";
+  std::string expected;
+  for (int k = 0; k < kPeriods; ++k) expected += "HL";
+  EXPECT_EQ(std::string(trace), expected);
+}
+
+}  // namespace
