@@ -10,7 +10,26 @@ idlc_generate(TARGET reflex_team_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/refle
 
 add_library(reflex_team STATIC
   tdma.cpp
-  sample_check.cpp)
+  sample_check.cpp
+  team_config.cpp
+  team_dds.cpp
+  bridge.cpp)
 target_include_directories(reflex_team PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
-target_link_libraries(reflex_team PUBLIC reflex_shared reflex_team_idl CycloneDDS::ddsc)
+target_link_libraries(reflex_team PUBLIC reflex_shared reflex_team_idl CycloneDDS::ddsc nlohmann_json::nlohmann_json
+                                   PRIVATE yaml-cpp)
+target_compile_definitions(reflex_team PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 reflex_target(reflex_team)
+
+# The RTDB side of the bridge (kept out of reflex_team so TDMA/validation tests need no RTDB).
+add_library(reflex_team_rtdb STATIC team_view.cpp)
+target_link_libraries(reflex_team_rtdb PUBLIC reflex_team reflex_rtdb)
+reflex_target(reflex_team_rtdb)
+
+add_executable(reflex-bridge bridge_main.cpp)
+target_link_libraries(reflex-bridge PRIVATE reflex_team_rtdb CLI11::CLI11)
+reflex_target(reflex-bridge)
+add_executable(reflex-monitor monitor_main.cpp)
+target_link_libraries(reflex-monitor PRIVATE reflex_team_rtdb CLI11::CLI11 yaml-cpp)
+reflex_target(reflex-monitor)
+install(TARGETS reflex-bridge reflex-monitor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/dds DESTINATION ${CMAKE_INSTALL_DATADIR}/reflex)

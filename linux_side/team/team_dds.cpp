@@ -1,0 +1,110 @@
+// TeamDds implementation; see team_dds.hpp for the QoS rationale.
+#include "linux_side/team/team_dds.hpp"
+
+#include <cstring>
+
+namespace reflex::team {
+
+std::string dds_error(const char* what, dds_return_t rc) {
+  return std::string(what) + ": " + dds_strretcode(rc);
+}
+
+dds_qos_t* make_team_qos(Duration lease) {
+  dds_qos_t* q = dds_create_qos();
+  dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
+  dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
+  dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, std::chrono::duration_cast<std::chrono::nanoseconds>(lease).count());
+  dds_qset_destination_order(q, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
+  dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);  // checked on readers and writers
+  return q;
+}
+
+Result<std::unique_ptr<TeamDds>> TeamDds::create(const TeamConfig& cfg, TeamDdsOptions opt) {
+  auto xml = load_profile(cfg);
+  if (!xml) return Unexpected<Error>{xml.error()};
+  const auto domain = static_cast<dds_domainid_t>(cfg.domain);
+  const dds_entity_t dom = dds_create_domain(domain, xml->c_str());
+  // PRECONDITION_NOT_MET: this process already created the domain (e.g. a test with several
+  // members): it keeps the first configuration.
+  if (dom < 0 && dom != DDS_RETCODE_PRECONDITION_NOT_MET)
+    return fail(Errc::invalid_argument, dds_error(("dds_create_domain(" + std::to_string(cfg.domain) + ", " + cfg.profile + ")").c_str(), dom) +
+                                            " — check the profile (interface '" + cfg.interface + "' present? valid XML?)");
+  std::unique_ptr<TeamDds> t(new TeamDds());
+  dds_qos_t* pq = dds_create_qos();
+  dds_qset_ignorelocal(pq, DDS_IGNORELOCAL_PARTICIPANT);
+  const std::string ud = "reflex agent=" + cfg.agent + " team=" + cfg.team;
+  dds_qset_userdata(pq, ud.data(), ud.size());
+  t->participant_ = dds_create_participant(domain, pq, nullptr);
+  dds_delete_qos(pq);
+  if (t->participant_ < 0) return fail(Errc::io, dds_error("dds_create_participant", t->participant_));
+  dds_guid_t g;
+  if (dds_get_guid(t->participant_, &g) == DDS_RETCODE_OK) std::memcpy(t->self_.data(), g.v, 16);
+
+  dds_qos_t* q = make_team_qos(cfg.lease);
+  t->item_topic_ = dds_create_topic(t->participant_, &reflex_team_RtdbItem_desc, kItemTopic, q, nullptr);
+  t->beacon_topic_ = dds_create_topic(t->participant_, &reflex_team_Beacon_desc, kBeaconTopic, q, nullptr);
+  if (t->item_topic_ < 0 || t->beacon_topic_ < 0) {
+    dds_delete_qos(q);
+    return fail(Errc::io, dds_error("dds_create_topic", t->item_topic_ < 0 ? t->item_topic_ : t->beacon_topic_));
+  }
+  const std::string part = opt.partition.empty() ? cfg.partition() : opt.partition;
+  const char* parts[] = {part.c_str()};
+  dds_qos_t* pubsub = dds_create_qos();
+  dds_qset_partition(pubsub, 1, parts);
+  if (opt.read) {
+    const dds_entity_t sub = dds_create_subscriber(t->participant_, pubsub, nullptr);
+    t->item_reader_ = dds_create_reader(sub, t->item_topic_, q, nullptr);
+    t->beacon_reader_ = dds_create_reader(sub, t->beacon_topic_, q, nullptr);
+    if (sub < 0 || t->item_reader_ < 0 || t->beacon_reader_ < 0) {
+      dds_delete_qos(q);
+      dds_delete_qos(pubsub);
+      return fail(Errc::io, dds_error("dds_create_reader", t->item_reader_ < 0 ? t->item_reader_ : t->beacon_reader_));
+    }
+    t->waitset_ = dds_create_waitset(t->participant_);
+    dds_set_status_mask(t->item_reader_, DDS_DATA_AVAILABLE_STATUS);
+    dds_set_status_mask(t->beacon_reader_, DDS_DATA_AVAILABLE_STATUS);
+    dds_waitset_attach(t->waitset_, t->item_reader_, t->item_reader_);
+    dds_waitset_attach(t->waitset_, t->beacon_reader_, t->beacon_reader_);
+  }
+  if (opt.write) {
+    const dds_entity_t pub = dds_create_publisher(t->participant_, pubsub, nullptr);
+    t->item_writer_ = dds_create_writer(pub, t->item_topic_, q, nullptr);
+    t->beacon_writer_ = dds_create_writer(pub, t->beacon_topic_, q, nullptr);
+    if (pub < 0 || t->item_writer_ < 0 || t->beacon_writer_ < 0) {
+      dds_delete_qos(q);
+      dds_delete_qos(pubsub);
+      return fail(Errc::io, dds_error("dds_create_writer", t->item_writer_ < 0 ? t->item_writer_ : t->beacon_writer_));
+    }
+  }
+  dds_delete_qos(q);
+  dds_delete_qos(pubsub);
+  return t;
+}
+
+TeamDds::~TeamDds() {
+  if (participant_ > 0) dds_delete(participant_);
+}
+
+std::optional<ParticipantId> TeamDds::participant_of(dds_instance_handle_t publication) {
+  if (auto it = pub_owner_.find(publication); it != pub_owner_.end()) return it->second;
+  for (dds_entity_t r : {beacon_reader_, item_reader_}) {
+    if (r <= 0) continue;
+    dds_builtintopic_endpoint_t* ep = dds_get_matched_publication_data(r, publication);
+    if (!ep) continue;
+    ParticipantId p{};
+    std::memcpy(p.data(), ep->participant_key.v, 16);
+    dds_builtintopic_free_endpoint(ep);
+    pub_owner_.emplace(publication, p);
+    return p;
+  }
+  return std::nullopt;
+}
+
+int TeamDds::matched_beacon_writers() const {
+  if (beacon_reader_ <= 0) return 0;
+  const dds_return_t n = dds_get_matched_publications(beacon_reader_, nullptr, 0);
+  return n < 0 ? 0 : static_cast<int>(n);
+}
+
+}  // namespace reflex::team

@@ -1,0 +1,211 @@
+// Two and five agents on one host over loopback (config/dds/loopback.xml): items flow between the
+// robots' RTDBs, a team-mate's item carries its true age (age at the sender + time since
+// reception: never older than the sender's own view, younger only by the transit), DB_get works
+// through the C API, and with 5 agents the TDMA slots keep the sends of different agents apart.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstring>
+#include <map>
+
+#include "linux_side/rtdb/include/rtdb.h"
+#include "linux_side/rtdb/rtdb.hpp"
+#include "linux_side/team/team_dds.hpp"
+#include "team_harness.hpp"
+
+using namespace std::chrono_literals;
+using namespace reflex;
+using namespace reflex::team::test;
+
+namespace {
+
+struct Team {
+  std::string team = "lo" + unique_tag();
+  int domain = unique_domain(10);
+  std::string conf = source_dir() + "/config/rtdb.conf";
+  std::string profile = source_dir() + "/config/dds/loopback.xml";
+  std::string region(const std::string& agent) const { return "reflex.test." + team + "." + agent; }
+
+  std::unique_ptr<Child> bridge(const std::string& agent, std::vector<std::string> extra = {}) const {
+    std::vector<std::string> argv = {bin_dir() + "/reflex-bridge", "--agent", agent, "--team", team,
+                                     "--domain", std::to_string(domain), "--profile", profile,
+                                     "--rtdb-conf", conf, "--rtdb-name", region(agent), "--json", "--status-ms", "200"};
+    argv.insert(argv.end(), extra.begin(), extra.end());
+    return std::make_unique<Child>(argv, std::vector<std::string>{});
+  }
+  rtdb::Rtdb open(const std::string& agent) const {
+    rtdb::OpenOptions o;
+    o.config_path = conf;
+    o.agent = agent;
+    o.region_name = region(agent);
+    auto db = rtdb::Rtdb::open(o);
+    EXPECT_TRUE(db.has_value()) << (db ? "" : db.error().message);
+    return std::move(*db);
+  }
+  ~Team() {
+    for (const char* a : {"BASE_STATION", "robot1", "robot2", "robot3", "robot4", "robot5"}) (void)rtdb::Rtdb::remove(region(a));
+  }
+};
+
+std::vector<std::byte> pattern(std::size_t n, int seed) {
+  std::vector<std::byte> v(n);
+  for (std::size_t i = 0; i < n; ++i) v[i] = static_cast<std::byte>((seed * 31 + static_cast<int>(i)) & 0xff);
+  return v;
+}
+
+bool has_value(const rtdb::Rtdb& db, int agent, int id, const std::vector<std::byte>& want) {
+  std::vector<std::byte> got(want.size());
+  auto r = db.get_raw(agent, id, got);
+  return r && got == want;
+}
+
+}  // namespace
+
+TEST(TeamLoopback, TwoAgentsItemsFlowWithTrueAge) {
+  Team t;
+  auto a = t.open("robot1");
+  auto b = t.open("robot2");
+  const int ball = a.item_id("BALL_OM");
+  ASSERT_GE(ball, 0);
+  const auto v = pattern(a.item_size(a.self(), ball), 1);
+  ASSERT_TRUE(a.put_raw(ball, v).has_value());
+  auto ba = t.bridge("robot1");
+  auto bb = t.bridge("robot2");
+  ASSERT_TRUE(wait_for([&] { return has_value(b, a.self(), ball, v); }, 10s)) << "robot1's BALL_OM never reached robot2's RTDB";
+
+  // Age: B's view = age at A's send + time since reception = A's view - transit. Never older
+  // than A's own view (1 us rounding), younger by less than one lease.
+  for (int k = 0; k < 5; ++k) {
+    std::vector<std::byte> tmp(v.size());
+    const auto age_b = b.get_raw(a.self(), ball, tmp)->age;
+    const auto age_a = a.get_raw(a.self(), ball, tmp)->age;
+    EXPECT_LE(age_b, age_a + 1us);
+    EXPECT_LT(age_a - age_b, 300ms) << "transit longer than a lease";
+  }
+  // The item is not rewritten at A: its age at B keeps growing between receptions.
+  std::vector<std::byte> tmp(v.size());
+  const auto first = b.get_raw(a.self(), ball, tmp)->age;
+  ASSERT_TRUE(wait_for([&] { return b.get_raw(a.self(), ball, tmp)->age > first + 150ms; }, 5s));
+
+  // A fresh write at A replaces the value and the age at B drops below the old one.
+  const auto v2 = pattern(v.size(), 2);
+  ASSERT_TRUE(a.put_raw(ball, v2).has_value());
+  ASSERT_TRUE(wait_for([&] { return has_value(b, a.self(), ball, v2); }, 5s));
+  EXPECT_LT(b.get_raw(a.self(), ball, tmp)->age, first + 150ms);
+
+  // The CAMBADA C API in robot2's process sees robot1's item with a sane age.
+  const pid_t pid = fork();
+  if (pid == 0) {
+    setenv("AGENT", "robot2", 1);
+    setenv("REFLEX_RTDB_NAME", t.region("robot2").c_str(), 1);
+    setenv("REFLEX_RTDB_CONF", t.conf.c_str(), 1);
+    if (DB_init() != 0) _exit(2);
+    std::vector<std::byte> got(v2.size());
+    const int age = DB_get(1, ball, got.data());
+    DB_free();
+    _exit(age < 0 ? 3 : (got == v2 ? 0 : 4));
+  }
+  int st = 0;
+  waitpid(pid, &st, 0);
+  EXPECT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0) << "child exit " << WEXITSTATUS(st) << " (2 init, 3 DB_get -1, 4 wrong bytes)";
+
+  // Both bridges agree on two agents, one slot each.
+  ASSERT_TRUE(wait_for([&] {
+    auto s = ba->status();
+    return s && (*s)["alive_count"] == 2;
+  }, 5s));
+  auto sa = *ba->status(), sb = *bb->status();
+  EXPECT_NE(sa["rank"], sb["rank"]);
+  EXPECT_EQ(sa["rejected_total"], 0);
+  EXPECT_GT(sb["items_received"].get<int>(), 0);
+}
+
+TEST(TeamLoopback, FiveAgentsEveryoneSeesEveryone) {
+  Team t;
+  const std::vector<std::string> names = {"BASE_STATION", "robot1", "robot2", "robot3", "robot4"};
+  std::vector<rtdb::Rtdb> dbs;
+  std::map<std::pair<int, int>, std::vector<std::byte>> written;  // (agent, item) -> value
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    dbs.push_back(t.open(names[i]));
+    auto& db = dbs.back();
+    for (const auto& it : db.items(db.self()))
+      if (it.shared) {
+        auto v = pattern(it.size, static_cast<int>(i * 16) + it.id);
+        ASSERT_TRUE(db.put_raw(it.id, v).has_value());
+        written[{db.self(), it.id}] = v;
+      }
+  }
+  std::vector<std::unique_ptr<Child>> bridges;
+  for (const auto& n : names) bridges.push_back(t.bridge(n));
+  // Every agent's RTDB holds every other agent's shared items, byte for byte.
+  ASSERT_TRUE(wait_for([&] {
+    for (const auto& db : dbs)
+      for (const auto& [key, v] : written)
+        if (key.first != db.self() && !has_value(db, key.first, key.second, v)) return false;
+    return true;
+  }, 15s)) << "not every item reached every agent";
+  // Every bridge sees five agents and the ranks are a permutation of 0..4.
+  ASSERT_TRUE(wait_for([&] {
+    std::vector<int> ranks;
+    for (auto& b : bridges) {
+      auto s = b->status();
+      if (!s || (*s)["alive_count"] != 5) return false;
+      ranks.push_back((*s)["rank"]);
+    }
+    std::sort(ranks.begin(), ranks.end());
+    return ranks == std::vector<int>{0, 1, 2, 3, 4};
+  }, 10s));
+  for (auto& b : bridges) EXPECT_EQ((*b->status())["rejected_total"], 0);
+}
+
+TEST(TeamLoopback, FiveAgentsTdmaKeepsSendsApart) {
+  // A passive observer (no writer, no slot) records when each agent's beacon arrives; after the
+  // team has settled, consecutive sends of different agents closer than a quarter of the slot
+  // (20 ms / 4 = 5 ms) are counted. Counts, not times: the VM's scheduling noise makes a few
+  // close pairs possible, so the bound is a small fraction of all pairs.
+  Team t;
+  const std::vector<std::string> names = {"BASE_STATION", "robot1", "robot2", "robot3", "robot4"};
+  std::vector<std::unique_ptr<Child>> bridges;
+  for (const auto& n : names) bridges.push_back(t.bridge(n));
+  team::TeamConfig cfg;
+  cfg.agent = "observer";
+  cfg.team = t.team;
+  cfg.domain = t.domain;
+  cfg.profile = t.profile;
+  team::TeamDdsOptions o;
+  o.write = false;
+  auto obs = team::TeamDds::create(cfg, o);
+  ASSERT_TRUE(obs.has_value()) << obs.error().message;
+  ASSERT_TRUE(wait_for([&] {
+    for (auto& b : bridges) {
+      auto s = b->status();
+      if (!s || (*s)["alive_count"] != 5) return false;
+    }
+    return true;
+  }, 10s));
+  std::vector<std::pair<TimePoint, int>> sends;
+  const TimePoint settle = Clock::now() + 1s, end = settle + 3s;
+  void* samples[16] = {};
+  dds_sample_info_t infos[16];
+  while (Clock::now() < end) {
+    dds_attach_t trig[2];
+    dds_waitset_wait((*obs)->waitset(), trig, 2, DDS_MSECS(20));
+    const dds_return_t n = dds_take((*obs)->beacon_reader(), samples, infos, 16, 16);
+    const TimePoint rx = Clock::now();
+    for (dds_return_t i = 0; i < n; ++i)
+      if (infos[i].valid_data && rx >= settle) sends.emplace_back(rx, static_cast<const reflex_team_Beacon*>(samples[i])->agent);
+    if (n > 0) dds_return_loan((*obs)->beacon_reader(), samples, n);
+    const dds_return_t m = dds_take((*obs)->item_reader(), samples, infos, 16, 16);  // drain, unused
+    if (m > 0) dds_return_loan((*obs)->item_reader(), samples, m);
+  }
+  std::sort(sends.begin(), sends.end());
+  int pairs = 0, close = 0;
+  for (std::size_t k = 1; k < sends.size(); ++k) {
+    if (sends[k].second == sends[k - 1].second) continue;
+    ++pairs;
+    if (sends[k].first - sends[k - 1].first < 5ms) ++close;
+  }
+  std::printf("TDMA 5 agents: %zu sends, %d pairs of different agents, %d closer than 1/4 slot\n", sends.size(), pairs, close);
+  EXPECT_GT(pairs, 100) << "the observer saw too few sends";
+  EXPECT_LE(close * 50, pairs) << "more than 2% of consecutive sends closer than a quarter slot";
+}
