@@ -191,6 +191,7 @@ class CameraRenderer {
       CameraTruth& ct = ob.camera[static_cast<std::size_t>(c)];
       const Stats& s = stats_[static_cast<std::size_t>(kLabelObject0 + o)];
       ct.pixels = s.count;
+      ct.projected_pixels = std::max(s.count, projected_[static_cast<std::size_t>(o)]);
       ct.visible = s.count > 0;
       ct.bbox = s.count > 0 ? PixelBox{s.x0, s.y0, s.x1, s.y1} : PixelBox{};
       ct.centroid = s.count > 0 ? ImagePoint{double(s.sx) / s.count, double(s.sy) / s.count} : ImagePoint{};
@@ -234,6 +235,7 @@ class CameraRenderer {
   std::vector<float> yrow_, urow_, vrow_, tmp_;
   std::array<Yuv, kLabels> palette_{};
   std::array<Stats, kLabels> stats_{};
+  std::array<int, kMaxObjects> projected_{};  // per object: pixels covered ignoring occlusion
 };
 
 std::uint8_t floor_label(std::uint8_t cell) noexcept {
@@ -322,9 +324,11 @@ class FrontRenderer final : public CameraRenderer {
     }
     // Camera origin in the field frame.
     const double ox = rp.x + c * cam_.x - s * cam_.y, oy = rp.y + s * cam_.x + c * cam_.y, oz = cam_.z;
+    projected_.fill(0);
     for (std::size_t o = 0; o < objs.size(); ++o) {
       const RObject& ob = objs[o];
       const auto lab = static_cast<std::uint8_t>(kLabelObject0 + o);
+      int& hits = projected_[o];
       // Bounding sphere in the robot frame, relative to the camera.
       const double bx = ob.x - ox, by = ob.y - oy, bz = ob.bound_z - oz;
       const double lx = c * bx + s * by, ly = -s * bx + c * by;
@@ -344,6 +348,7 @@ class FrontRenderer final : public CameraRenderer {
             double th;
             std::uint8_t shade;
             if (!intersect(ob, ox, oy, oz, dx, dy, dz, th, shade)) continue;
+            ++hits;
             if (th >= depth_[i]) continue;
             depth_[i] = static_cast<float>(th);
             label_[i] = lab;
@@ -511,10 +516,12 @@ class OmniRenderer final : public CameraRenderer {
     }
     // Footprints, painted goals first and the ball last (it lies on top of everything).
     const double range = model_.omni_max_distance();
+    projected_.fill(0);
     for (std::size_t k = 0; k < objs.size(); ++k) {
       const std::size_t o = (k + 1) % objs.size();  // ball (index 0) last
       const RObject& ob = objs[o];
       const auto lab = static_cast<std::uint8_t>(kLabelObject0 + o);
+      int& hits = projected_[o];
       const double cxw = ob.shape == Shape::box ? (ob.x0 + ob.x1) / 2 : ob.x;
       const double cyw = ob.shape == Shape::box ? (ob.y0 + ob.y1) / 2 : ob.y;
       const double bx = cxw - rp.x, by = cyw - rp.y;
@@ -531,10 +538,12 @@ class OmniRenderer final : public CameraRenderer {
             if (ob.shape == Shape::box) {
               const double X = rp.x + c * px - s * py, Y = rp.y + s * px + c * py;
               if (X < ob.x0 || X > ob.x1 || Y < ob.y0 || Y > ob.y1) continue;
+              ++hits;
               label_[i] = lab;
             } else {
               const double ddx = px - lx, ddy = py - ly, d2 = ddx * ddx + ddy * ddy;
               if (d2 > ob.r * ob.r) continue;
+              ++hits;
               label_[i] = lab;
               if (ob.shape == Shape::sphere)
                 shade_[i] = static_cast<std::uint8_t>(128 * (0.65 + 0.4 * std::sqrt(std::max(0.0, 1 - d2 / (ob.r * ob.r)))));

@@ -61,6 +61,7 @@ struct CameraTruth {
   geometry::ImagePoint contact;  // projection of the floor point under the centre (front camera)
   PixelBox bbox;                 // extent of the object's visible pixels
   int pixels = 0;                // visible pixel count
+  int projected_pixels = 0;      // pixels it would cover with nothing in front (== pixels: unoccluded)
   geometry::ImagePoint centroid; // mean of the visible pixels (valid when pixels > 0)
 };
 

@@ -9,7 +9,7 @@ namespace {
 nlohmann::json point(const geometry::ImagePoint& p) { return nlohmann::json::array({p.u, p.v}); }
 
 nlohmann::json camera(const CameraTruth& c) {
-  nlohmann::json j{{"visible", c.visible}, {"pixels", c.pixels}};
+  nlohmann::json j{{"visible", c.visible}, {"pixels", c.pixels}, {"projected_pixels", c.projected_pixels}};
   if (c.centre_projects) j["centre"] = point(c.centre);
   if (c.contact_projects) j["contact"] = point(c.contact);
   if (!c.bbox.empty()) j["bbox"] = {c.bbox.x0, c.bbox.y0, c.bbox.x1, c.bbox.y1};
