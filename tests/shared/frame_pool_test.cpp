@@ -259,12 +259,15 @@ TEST(FramePoolStress, ThreadsNeverSeeRewrittenSlotAndWriterNeverFails) {
   ASSERT_TRUE(p);
   FramePool& pool = p->pool;
   ASSERT_TRUE(pool.become_writer());
-  constexpr std::uint64_t kFrames = 20000;
+  // Publish at least kFrames and until every reader verified kMinSeenEach frames (counts, not time;
+  // capped so a broken reader cannot hang the test).
+  constexpr std::uint64_t kFrames = 20000, kMinSeenEach = 300, kCap = 3'000'000;
   std::atomic<bool> done{false};
-  std::atomic<std::uint64_t> torn{0}, frames_seen{0}, out_of_order{0};
+  std::atomic<std::uint64_t> torn{0}, out_of_order{0};
+  std::atomic<std::uint64_t> seen[kReaders] = {};
   std::vector<std::thread> readers;
   for (std::uint32_t k = 0; k < kReaders; ++k) {
-    readers.emplace_back([&] {
+    readers.emplace_back([&, k] {
       auto id = pool.register_reader();
       if (!id) { torn.fetch_add(1000000); return; }
       std::uint64_t last = 0;
@@ -276,20 +279,25 @@ TEST(FramePoolStress, ThreadsNeverSeeRewrittenSlotAndWriterNeverFails) {
         last = f->sequence;
         std::this_thread::yield();          // hold the slot across writer activity
         if (!intact(*f, f->bytes)) torn.fetch_add(1);
-        frames_seen.fetch_add(1, std::memory_order_relaxed);
+        seen[k].fetch_add(1, std::memory_order_relaxed);
         (void)pool.detach(*id);
       }
       (void)pool.unregister_reader(*id);
     });
   }
-  std::uint64_t failures = 0;
-  for (std::uint64_t i = 0; i < kFrames; ++i) {
+  auto min_seen = [&] {
+    std::uint64_t m = ~0ull;
+    for (auto& s : seen) m = std::min<std::uint64_t>(m, s.load(std::memory_order_relaxed));
+    return m;
+  };
+  std::uint64_t failures = 0, published = 0;
+  for (std::uint64_t i = 0; i < kCap && (published < kFrames || min_seen() < kMinSeenEach); ++i) {
     auto s = pool.try_acquire();
     if (!s) { ++failures; continue; }
     fill(s->data, pool.newest_sequence() + 1);
     FrameInfo info;
     info.bytes_used = static_cast<std::uint32_t>(s->data.size());
-    (void)pool.publish(s->index, info);
+    if (pool.publish(s->index, info)) ++published;
     if (i % 64 == 0) std::this_thread::yield();  // let readers in on a 2-core box
   }
   done.store(true, std::memory_order_release);
@@ -298,6 +306,6 @@ TEST(FramePoolStress, ThreadsNeverSeeRewrittenSlotAndWriterNeverFails) {
   EXPECT_EQ(pool.stats().acquire_failures, 0u);
   EXPECT_EQ(torn.load(), 0u);
   EXPECT_EQ(out_of_order.load(), 0u);
-  EXPECT_GT(frames_seen.load(), 0u);
-  EXPECT_EQ(pool.stats().published, kFrames);
+  EXPECT_GE(min_seen(), kMinSeenEach);
+  EXPECT_EQ(pool.stats().published, published);
 }
