@@ -41,7 +41,9 @@ void Histogram::reset() noexcept {
 
 Duration Histogram::percentile(double q) const noexcept {
   if (total_ == 0) return Duration::zero();
-  const auto target = static_cast<std::uint64_t>(std::ceil(std::clamp(q, 0.0, 1.0) * static_cast<double>(total_)));
+  // The k-th smallest sample (1-based), k >= 1: q = 0 means the smallest sample, not bucket 0.
+  const auto target = std::max<std::uint64_t>(
+      1, static_cast<std::uint64_t>(std::ceil(std::clamp(q, 0.0, 1.0) * static_cast<double>(total_))));
   std::uint64_t acc = under_;
   if (acc >= target && under_ > 0) return lo_;
   for (std::size_t i = 0; i < counts_.size(); ++i) {
