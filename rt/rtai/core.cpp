@@ -43,8 +43,10 @@ std::string g_namespace;
 std::once_flag g_once;
 Layout* g_layout = nullptr;
 shm::Region* g_region = nullptr;  // leaked on purpose: threads may still run during exit
+std::atomic<pid_t> g_pid{0};  // getpid() is a syscall: cached, refreshed in a forked child
 thread_local TaskSlot* t_self = nullptr;
 thread_local pid_t t_self_pid = 0;
+thread_local pid_t t_self_tid = 0;
 
 std::string ns_name() {
   const char* e = std::getenv("REFLEX_RTAI_NAMESPACE");
@@ -83,7 +85,11 @@ void init_layout(Layout& l) {
 void open_layout() {
   Clock::init();
   g_namespace = ns_name();
-  pthread_atfork(nullptr, nullptr, [] { t_self = nullptr; });  // a forked child is no task yet
+  g_pid.store(::getpid());
+  pthread_atfork(nullptr, nullptr, [] {  // a forked child is no task yet
+    t_self = nullptr;
+    g_pid.store(::getpid());
+  });
   shm::CreateOptions opts;
   opts.reclaim_stale = false;  // the registry outlives its creator, as RTAI's kernel objects do
   auto r = shm::Region::create(g_namespace, "reflex.rtai", kLayoutVersion, sizeof(Layout), opts);
@@ -128,7 +134,10 @@ Layout* layout() noexcept {
 }
 
 TaskSlot* self() noexcept {
-  if (t_self && t_self_pid == ::getpid() && t_self->state.load(std::memory_order_acquire) == 1) return t_self;
+  // The slot must still be this thread's: deleted elsewhere and reused by another thread, it is not.
+  if (t_self && t_self_pid == g_pid.load(std::memory_order_relaxed) && t_self->state.load(std::memory_order_acquire) == 1 &&
+      t_self->tid == t_self_tid && t_self->pid == t_self_pid)
+    return t_self;
   return nullptr;
 }
 
@@ -136,6 +145,7 @@ TaskSlot* self() noexcept {
 void set_self(TaskSlot* t) noexcept {
   t_self = t;
   t_self_pid = ::getpid();
+  t_self_tid = static_cast<pid_t>(::syscall(SYS_gettid));
 }
 
 void enqueue(Layout& l, std::uint32_t& head, TaskSlot& t, bool fifo) noexcept {

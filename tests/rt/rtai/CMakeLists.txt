@@ -13,3 +13,6 @@ reflex_target(rtai_example)
 reflex_test(NAME rtai_example_test SOURCES example_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "integration" TIMEOUT 60)
 target_compile_definitions(rtai_example_test PRIVATE REFLEX_RTAI_EXAMPLE="$<TARGET_FILE:rtai_example>")
 add_dependencies(rtai_example_test rtai_example)
+
+# No allocation on the hot calls (malloc hooked in the test binary). no-asan: ASan owns malloc.
+reflex_test(NAME rtai_noalloc_test SOURCES noalloc_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit;no-asan" TIMEOUT 60)

@@ -1,0 +1,5 @@
+# RTAI API benchmark: cost of rt_get_time, uncontended SEM, MBX, and thread-to-thread wake-ups
+# (SEM ping-pong and rt_rpc) against std::binary_semaphore as the reference.
+add_executable(bench_rtai bench_rtai.cpp)
+target_link_libraries(bench_rtai PRIVATE reflex_rtai_static benchmark::benchmark Threads::Threads)
+reflex_target(bench_rtai)
