@@ -19,6 +19,9 @@ namespace rtdb = reflex::rtdb;
 using namespace std::chrono_literals;
 
 // ---- allocation counter: every operator new in this binary goes through here ----
+// (The replaced operators pair malloc with free; g++ cannot see that new and delete are both ours.)
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
 namespace {
 std::atomic<long> g_allocs{0};
 }
@@ -36,6 +39,7 @@ void operator delete(void* p) noexcept { std::free(p); }
 void operator delete[](void* p) noexcept { std::free(p); }
 void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+#pragma GCC diagnostic pop
 
 namespace {
 
