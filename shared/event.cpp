@@ -64,9 +64,9 @@ WaitResult ShmEvent::wait(std::uint32_t last_seen, TimePoint deadline) noexcept 
     // Any other errno (EFAULT, EINVAL, ENOSYS) is our bug: do not spin, report timed_out.
     if (rc != 0 && errno != EAGAIN && errno != EINTR) break;
   }
+  // No fence needed: `changed` is only reported after a seq_cst/acquire load of counter_ that read
+  // the signaller's RMW, so its earlier writes are visible to the caller.
   waiters_.fetch_sub(1, std::memory_order_relaxed);
-  // Acquire: make the signaller's writes visible to the caller once we report `changed`.
-  std::atomic_thread_fence(std::memory_order_acquire);
   return result;
 }
 

@@ -3,7 +3,9 @@
 // relaxed atomic 64-bit words bracketed by release/acquire fences (Boehm, "Can seqlocks get along
 // with programming language memory models?", 2012), so there is no data race and TSan agrees.
 // Readers never block the writer; the writer never waits for readers; a reader gets a consistent
-// copy or retries, never a torn one.
+// copy or retries, never a torn one. Under TSan (which does not model fences, and g++ refuses them
+// with -Werror=tsan) the fences become per-word release stores / acquire loads: the same ordering,
+// proved by TSan, slower on weakly ordered CPUs (identical code on x86).
 #pragma once
 
 #include <atomic>
@@ -14,6 +16,20 @@
 #include <type_traits>
 
 namespace reflex {
+
+namespace detail {
+#if defined(__SANITIZE_THREAD__)
+inline constexpr std::memory_order kSeqWordStore = std::memory_order_release;
+inline constexpr std::memory_order kSeqWordLoad = std::memory_order_acquire;
+inline void seq_fence_release() noexcept {}
+inline void seq_fence_acquire() noexcept {}
+#else
+inline constexpr std::memory_order kSeqWordStore = std::memory_order_relaxed;
+inline constexpr std::memory_order kSeqWordLoad = std::memory_order_relaxed;
+inline void seq_fence_release() noexcept { std::atomic_thread_fence(std::memory_order_release); }
+inline void seq_fence_acquire() noexcept { std::atomic_thread_fence(std::memory_order_acquire); }
+#endif
+}  // namespace detail
 
 /// A cell of `words` 64-bit payload words. Place with SeqCellRaw::bytes_for(words) bytes.
 struct alignas(64) SeqCellRaw {
@@ -49,19 +65,19 @@ struct alignas(64) SeqCellRaw {
     seq.store(s + 1, std::memory_order_relaxed);
     // Release fence: the odd seq above becomes visible no later than any payload word below
     // (pairs with the reader's acquire fence before its second seq load).
-    std::atomic_thread_fence(std::memory_order_release);
+    detail::seq_fence_release();
     auto* d = data();
     const auto* b = static_cast<const std::byte*>(src);
     std::size_t i = 0;
     for (; (i + 1) * 8 <= n; ++i) {
       std::uint64_t w;
       std::memcpy(&w, b + i * 8, 8);
-      d[i].store(w, std::memory_order_relaxed);
+      d[i].store(w, detail::kSeqWordStore);
     }
     if (i * 8 < n) {
       std::uint64_t w = 0;
       std::memcpy(&w, b + i * 8, n - i * 8);
-      d[i].store(w, std::memory_order_relaxed);
+      d[i].store(w, detail::kSeqWordStore);
     }
     // Release store: the payload words are visible before the even seq (pairs with the reader's
     // acquire load of seq at the start of its read).
@@ -76,16 +92,16 @@ struct alignas(64) SeqCellRaw {
     auto* b = static_cast<std::byte*>(dst);
     std::size_t i = 0;
     for (; (i + 1) * 8 <= n; ++i) {
-      const std::uint64_t w = d[i].load(std::memory_order_relaxed);
+      const std::uint64_t w = d[i].load(detail::kSeqWordLoad);
       std::memcpy(b + i * 8, &w, 8);
     }
     if (i * 8 < n) {
-      const std::uint64_t w = d[i].load(std::memory_order_relaxed);
+      const std::uint64_t w = d[i].load(detail::kSeqWordLoad);
       std::memcpy(b + i * 8, &w, n - i * 8);
     }
     // Acquire fence: the payload loads above happen before the seq re-load below (pairs with the
     // writer's release fence after it made seq odd).
-    std::atomic_thread_fence(std::memory_order_acquire);
+    detail::seq_fence_acquire();
     const std::uint64_t s2 = seq.load(std::memory_order_relaxed);
     if (seq_out) *seq_out = s1;
     return s1 == s2;
