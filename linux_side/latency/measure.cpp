@@ -154,6 +154,8 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
         lv.sum.store(sum, std::memory_order_relaxed);
       }
       // ---- end of the measuring loop ----
+      // cyclictest: the first thread to reach -l loops ends the whole run.
+      if (o.loops != 0 && cycles >= o.loops) halt.store(true, std::memory_order_relaxed);
       t.summary.cycles = cycles;
       t.summary.min_us = mn;
       t.summary.max_us = mx;

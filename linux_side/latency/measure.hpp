@@ -32,9 +32,14 @@ struct ThreadResult {
   std::vector<std::uint64_t> overhead_hist;  // 10-ns buckets, 0..10 us, for its p99
   bool best_effort = false;              // this thread did not get what was asked
   std::vector<std::string> warnings;
-  long p50_us() const { return percentile_us(fine, fine_overflow, 0.50); }
-  long p99_us() const { return percentile_us(fine, fine_overflow, 0.99); }
-  long p999_us() const { return percentile_us(fine, fine_overflow, 0.999); }
+  /// Percentiles in integer us; a quantile beyond the 50 ms of fine buckets reports the maximum.
+  long percentile(double q) const {
+    const long p = percentile_us(fine, fine_overflow, q);
+    return p < 0 ? summary.max_us : p;
+  }
+  long p50_us() const { return percentile(0.50); }
+  long p99_us() const { return percentile(0.99); }
+  long p999_us() const { return percentile(0.999); }
   double overhead_p99_ns() const;
 };
 
