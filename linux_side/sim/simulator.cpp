@@ -94,7 +94,7 @@ class CameraRenderer {
     const auto n = static_cast<std::size_t>(w_) * static_cast<std::size_t>(h_);
     label_.assign(n, kLabelBackground);
     shade_.assign(n, 128);
-    gain_.assign(n, 1.0f);
+    gain_.assign(n, 1024);
     seed_ = mix(sim.seed ^ (static_cast<std::uint64_t>(id) << 56));
     const double g = fx_.illumination_gradient, vig = fx_.vignetting;
     const double cx = (w_ - 1) / 2.0, cy = (h_ - 1) / 2.0, rmax2 = cx * cx + cy * cy;
@@ -102,50 +102,56 @@ class CameraRenderer {
       for (int u = 0; u < w_; ++u) {
         const double lin = 1.0 + g * ((u / double(w_) - 0.5) * 0.8 + (v / double(h_) - 0.5) * 0.6);
         const double r2 = ((u - cx) * (u - cx) + (v - cy) * (v - cy)) / rmax2;
-        gain_[idx(u, v)] = static_cast<float>(lin * (1.0 - vig * r2));
+        gain_[idx(u, v)] = static_cast<std::uint16_t>(std::clamp(std::lround(1024 * lin * (1.0 - vig * r2)), 0L, 2047L));
       }
-    yrow_.assign(static_cast<std::size_t>(w_), 0.f);
-    urow_.assign(static_cast<std::size_t>(w_ / 2), 0.f);
-    vrow_.assign(static_cast<std::size_t>(w_ / 2), 0.f);
-    tmp_.assign(static_cast<std::size_t>(w_), 0.f);
-    palette_[kLabelFloor] = kFloor;
-    palette_[kLabelCarpet] = kCarpet;
-    palette_[kLabelLine] = kLine;
-    palette_[kLabelBackground] = kBackground;
-    palette_[kLabelSelf] = kSelf;
+    yrow_.assign(static_cast<std::size_t>(w_), 0);
+    urow_.assign(static_cast<std::size_t>(w_ / 2), 0);
+    vrow_.assign(static_cast<std::size_t>(w_ / 2), 0);
+    tmp_.assign(static_cast<std::size_t>(w_), 0);
+    set_label(kLabelFloor, kFloor);
+    set_label(kLabelCarpet, kCarpet);
+    set_label(kLabelLine, kLine);
+    set_label(kLabelBackground, kBackground);
+    set_label(kLabelSelf, kSelf);
   }
   virtual ~CameraRenderer() = default;
 
   const CameraModel& model() const noexcept { return model_; }
-  void set_palette(int object, Yuv c) noexcept { palette_[static_cast<std::size_t>(kLabelObject0 + object)] = c; }
+  void set_palette(int object, Yuv c) noexcept { set_label(kLabelObject0 + object, c); }
+  void set_label(int label, Yuv c) noexcept {
+    pal_[static_cast<std::size_t>(label)] = Pal{static_cast<int>(std::lround(c.y - 16)), static_cast<int>(std::lround(c.u - 128)),
+                                                 static_cast<int>(std::lround(c.v - 128))};
+  }
 
   std::size_t idx(int u, int v) const noexcept {
     return static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(u);
   }
 
-  // Colour pass: labels + shade + gain -> YUYV with noise and blur; per-label statistics.
+  // Colour pass: labels + shade + gain -> YUYV with noise and blur; per-object statistics.
+  // Fixed point: shade 128 = 1.0, gain 1024 = 1.0, so a factor of 1 << 17 is unity.
   void colour_pass(std::uint8_t* dst, std::size_t stride, std::uint64_t frame, int blur_px) noexcept {
     for (auto& s : stats_) s = Stats{0, w_, h_, -1, -1, 0, 0};
     Noise noise{mix(seed_ ^ mix(frame)) | 1};
     const bool noisy = fx_.noise_sigma > 0;
-    // Sum of four uniform bytes: mean 510, sigma ~147.8.
-    const float nscale = static_cast<float>(fx_.noise_sigma / 147.8);
+    // Triangular noise: sum of two uniform bytes minus 255 (sigma ~104.5), scaled by k / 1024.
+    const int nk = static_cast<int>(std::lround(fx_.noise_sigma / 104.5 * 1024));
+    constexpr int kUnity = 1 << 17, kChromaMax = kUnity + kUnity / 8;
     for (int v = 0; v < h_; ++v) {
       const std::uint8_t* lab = &label_[idx(0, v)];
       const std::uint8_t* sh = &shade_[idx(0, v)];
-      const float* gn = &gain_[idx(0, v)];
+      const std::uint16_t* gn = &gain_[idx(0, v)];
       for (int u = 0; u < w_; u += 2) {
-        const Yuv& a = palette_[lab[u]];
-        const Yuv& b = palette_[lab[u + 1]];
-        const float fa = sh[u] * (1.f / 128.f) * gn[u];
-        const float fb = sh[u + 1] * (1.f / 128.f) * gn[u + 1];
-        yrow_[static_cast<std::size_t>(u)] = 16.f + (a.y - 16.f) * fa;
-        yrow_[static_cast<std::size_t>(u + 1)] = 16.f + (b.y - 16.f) * fb;
-        const float ca = std::min(fa, 1.15f), cb = std::min(fb, 1.15f);
-        urow_[static_cast<std::size_t>(u / 2)] = 128.f + 0.5f * ((a.u - 128.f) * ca + (b.u - 128.f) * cb);
-        vrow_[static_cast<std::size_t>(u / 2)] = 128.f + 0.5f * ((a.v - 128.f) * ca + (b.v - 128.f) * cb);
+        const Pal& a = pal_[lab[u]];
+        const Pal& b = pal_[lab[u + 1]];
+        const int fa = sh[u] * gn[u], fb = sh[u + 1] * gn[u + 1];
+        yrow_[static_cast<std::size_t>(u)] = 16 + ((a.y * fa) >> 17);
+        yrow_[static_cast<std::size_t>(u + 1)] = 16 + ((b.y * fb) >> 17);
+        const int ca = std::min(fa, kChromaMax), cb = std::min(fb, kChromaMax);
+        urow_[static_cast<std::size_t>(u / 2)] = 128 + ((a.u * ca + b.u * cb) >> 18);
+        vrow_[static_cast<std::size_t>(u / 2)] = 128 + ((a.v * ca + b.v * cb) >> 18);
       }
       for (int u = 0; u < w_; ++u) {
+        if (lab[u] < kLabelObject0) continue;
         Stats& s = stats_[lab[u]];
         ++s.count;
         s.x0 = std::min(s.x0, u);
@@ -161,25 +167,24 @@ class CameraRenderer {
         box_blur(vrow_.data(), w_ / 2, std::max(1, blur_px / 2));
       }
       std::uint8_t* out = dst + static_cast<std::size_t>(v) * stride;
-      for (int u = 0; u < w_; u += 2) {
-        float y0 = yrow_[static_cast<std::size_t>(u)], y1 = yrow_[static_cast<std::size_t>(u + 1)];
-        float cu = urow_[static_cast<std::size_t>(u / 2)], cv = vrow_[static_cast<std::size_t>(u / 2)];
-        if (noisy) {
-          const std::uint64_t r1 = noise.next(), r2 = noise.next();
-          auto n4 = [nscale](std::uint64_t r, int sh4) {
-            const int s = static_cast<int>((r >> sh4) & 0xff) + static_cast<int>((r >> (sh4 + 8)) & 0xff) +
-                          static_cast<int>((r >> (sh4 + 16)) & 0xff) + static_cast<int>((r >> (sh4 + 24)) & 0xff);
-            return static_cast<float>(s - 510) * nscale;
+      if (noisy) {
+        for (int u = 0; u < w_; u += 2) {
+          const std::uint64_t r = noise.next();
+          auto n2 = [nk](std::uint64_t x, int sh2) {
+            return ((static_cast<int>((x >> sh2) & 0xff) + static_cast<int>((x >> (sh2 + 8)) & 0xff) - 255) * nk) >> 10;
           };
-          y0 += n4(r1, 0);
-          y1 += n4(r1, 32);
-          cu += n4(r2, 0) * 0.7f;
-          cv += n4(r2, 32) * 0.7f;
+          out[2 * u + 0] = to_byte(yrow_[static_cast<std::size_t>(u)] + n2(r, 0));
+          out[2 * u + 1] = to_byte(urow_[static_cast<std::size_t>(u / 2)] + n2(r, 16) * 3 / 4);
+          out[2 * u + 2] = to_byte(yrow_[static_cast<std::size_t>(u + 1)] + n2(r, 32));
+          out[2 * u + 3] = to_byte(vrow_[static_cast<std::size_t>(u / 2)] + n2(r, 48) * 3 / 4);
         }
-        out[2 * u + 0] = to_byte(y0);
-        out[2 * u + 1] = to_byte(cu);
-        out[2 * u + 2] = to_byte(y1);
-        out[2 * u + 3] = to_byte(cv);
+      } else {
+        for (int u = 0; u < w_; u += 2) {
+          out[2 * u + 0] = to_byte(yrow_[static_cast<std::size_t>(u)]);
+          out[2 * u + 1] = to_byte(urow_[static_cast<std::size_t>(u / 2)]);
+          out[2 * u + 2] = to_byte(yrow_[static_cast<std::size_t>(u + 1)]);
+          out[2 * u + 3] = to_byte(vrow_[static_cast<std::size_t>(u / 2)]);
+        }
       }
     }
   }
@@ -207,22 +212,20 @@ class CameraRenderer {
   }
 
  protected:
-  static std::uint8_t to_byte(float f) noexcept {
-    return static_cast<std::uint8_t>(std::clamp(f + 0.5f, 0.f, 255.f));
-  }
-  void box_blur(float* row, int n, int len) noexcept {
+  static std::uint8_t to_byte(int x) noexcept { return static_cast<std::uint8_t>(std::clamp(x, 0, 255)); }
+  void box_blur(int* row, int n, int len) noexcept {
     const int half = len / 2;
-    float acc = 0;
+    int acc = 0;
     int cnt = 0;
     // Running sum over [i-half, i+half], clamped at the borders.
     for (int i = 0; i <= std::min(half, n - 1); ++i) acc += row[i], ++cnt;
     for (int i = 0; i < n; ++i) {
-      tmp_[static_cast<std::size_t>(i)] = acc / static_cast<float>(cnt);
+      tmp_[static_cast<std::size_t>(i)] = acc / cnt;
       const int add = i + half + 1, sub = i - half;
       if (add < n) acc += row[add], ++cnt;
       if (sub >= 0) acc -= row[sub], --cnt;
     }
-    std::memcpy(row, tmp_.data(), static_cast<std::size_t>(n) * sizeof(float));
+    std::memcpy(row, tmp_.data(), static_cast<std::size_t>(n) * sizeof(int));
   }
 
   CameraModel model_;
@@ -231,9 +234,12 @@ class CameraRenderer {
   EffectsSpec fx_;
   std::uint64_t seed_ = 0;
   std::vector<std::uint8_t> label_, shade_;
-  std::vector<float> gain_;
-  std::vector<float> yrow_, urow_, vrow_, tmp_;
-  std::array<Yuv, kLabels> palette_{};
+  std::vector<std::uint16_t> gain_;  // 1024 = 1.0
+  std::vector<int> yrow_, urow_, vrow_, tmp_;
+  struct Pal {
+    int y, u, v;  // Y - 16, U - 128, V - 128
+  };
+  std::array<Pal, kLabels> pal_{};
   std::array<Stats, kLabels> stats_{};
   std::array<int, kMaxObjects> projected_{};  // per object: pixels covered ignoring occlusion
 };

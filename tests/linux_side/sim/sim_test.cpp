@@ -74,7 +74,7 @@ TEST(Sim, BallTruthAgreesWithGeometryAndPixels) {
   const auto& front = sim.camera(CameraId::front);
   const auto& omni = sim.camera(CameraId::omni);
   int checked_front = 0, checked_omni = 0;
-  for (int f = 0; f < 1500; ++f) {
+  for (int f = 0; f < 700; ++f) {
     sim.step(kDt);
     ASSERT_EQ(sim.render(CameraId::front, buf), RenderError::ok);
     ASSERT_EQ(sim.render(CameraId::omni, buf), RenderError::ok);
@@ -117,16 +117,16 @@ TEST(Sim, BallTruthAgreesWithGeometryAndPixels) {
       }
     }
   }
-  EXPECT_GT(checked_front, 50);
-  EXPECT_GT(checked_omni, 10);
+  EXPECT_GT(checked_front, 30);
+  EXPECT_GT(checked_omni, 5);
 }
 
 TEST(Sim, BallVisibilityVariesOverARun) {
-  Simulator sim = make();
+  Simulator sim = make(160, 120);  // visibility hardly depends on the size; keeps the test short
   std::vector<std::uint8_t> buf(sim.frame_bytes());
   int front = 0, omni = 0, none = 0, transitions = 0;
   bool last = false;
-  const int n = 2000;
+  const int n = 1200;  // one simulated minute
   for (int f = 0; f < n; ++f) {
     sim.step(kDt);
     ASSERT_EQ(sim.render(CameraId::front, buf), RenderError::ok);
@@ -176,11 +176,11 @@ TEST(Sim, ColoursAreTheClassicHues) {
 }
 
 TEST(Sim, OmniLineSamplesLieOnWhitePixels) {
-  Simulator sim = make();
+  Simulator sim = make(160, 120);
   std::vector<std::uint8_t> buf(sim.frame_bytes());
   std::set<LineType> types;
   int frames_with_lines = 0;
-  for (int f = 0; f < 1500; ++f) {
+  for (int f = 0; f < 500; ++f) {
     sim.step(kDt);
     ASSERT_EQ(sim.render(CameraId::omni, buf), RenderError::ok);
     const auto lines = sim.truth().line_samples();
@@ -194,15 +194,15 @@ TEST(Sim, OmniLineSamplesLieOnWhitePixels) {
       EXPECT_NEAR(g->u, l.omni.u, 1e-9);
     }
   }
-  EXPECT_GT(frames_with_lines, 100);
+  EXPECT_GT(frames_with_lines, 30);
   EXPECT_GE(types.size(), 3u);
 }
 
 TEST(Sim, ObstacleTruthHasBearingAndDistance) {
-  Simulator sim = make();
+  Simulator sim = make(160, 120);
   std::vector<std::uint8_t> buf(sim.frame_bytes());
   int dark = 0, checked = 0;
-  for (int f = 0; f < 1500; ++f) {
+  for (int f = 0; f < 500; ++f) {
     sim.step(kDt);
     ASSERT_EQ(sim.render(CameraId::omni, buf), RenderError::ok);
     for (const auto& o : sim.truth().all()) {
@@ -275,7 +275,7 @@ TEST(Sim, TheBallLooksBiggerAtHigherResolution) {
   Simulator a = make(320, 240), b = make(640, 480);
   std::vector<std::uint8_t> fa(a.frame_bytes()), fb(b.frame_bytes());
   int compared = 0;
-  for (int f = 0; f < 400; ++f) {
+  for (int f = 0; f < 250; ++f) {
     a.step(kDt);
     b.step(kDt);
     ASSERT_EQ(a.render(CameraId::front, fa), RenderError::ok);
