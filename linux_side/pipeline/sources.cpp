@@ -1,0 +1,234 @@
+// Synthetic, raw-recording and video-file frame sources, and the raw recorder (see sources.hpp).
+#include "linux_side/pipeline/sources.hpp"
+
+#include <opencv2/imgproc.hpp>
+#include <opencv2/videoio.hpp>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include "linux_side/sim/config.hpp"
+#include "linux_side/sim/simulator.hpp"
+
+namespace reflex::pipeline {
+
+namespace {
+
+capture::FrameFormat format_of(const CameraConfig& c) {
+  capture::FrameFormat f;
+  f.width = c.width;
+  f.height = c.height;
+  f.fps = c.fps;
+  f.format = vision::PixelFormat::yuyv;
+  return f;
+}
+
+class SyntheticSource final : public capture::FrameSource {
+ public:
+  SyntheticSource(sim::Simulator s, sim::CameraId cam, const CameraConfig& c, std::uint64_t seed)
+      : sim_(std::move(s)), cam_(cam), fmt_(format_of(c)), period_(c.period()), seed_(seed), name_(c.name) {}
+  capture::FrameFormat format() const override { return fmt_; }
+  Result<void> start() override { return {}; }
+  Result<capture::FrameMeta> next(std::span<std::uint8_t> dst, Duration) override {
+    if (n_ > 0) sim_.step(period_);
+    const auto e = sim_.render(cam_, dst);
+    if (e != sim::RenderError::ok) return fail(Errc::invalid_argument, std::string("synthetic render: ") + sim::to_string(e));
+    capture::FrameMeta m;
+    m.sequence = n_++;
+    m.capture_time = Clock::now();
+    m.bytes_used = static_cast<std::uint32_t>(fmt_.bytes());
+    return m;
+  }
+  void stop() override {}
+  bool self_paced() const override { return false; }
+  std::string describe() const override {
+    return "synthetic " + name_ + " " + std::to_string(fmt_.width) + "x" + std::to_string(fmt_.height) + " seed " +
+           std::to_string(seed_);
+  }
+
+ private:
+  sim::Simulator sim_;
+  sim::CameraId cam_;
+  capture::FrameFormat fmt_;
+  Duration period_;
+  std::uint64_t seed_;
+  std::string name_;
+  std::uint64_t n_ = 0;
+};
+
+class RawSource final : public capture::FrameSource {
+ public:
+  static Result<std::unique_ptr<RawSource>> open(const std::string& dir, const CameraConfig& c) {
+    std::unique_ptr<RawSource> s(new RawSource());
+    s->fmt_ = format_of(c);
+    s->loop_ = c.loop;
+    s->path_ = dir + "/" + c.name + ".yuyv";
+    const auto index = dir + "/" + c.name + ".index";
+    std::ifstream in(index);
+    if (!in) return fail(Errc::not_found, index + ": cannot open the recording index (record one with --record DIR)");
+    std::string magic;
+    int version = 0, w = 0, h = 0;
+    std::uint32_t fourcc = 0;
+    double fps = 0;
+    in >> magic >> version >> w >> h >> fourcc >> fps;
+    if (magic != "reflex-raw" || version != 1) return fail(Errc::parse, index + ":1: not a reflex-raw 1 index");
+    if (w != c.width || h != c.height)
+      return fail(Errc::size_mismatch, index + ": recorded at " + std::to_string(w) + "x" + std::to_string(h) +
+                                           ", camera '" + c.name + "' is configured " + std::to_string(c.width) + "x" +
+                                           std::to_string(c.height));
+    std::uint64_t seq = 0;
+    long long t = 0;
+    while (in >> seq >> t) ++s->frames_;
+    if (s->frames_ == 0) return fail(Errc::parse, index + ": no frames");
+    s->file_ = std::fopen(s->path_.c_str(), "rb");
+    if (!s->file_) return Unexpected<Error>{errno_error(Errc::not_found, s->path_)};
+    return s;
+  }
+  ~RawSource() override {
+    if (file_) std::fclose(file_);
+  }
+  capture::FrameFormat format() const override { return fmt_; }
+  Result<void> start() override { return {}; }
+  Result<capture::FrameMeta> next(std::span<std::uint8_t> dst, Duration) override {
+    if (pos_ == frames_) {
+      if (!loop_) return fail(Errc::not_found, path_ + ": end of recording");
+      pos_ = 0;
+      std::rewind(file_);
+    }
+    const auto b = fmt_.bytes();
+    if (dst.size() < b || std::fread(dst.data(), 1, b, file_) != b) return fail(Errc::io, path_ + ": short read");
+    ++pos_;
+    capture::FrameMeta m;
+    m.sequence = n_++;
+    m.capture_time = Clock::now();
+    m.bytes_used = static_cast<std::uint32_t>(b);
+    return m;
+  }
+  void stop() override {}
+  bool self_paced() const override { return false; }
+  std::string describe() const override { return "raw recording " + path_ + " (" + std::to_string(frames_) + " frames)"; }
+
+ private:
+  RawSource() = default;
+  capture::FrameFormat fmt_;
+  bool loop_ = true;
+  std::string path_;
+  std::FILE* file_ = nullptr;
+  std::uint64_t frames_ = 0, pos_ = 0, n_ = 0;
+};
+
+class VideoSource final : public capture::FrameSource {
+ public:
+  static Result<std::unique_ptr<VideoSource>> open(const std::string& path, const CameraConfig& c) {
+    std::unique_ptr<VideoSource> s(new VideoSource());
+    s->fmt_ = format_of(c);
+    s->loop_ = c.loop;
+    s->path_ = path;
+    if (!s->cap_.open(path)) return fail(Errc::not_found, path + ": OpenCV cannot open this video file");
+    return s;
+  }
+  capture::FrameFormat format() const override { return fmt_; }
+  Result<void> start() override { return {}; }
+  Result<capture::FrameMeta> next(std::span<std::uint8_t> dst, Duration) override {
+    if (!cap_.read(bgr_) || bgr_.empty()) {
+      if (!loop_ || n_ == 0) return fail(Errc::not_found, path_ + ": end of video");
+      cap_.set(cv::CAP_PROP_POS_FRAMES, 0);
+      if (!cap_.read(bgr_) || bgr_.empty()) return fail(Errc::io, path_ + ": cannot read after rewinding");
+    }
+    if (bgr_.cols != fmt_.width || bgr_.rows != fmt_.height) cv::resize(bgr_, bgr_, cv::Size(fmt_.width, fmt_.height));
+    cv::cvtColor(bgr_, yuv_, cv::COLOR_BGR2YUV);
+    if (dst.size() < fmt_.bytes()) return fail(Errc::invalid_argument, "destination too small");
+    // Pack YUV 4:4:4 into YUYV 4:2:2 (U and V averaged over each pixel pair).
+    for (int y = 0; y < fmt_.height; ++y) {
+      const auto* s = yuv_.ptr<std::uint8_t>(y);
+      auto* d = dst.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(fmt_.width) * 2;
+      for (int x = 0; x + 1 < fmt_.width; x += 2) {
+        d[0] = s[0];
+        d[1] = static_cast<std::uint8_t>((s[1] + s[4] + 1) / 2);
+        d[2] = s[3];
+        d[3] = static_cast<std::uint8_t>((s[2] + s[5] + 1) / 2);
+        s += 6;
+        d += 4;
+      }
+    }
+    capture::FrameMeta m;
+    m.sequence = n_++;
+    m.capture_time = Clock::now();
+    m.bytes_used = static_cast<std::uint32_t>(fmt_.bytes());
+    return m;
+  }
+  void stop() override {}
+  bool self_paced() const override { return false; }
+  std::string describe() const override { return "video " + path_; }
+
+ private:
+  VideoSource() = default;
+  capture::FrameFormat fmt_;
+  bool loop_ = true;
+  std::string path_;
+  cv::VideoCapture cap_;
+  cv::Mat bgr_, yuv_;
+  std::uint64_t n_ = 0;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<capture::FrameSource>> make_source(const RobotConfig& cfg, int camera) {
+  const auto& c = cfg.cameras[static_cast<std::size_t>(camera)];
+  switch (c.source) {
+    case SourceKind::synthetic: {
+      auto spec = sim::load_sim(cfg.sim.config);
+      if (!spec) return Unexpected<Error>{spec.error()};
+      if (cfg.sim.seed != 0) spec->seed = cfg.sim.seed;
+      auto s = sim::Simulator::load(*spec, cfg.sim.config, c.width, c.height);
+      if (!s) return Unexpected<Error>{s.error()};
+      const auto id = c.name == "omni" ? sim::CameraId::omni : sim::CameraId::front;
+      return std::unique_ptr<capture::FrameSource>(new SyntheticSource(std::move(*s), id, c, spec->seed));
+    }
+    case SourceKind::raw: {
+      auto s = RawSource::open(c.source_path, c);
+      if (!s) return Unexpected<Error>{s.error()};
+      return std::unique_ptr<capture::FrameSource>(std::move(*s));
+    }
+    case SourceKind::video: {
+      auto s = VideoSource::open(c.source_path, c);
+      if (!s) return Unexpected<Error>{s.error()};
+      return std::unique_ptr<capture::FrameSource>(std::move(*s));
+    }
+    case SourceKind::v4l2:
+      return fail(Errc::unsupported, "cameras." + c.name + ".source: v4l2 (" + c.source_path +
+                                         ") is not available in this build: use synthetic, raw or video");
+  }
+  return fail(Errc::invalid_argument, "unknown source");
+}
+
+Result<std::unique_ptr<RawRecorder>> RawRecorder::create(const std::string& dir, const std::string& camera,
+                                                         const capture::FrameFormat& f) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return fail(Errc::io, dir + ": cannot create the recording directory: " + ec.message());
+  std::unique_ptr<RawRecorder> r(new RawRecorder());
+  const auto fp = dir + "/" + camera + ".yuyv", ip = dir + "/" + camera + ".index";
+  r->frames_ = std::fopen(fp.c_str(), "wb");
+  r->index_ = std::fopen(ip.c_str(), "w");
+  if (!r->frames_ || !r->index_) return Unexpected<Error>{errno_error(Errc::io, "cannot write " + fp)};
+  std::fprintf(r->index_, "reflex-raw 1 %d %d %u %g\n", f.width, f.height, static_cast<unsigned>(f.format), f.fps);
+  return r;
+}
+
+RawRecorder::~RawRecorder() {
+  if (frames_) std::fclose(frames_);
+  if (index_) std::fclose(index_);
+}
+
+Result<void> RawRecorder::write(const std::uint8_t* data, std::size_t bytes, std::uint64_t seq, TimePoint t) {
+  if (std::fwrite(data, 1, bytes, frames_) != bytes) return Unexpected<Error>{errno_error(Errc::io, "raw recording")};
+  std::fprintf(index_, "%llu %lld\n", static_cast<unsigned long long>(seq),
+               static_cast<long long>(t.time_since_epoch().count()));
+  return {};
+}
+
+}  // namespace reflex::pipeline

@@ -1,0 +1,48 @@
+// The supervisor of reflex-vision: validates nothing itself (the config is already loaded),
+// refuses to start over a running instance, creates the shared memory (pipeline control region,
+// one frame pool per camera, the RTDB), starts every process of the architecture as a child
+// (fork + exec of this binary with --role), releases the cameras on a common start time,
+// collects the trace rings, writes the vision-health RTDB item, prints a live status line,
+// restarts soft processes that die (reclaiming their frame attachments), stops everything on
+// SIGINT/SIGTERM, --duration or the frame budget, prints the per-process table and removes its
+// shm. [non-rt] throughout: it is the one process that may allocate and log freely.
+#pragma once
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+#include "linux_side/pipeline/config.hpp"
+#include "linux_side/report/trace.hpp"
+#include "shared/error.hpp"
+
+namespace reflex::pipeline {
+
+struct RunOptions {
+  RobotConfig cfg;
+  std::string self_exe;                 // this binary (children are exec'd from it)
+  std::vector<std::string> child_args;  // how a child re-loads the same config (--config ..., overrides)
+  Duration duration{};                  // 0: until SIGINT/SIGTERM (or the frame budget)
+  std::uint64_t frame_budget = 0;       // capture stops after this many frames per camera (0: none)
+  std::string record_dir;               // capture processes also write raw recordings here
+  std::string trace_file;               // write the activation trace here (empty: none)
+  bool status_line = true;              // live status on stderr
+  bool print_table = true;              // per-process table at exit on stdout
+  bool display = false;                 // start the display process (also: cfg.display.enabled)
+};
+
+struct RunOutcome {
+  int exit_code = 0;
+  report::Trace trace;
+  nlohmann::json summary;               // per process counters, cameras, pools, restarts, rt status
+};
+
+/// [non-rt] Run the whole subsystem until it is told to stop. Returns an error before anything
+/// was started (another instance running, shm cannot be created, ...).
+Result<RunOutcome> run_supervisor(const RunOptions& opts);
+
+/// [non-rt] Set by SIGINT/SIGTERM in the supervisor (the handlers are installed by run_supervisor).
+void request_stop() noexcept;
+
+}  // namespace reflex::pipeline
