@@ -18,3 +18,8 @@ target_link_options(reflex_rtai PRIVATE "LINKER:--version-script=${CMAKE_CURRENT
 set_target_properties(reflex_rtai PROPERTIES VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
                                              LINK_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/exports.map)
 reflex_target(reflex_rtai)
+
+# Installed as libreflex_rtai.so + <prefix>/include/reflex-rtai/rtai_*.h (the pkg-config file that
+# points there comes with packaging).
+install(TARGETS reflex_rtai LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/reflex-rtai FILES_MATCHING PATTERN "rtai_*.h")

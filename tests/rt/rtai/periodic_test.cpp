@@ -77,6 +77,23 @@ TEST(RtaiPeriodic, SkipJumpsToTheNewestReleaseAndReportsTheMissedCount) {
   (void)catch_first;
 }
 
+TEST(RtaiPeriodic, PeriodicModeRoundsPeriodsToTheTimerTick) {
+  Task task;
+  ASSERT_NE(task.t, nullptr);
+  rt_set_periodic_mode();
+  const RTIME tick = start_rt_timer(static_cast<int>(nano2count(1'000'000)));
+  ASSERT_EQ(rt_task_make_periodic(task.t, rt_get_time() + tick, tick * 3 + tick / 3), 0);
+  const RTIME a = next_period();
+  rt_task_wait_period();
+  EXPECT_EQ(next_period() - a, 3 * tick);  // 3.33 ticks -> 3 ticks
+  stop_rt_timer();
+  rt_set_oneshot_mode();
+  ASSERT_EQ(rt_task_make_periodic(task.t, rt_get_time() + tick, tick * 3 + tick / 3), 0);
+  const RTIME b = next_period();
+  rt_task_wait_period();
+  EXPECT_EQ(next_period() - b, tick * 3 + tick / 3);  // oneshot: exact
+}
+
 TEST(RtaiPeriodic, WaitWithoutPeriodIsAnError) {
   Task task;
   ASSERT_NE(task.t, nullptr);

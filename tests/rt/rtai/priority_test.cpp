@@ -45,4 +45,30 @@ TEST(RtaiPriority, TasksReleasedTogetherRunHighestPriorityFirst) {
   EXPECT_EQ(std::string(trace), expected);
 }
 
+TEST(RtaiPriority, HardRealTimeMapsRtaiPriorityAndCpuMask) {
+  if (!rtai_test::fifo_permitted())
+    GTEST_SKIP() << "SCHED_FIFO is not permitted here (run as root or grant CAP_SYS_NICE / ulimit -r 99)";
+  int policy = -1, prio = -1, hard = -1, cpus = -1, policy_soft = -1;
+  std::thread([&] {
+    RT_TASK* t = rt_task_init_schmod(0, 7, 0, 0, SCHED_OTHER, 0x1);
+    rt_make_hard_real_time();
+    hard = rt_is_hard_real_time(t);
+    sched_param sp{};
+    pthread_getschedparam(pthread_self(), &policy, &sp);
+    prio = sp.sched_priority;
+    cpu_set_t set;
+    CPU_ZERO(&set);
+    pthread_getaffinity_np(pthread_self(), sizeof set, &set);
+    cpus = CPU_COUNT(&set) == 1 && CPU_ISSET(0, &set) ? 1 : 0;
+    rt_make_soft_real_time();  // back to the policy given at init
+    pthread_getschedparam(pthread_self(), &policy_soft, &sp);
+    rt_task_delete(t);
+  }).join();
+  EXPECT_EQ(hard, 1);
+  EXPECT_EQ(policy, SCHED_FIFO);
+  EXPECT_EQ(prio, 99 - 7);  // RTAI 0 is the highest: Linux priority 99 - prio
+  EXPECT_EQ(cpus, 1);       // cpus_allowed 0x1: CPU 0 only
+  EXPECT_EQ(policy_soft, SCHED_OTHER);
+}
+
 }  // namespace

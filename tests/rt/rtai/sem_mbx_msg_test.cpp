@@ -149,6 +149,25 @@ TEST(RtaiMbx, BlockingSendLargerThanTheBufferStreamsThrough) {
   rt_mbx_delete(m);
 }
 
+TEST(RtaiMbx, DeleteReleasesABlockedReceiverWithItsBytesNotReceived) {
+  MBX* m = rt_mbx_init(nam2num("M3"), 4);
+  ASSERT_NE(m, nullptr);
+  ASSERT_EQ(rt_mbx_send(m, const_cast<char*>("abc"), 3), 0);
+  int rc = 0;
+  char buf[8] = {};
+  std::thread rx([&] { rc = rt_mbx_receive(m, buf, 8); });  // takes "abc", then waits for 5 more
+  // 4 more bytes fit only once the receiver has taken "abc" (so it is blocked for 5 more).
+  ASSERT_TRUE(eventually([&] { return rt_mbx_send_if(m, const_cast<char*>("wxyz"), 4) == 0; }));
+  EXPECT_EQ(rt_mbx_delete(m), 0);  // before or after the receiver took "wxyz": it must return either way
+  rx.join();
+  EXPECT_TRUE(rc == 5 || rc == 1) << rc;  // bytes not received
+  EXPECT_EQ(std::string(buf, 3), "abc");
+  if (rc == 1) {
+    EXPECT_EQ(std::string(buf, 7), "abcwxyz");
+  }
+  EXPECT_EQ(rt_mbx_send(m, buf, 1), RTE_OBJINV);
+}
+
 TEST(RtaiMsg, SendReceiveRpcReturnBetweenThreads) {
   RT_TASK* me = rt_task_init_schmod(nam2num("SRV"), 10, 0, 0, SCHED_OTHER, 0xFF);
   ASSERT_NE(me, nullptr);
