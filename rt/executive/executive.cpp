@@ -46,6 +46,7 @@ struct Task {
   std::optional<SpscRing<TraceRecord>> consumer;  // used by try_pop_trace only
   std::optional<LatestCell<TaskStats>> cell;
   TimePoint last_start{};
+  std::uint64_t event_base = 0;                    // event counter when the thread became ready
   TaskStats stats;                                 // thread-local working copy, published to cell
   std::thread thread;
   std::optional<Error> thread_error;               // set by the thread before it counts down `ready`
@@ -255,6 +256,8 @@ void Executive::Impl::thread_main(Task& t) {
     rt::prefault_stack(64 * 1024);
   }
   header()->tasks[t.slot].best_effort = t.best_effort ? 1 : 0;
+  // Events count from here: a signal made after start() returns is never missed.
+  if (t.event) t.event_base = t.event->current();
   ready->count_down();
   // Acquire pairs with start()'s release store.
   std::uint32_t g;
@@ -321,7 +324,7 @@ void Executive::Impl::run_event(Task& t) {
   // are not activations.
   constexpr Duration kStopPoll = std::chrono::milliseconds(50);
   const bool has_watchdog = t.cfg.watchdog > Duration::zero();
-  std::uint64_t last = t.event->current();
+  std::uint64_t last = t.event_base;
   TimePoint watchdog_at = origin + (has_watchdog ? t.cfg.watchdog : Duration::zero());
   std::uint64_t index = 0;
   while (!stop.load(std::memory_order_relaxed)) {
