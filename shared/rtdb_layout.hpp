@@ -136,7 +136,7 @@ enum class ReadStatus : std::uint8_t { ok, empty, retry };
 /// [rt-safe] Publish (time, bytes) as the next write of the item. Never waits for readers.
 /// One producer per item (the caller's contract); the cell is claimed with a CAS from even to odd
 /// so that a second concurrent writer gets `busy` instead of corrupting it. Per cell the protocol
-/// is SeqCellRaw::write's (Boehm 2012).
+/// is SeqCellRaw::write's (Boehm 2012), including its TSan variant (detail::kSeqWord*).
 inline WriteStatus write_item(const ItemRef& it, TimePoint t, const void* src, std::size_t n,
                               std::int32_t pid) noexcept {
   ItemHeader& h = *it.header;
@@ -150,21 +150,21 @@ inline WriteStatus write_item(const ItemRef& it, TimePoint t, const void* src, s
     return WriteStatus::busy;
   // Release fence: the odd seq is visible no later than any payload word below (pairs with the
   // reader's acquire fence before its second seq load).
-  std::atomic_thread_fence(std::memory_order_release);
+  detail::seq_fence_release();
   auto* d = c.data();
-  d[0].store(static_cast<std::uint64_t>(t.time_since_epoch().count()), std::memory_order_relaxed);
-  d[1].store(w + 1, std::memory_order_relaxed);
+  d[0].store(static_cast<std::uint64_t>(t.time_since_epoch().count()), detail::kSeqWordStore);
+  d[1].store(w + 1, detail::kSeqWordStore);
   const auto* b = static_cast<const std::byte*>(src);
   std::size_t i = 0;
   for (; (i + 1) * 8 <= n; ++i) {
     std::uint64_t x;
     std::memcpy(&x, b + i * 8, 8);
-    d[kStampWords + i].store(x, std::memory_order_relaxed);
+    d[kStampWords + i].store(x, detail::kSeqWordStore);
   }
   if (i * 8 < n) {
     std::uint64_t x = 0;
     std::memcpy(&x, b + i * 8, n - i * 8);
-    d[kStampWords + i].store(x, std::memory_order_relaxed);
+    d[kStampWords + i].store(x, detail::kSeqWordStore);
   }
   // Release store: payload before the even seq (pairs with the reader's first acquire seq load).
   c.seq.store(s + 2, std::memory_order_release);
@@ -184,21 +184,21 @@ inline ReadStatus try_read_item(const ItemRef& it, TimePoint& t, void* dst, std:
   const std::uint64_t s1 = c.seq.load(std::memory_order_acquire);  // pairs with the writer's final seq release
   if (s1 & 1u) return ReadStatus::retry;  // the writer lapped us (two writes since our load of latest)
   const auto* d = c.data();
-  const std::uint64_t w0 = d[0].load(std::memory_order_relaxed);
-  const std::uint64_t w1 = d[1].load(std::memory_order_relaxed);
+  const std::uint64_t w0 = d[0].load(detail::kSeqWordLoad);
+  const std::uint64_t w1 = d[1].load(detail::kSeqWordLoad);
   auto* b = static_cast<std::byte*>(dst);
   std::size_t i = 0;
   for (; (i + 1) * 8 <= n; ++i) {
-    const std::uint64_t x = d[kStampWords + i].load(std::memory_order_relaxed);
+    const std::uint64_t x = d[kStampWords + i].load(detail::kSeqWordLoad);
     std::memcpy(b + i * 8, &x, 8);
   }
   if (i * 8 < n) {
-    const std::uint64_t x = d[kStampWords + i].load(std::memory_order_relaxed);
+    const std::uint64_t x = d[kStampWords + i].load(detail::kSeqWordLoad);
     std::memcpy(b + i * 8, &x, n - i * 8);
   }
   // Acquire fence: the payload loads happen before the seq re-load (pairs with the writer's
   // release fence after it made seq odd).
-  std::atomic_thread_fence(std::memory_order_acquire);
+  detail::seq_fence_acquire();
   if (c.seq.load(std::memory_order_relaxed) != s1) return ReadStatus::retry;
   t = TimePoint(Duration(static_cast<Duration::rep>(w0)));
   version = w1;
