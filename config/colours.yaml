@@ -5,9 +5,12 @@
 version: 1
 allow_overlap: false
 classes:
-  ball:     { y: [40, 230], m: [60, 182], p: [105, 145] }
-  field:    { y: [40, 180], m: [25, 110], p: [215, 265] }
-  line:     { y: [190, 255], m: [0, 20], p: [0, 360] }
-  blue:     { y: [25, 160], m: [40, 182], p: [310, 355] }
-  yellow:   { y: [120, 255], m: [50, 182], p: [148, 175] }
-  obstacle: { y: [0, 60], m: [0, 20], p: [0, 360] }
+  # Calibrated for the synthetic field's palette (BT.601 studio range): ball Y 132 M 101 P 132,
+  # carpet Y 94 M 44 P 239, lines Y 218 M 0, blue Y 70 M 69 P 337, yellow Y 184 M 91 P 164,
+  # robots Y 38 M 1; shading, illumination gradient and vignetting scale Y - 16 and M by 0.4..1.15.
+  ball:     { y: [30, 230], m: [28, 182], p: [110, 148] }
+  field:    { y: [30, 170], m: [14, 110], p: [205, 275] }
+  line:     { y: [140, 255], m: [0, 8], p: [0, 360] }
+  blue:     { y: [20, 170], m: [28, 182], p: [300, 5] }
+  yellow:   { y: [80, 255], m: [35, 182], p: [152, 185] }
+  obstacle: { y: [0, 75], m: [0, 12], p: [0, 360] }

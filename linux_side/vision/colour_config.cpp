@@ -230,12 +230,12 @@ ColourConfig default_colour_config() {
   ColourConfig c;
   c.source = "<built-in colours>";
   auto add = [&](ColourClass k, YmpRange r, ClassMask ov = 0) { c.classes.push_back(ColourClassConfig{k, r, ov, 0}); };
-  add(ColourClass::ball, {40, 230, 60, 182, 105, 145});
-  add(ColourClass::field, {40, 180, 25, 110, 215, 265});
-  add(ColourClass::line, {190, 255, 0, 20, 0, 360});
-  add(ColourClass::blue, {25, 160, 40, 182, 310, 355});
-  add(ColourClass::yellow, {120, 255, 50, 182, 148, 175});
-  add(ColourClass::obstacle, {0, 60, 0, 20, 0, 360});
+  add(ColourClass::ball, {30, 230, 28, 182, 110, 148});
+  add(ColourClass::field, {30, 170, 14, 110, 205, 275});
+  add(ColourClass::line, {140, 255, 0, 8, 0, 360});
+  add(ColourClass::blue, {20, 170, 28, 182, 300, 5});
+  add(ColourClass::yellow, {80, 255, 35, 182, 152, 185});
+  add(ColourClass::obstacle, {0, 75, 0, 12, 0, 360});
   return c;
 }
 

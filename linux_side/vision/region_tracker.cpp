@@ -41,10 +41,14 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.min_aspect = 0.4f;
     p.max_aspect = 2.5f;
     p.min_fill = 0.45f;
-    // The ball lies on the carpet: most of what surrounds it is field or line. Robots and the
-    // image edge may hide part of it, so half suffices.
-    p.surround = grass;
-    p.min_surround = 0.5f;
+    // The ball lies on the carpet: most of what surrounds it is field or line.
+    // A ball next to a robot is normal (dribbling), and so is one in a goal; an orange mark on a
+    // robot is black all round. So robots and goals are acceptable surroundings, but some carpet
+    // must be there too (a tenth: a far ball on the carpet's edge has the hall floor above it).
+    p.surround = static_cast<ClassMask>(grass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow));
+    p.min_surround = 0.6f;
+    p.must_surround = grass;
+    p.min_must = 0.1f;
     p.anchor = RegionParams::Anchor::centroid;
     p.anchor_height_m = 0.11f;  // ball radius (FIFA size 5)
     return true;
@@ -76,7 +80,8 @@ struct RegionTracker::Region {
   std::uint32_t area = 0;
   std::int64_t sx = 0, sy = 0;
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
-  std::uint32_t border = 0, border_ok = 0;  // outside neighbours / those in `surround`
+  std::uint32_t border = 0, border_known = 0, border_ok = 0;  // outside samples / classified / in `surround`
+  std::uint32_t border_must = 0;                              // in `must_surround`
   std::uint32_t below = 0, below_ok = 0;    // lower-border neighbours / those in `touch_below`
   std::uint32_t reads = 0;
 };
@@ -117,7 +122,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
   q[tail++] = seed;
   r.x0 = r.x1 = sx0;
   r.y0 = r.y1 = sy0;
-  const ClassMask sur = params_.surround, below = params_.touch_below;
+  const ClassMask sur = params_.surround, below = params_.touch_below, must = params_.must_surround;
   while (head < tail) {
     const std::int32_t idx = q[head++];
     const int x = idx % w_, y = idx / w_;
@@ -138,7 +143,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
       if (m & want) {
         vis[n] = ep;
         q[tail++] = n;  // each pixel enters once (marked on push): tail <= w*h
-      } else if (sur || below) {
+      } else if (sur || below || must) {
         // Judge the surroundings a few pixels further out: the ring next to a region has blended
         // chroma (4:2:2 subsampling, lens blur) and belongs to neither colour.
         const int ox = nx[k] + kSurroundGap * (nx[k] - x), oy = ny[k] + kSurroundGap * (ny[k] - y);
@@ -147,7 +152,9 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
         const ClassMask o = pixel_mask(*table_, f.row(oy), ox);
         if (o & want) continue;  // the region again (a concavity): neither in nor out
         ++r.border;
+        if (o) ++r.border_known;
         if (o & sur) ++r.border_ok;
+        if (o & must) ++r.border_must;
         if (k == 3) {
           ++r.below;
           if (o & below) ++r.below_ok;
@@ -163,13 +170,18 @@ bool RegionTracker::validate(const Region& r, float& confidence) const noexcept 
   if (r.area < p.min_area || r.area > p.max_area) return false;
   const float bw = static_cast<float>(r.x1 - r.x0 + 1), bh = static_cast<float>(r.y1 - r.y0 + 1);
   const float aspect = bh / bw;
-  if (aspect < p.min_aspect || aspect > p.max_aspect) return false;
+  // A region cut by the image edge has lost its shape: its aspect says nothing.
+  const bool cut = r.x0 == 0 || r.y0 == 0 || r.x1 == w_ - 1 || r.y1 == h_ - 1;
+  if (!cut && (aspect < p.min_aspect || aspect > p.max_aspect)) return false;
   const float fill = static_cast<float>(r.area) / (bw * bh);
   if (fill < p.min_fill) return false;
   float sur = 1.f, bel = 1.f;
   if (p.surround) {
-    sur = r.border ? static_cast<float>(r.border_ok) / static_cast<float>(r.border) : 0.f;
+    // Of the classified surroundings, the share in `surround`; unclassified ones (the hall floor
+    // beyond the carpet, shadows) neither help nor hurt, but some `surround` must be there.
+    sur = r.border_known ? static_cast<float>(r.border_ok) / static_cast<float>(r.border_known) : 0.f;
     if (sur < p.min_surround) return false;
+    if (static_cast<float>(r.border_must) < p.min_must * static_cast<float>(r.border)) return false;
   }
   if (p.touch_below) {
     bel = r.below ? static_cast<float>(r.below_ok) / static_cast<float>(r.below) : 0.f;

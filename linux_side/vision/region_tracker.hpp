@@ -26,7 +26,9 @@ struct RegionParams {
   float min_aspect = 0, max_aspect = 1e9f;  // bbox height / width
   float min_fill = 0;                       // area / bbox area
   ClassMask surround = 0;                   // colours expected around the region
-  float min_surround = 0;                   // fraction of the region's outside neighbours in `surround`
+  float min_surround = 0;                   // share of the classified surroundings in `surround`
+  ClassMask must_surround = 0;              // colours that must be among the surroundings...
+  float min_must = 0;                       // ...with at least this share of all of them
   ClassMask touch_below = 0;                // colours expected just below the region (goal on the field)
   float min_touch_below = 0;                // fraction of the region's lower-border neighbours in it
   /// Where the ground position is taken: at the centroid projected to `anchor_height_m` (ball:
