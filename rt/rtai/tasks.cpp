@@ -143,9 +143,10 @@ TaskSlot* self_or_implicit() noexcept {
   Layout* l = layout();
   if (!l) return nullptr;
   // An implicit task queues with the thread's Linux priority translated to RTAI's scale.
-  int policy = SCHED_OTHER;
+  // Ask the kernel (pthread_getschedparam may answer from glibc's cache).
+  const int policy = ::sched_getscheduler(0);
   sched_param sp{};
-  pthread_getschedparam(pthread_self(), &policy, &sp);
+  ::sched_getparam(0, &sp);
   const int prio = (policy == SCHED_FIFO || policy == SCHED_RR) ? 99 - sp.sched_priority : RT_SCHED_LINUX_PRIORITY;
   TaskSlot* t = nullptr;
   try {

@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "rtai_sem.h"
 #include "rtai_test_env.hpp"
 
 namespace {
@@ -69,6 +70,49 @@ TEST(RtaiPriority, HardRealTimeMapsRtaiPriorityAndCpuMask) {
   EXPECT_EQ(prio, 99 - 7);  // RTAI 0 is the highest: Linux priority 99 - prio
   EXPECT_EQ(cpus, 1);       // cpus_allowed 0x1: CPU 0 only
   EXPECT_EQ(policy_soft, SCHED_OTHER);
+}
+
+// The kernel's view (pthread_getschedparam may answer from glibc's cache; the owner's priority is
+// changed by the waiter through the owner's tid).
+int linux_priority_now() {
+  sched_param sp{};
+  sched_getparam(0, &sp);
+  return sp.sched_priority;
+}
+
+TEST(RtaiPriority, ResourceSemaphoreOwnerInheritsTheWaitersPriority) {
+  if (!rtai_test::fifo_permitted())
+    GTEST_SKIP() << "SCHED_FIFO is not permitted here (run as root or grant CAP_SYS_NICE / ulimit -r 99)";
+  SEM* res = rt_typed_sem_init(nam2num("PIRES"), 1, RES_SEM);
+  ASSERT_NE(res, nullptr);
+  std::atomic<int> phase{0};
+  int before = 0, during = 0, after = 0, high_rc = -1;
+  std::thread low([&] {
+    rt_task_init_schmod(0, 30, 0, 0, SCHED_FIFO, 0xFF);  // Linux 69
+    rt_sem_wait(res);
+    before = linux_priority_now();
+    phase.store(1);
+    while (rt_sem_count(res) != -1) sched_yield();  // the high task is queued on it
+    during = linux_priority_now();
+    rt_sem_signal(res);
+    after = linux_priority_now();
+    rt_task_delete(rt_whoami());
+  });
+  std::thread high([&] {
+    rt_task_init_schmod(0, 10, 0, 0, SCHED_FIFO, 0xFF);  // Linux 89
+    while (phase.load() == 0) sched_yield();
+    high_rc = rt_sem_wait(res);
+    rt_sem_signal(res);
+    rt_task_delete(rt_whoami());
+  });
+  low.join();
+  high.join();
+  EXPECT_EQ(before, 99 - 30);
+  EXPECT_EQ(during, 99 - 10);  // inherited while the more urgent task waits
+  EXPECT_EQ(after, 99 - 30);   // and given back on release
+  EXPECT_GE(high_rc, 0);
+  EXPECT_LT(high_rc, RTE_LOWERR);
+  rt_sem_delete(res);
 }
 
 }  // namespace
