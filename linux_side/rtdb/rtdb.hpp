@@ -132,6 +132,9 @@ class Rtdb {
   /// (CAMBADA's scheme: no clock synchronisation between robots). Only shared items of other agents.
   Expected<void, DbError> write_remote(int agent, int id, const void* data, std::size_t n,
                                        Duration age_at_sender) noexcept;
+  Expected<void, DbError> write_remote(int agent, int id, std::span<const std::byte> b, Duration age_at_sender) noexcept {
+    return write_remote(agent, id, b.data(), b.size(), age_at_sender);
+  }
 
   /// [rt-safe] This process's agent number.
   int self() const noexcept;
