@@ -61,7 +61,13 @@ int DB_get(int agent, int id, void* value) {
 
 int Whoami(void) {
   if (g_ptr) return g_ptr->self();
-  return -1;
+  // Before DB_init (CAMBADA code may ask first): resolve $AGENT against the default config.
+  auto path = reflex::rtdb::default_config_path();
+  if (!path) return -1;
+  auto cfg = reflex::rtdb::load_config(*path, reflex::rtdb::TypeRegistry::builtin());
+  if (!cfg) return -1;
+  auto self = reflex::rtdb::Rtdb::resolve_agent(*cfg);
+  return self ? *self : -1;
 }
 
 int DB_comm_put(int agent, int id, int size, const void* value, int life) {

@@ -29,8 +29,8 @@ int DB_put(int id, const void *value);
  * not initialised, unknown agent or item, never written, or a write kept overlapping. */
 int DB_get(int agent, int id, void *value);
 
-/* [rt-safe] This process's agent number (index in AGENTS), or -1 before DB_init succeeded and no
- * $AGENT resolves against the config. */
+/* This process's agent number (index in AGENTS). [rt-safe] after DB_init; before it [non-rt]:
+ * $AGENT (name or number) resolved against the default config. -1 if that does not resolve. */
 int Whoami(void);
 
 /* [non-rt] CAMBADA's comm entry point: store a team-mate's item received from the network, whose

@@ -12,7 +12,10 @@ int reflex_c_round_trip(int ball_id, int lines_id, int mate, int base, int base_
   ReflexFieldLines lines;
   int age;
   int state = 0;
+  const int self = Whoami();
+  if (self < 0) return 18;
   if (DB_init() != 0) return 1;
+  if (Whoami() != self) return 19;
   if (DB_init() != 0) return 2; /* idempotent */
   memset(&b, 0, sizeof b);
   b.frame_seq = 99;
@@ -38,6 +41,6 @@ int reflex_c_round_trip(int ball_id, int lines_id, int mate, int base, int base_
   if (DB_get(base, base_item, &state) != -1) return 15;
   DB_free();
   if (DB_get(Whoami(), ball_id, &out) != -1) return 16; /* after DB_free */
-  if (Whoami() != -1) return 17;
+  if (Whoami() != self) return 17; /* from $AGENT and the config, without DB_init */
   return 0;
 }
