@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "rt/periodic.hpp"
+#include "rtai_lxrt.h"
 #include "rt/sched.hpp"
 
 namespace reflex::latency {
@@ -100,12 +101,28 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
     threads.emplace_back([&, i] {
       auto& t = res.threads[i];
       auto& lv = live[i];
+      RT_TASK* rtai_task = nullptr;
+      if (o.api == "rtai") {
+        // RTAI priority 0 is the highest: Linux FIFO priority p is RTAI 99 - p.
+        const int mask = t.cpu >= 0 ? (1 << t.cpu) : 0xFF;
+        rtai_task = rt_task_init_schmod(0, o.priority > 0 ? 99 - o.priority : 99, 0, 0,
+                                        o.priority > 0 ? SCHED_FIFO : SCHED_OTHER, mask);
+        if (!rtai_task) errors[i] = Error{Errc::permission_denied, "rt_task_init_schmod failed (see its message above)"};
+        else if (o.priority > 0) rt_make_hard_real_time();
+      }
       rt::RtSetup s;
       s.priority = o.priority;
       if (t.cpu >= 0) s.cpus = {t.cpu};
       s.lock_memory = false;  // process-wide, done by Hygiene::enter
       s.strict = o.strict;
+      if (rtai_task) s.priority = 0;  // already done by the RTAI layer; apply() only reports
       auto st = rt::apply(s);
+      if (st && rtai_task && o.priority > 0) {
+        sched_param sp{};
+        int pol = 0;
+        pthread_getschedparam(pthread_self(), &pol, &sp);
+        if (pol != SCHED_FIFO) st->warnings.push_back("rt_make_hard_real_time did not get SCHED_FIFO (see its message above)");
+      }
       if (!st) {
         errors[i] = st.error();
       } else {
@@ -117,24 +134,17 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
       ready.count_down();
       std::uint32_t g;
       while ((g = go.load(std::memory_order_acquire)) == 0) go.wait(0, std::memory_order_acquire);
-      if (g != 1) return;
-      // ---- measuring loop: no allocation, no lock, no log from here ----
-      const Duration interval = std::chrono::microseconds(t.summary.interval_us);
-      rt::PeriodicTimer timer(TimePoint(Duration(origin_ns.load(std::memory_order_relaxed))) + interval, interval,
-                              rt::OverrunPolicy::catch_up);
+      if (g != 1) {
+        if (rtai_task) rt_task_delete(rtai_task);
+        return;
+      }
       const auto hmax = static_cast<std::uint64_t>(o.histogram_us);
       long long sum = 0;
       long mn = 0, mx = 0;
       unsigned long cycles = 0;
-      while (!halt.load(std::memory_order_relaxed) && (o.loops == 0 || cycles < o.loops)) {
-        const rt::WaitResult w = timer.wait_next();
-        const TimePoint body = monotonic_now();  // the task body starts here
-        const Duration lat = body - w.release;
+      // One sample: latency in ns as the task body sees it (no allocation: fixed arrays only).
+      auto record = [&](Duration lat) {
         const long us = static_cast<long>(lat.count() / 1000);
-        const auto ovh = body - w.woke;
-        t.overhead.add(ovh);
-        const auto ob = static_cast<std::size_t>(std::max<std::int64_t>(0, ovh.count()) / 10);
-        if (ob < t.overhead_hist.size()) ++t.overhead_hist[ob];
         if (cycles == 0 || us < mn) mn = us;
         if (cycles == 0 || us > mx) mx = us;
         sum += us;
@@ -145,13 +155,45 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
           ++t.overflow_count;
         }
         ++cycles;
-        // cyclictest: after a late wake-up, the next sleep is for a release still in the future.
-        t.overruns += timer.skip_passed(monotonic_now());
         lv.cycles.store(cycles, std::memory_order_relaxed);
         lv.act.store(us, std::memory_order_relaxed);
         lv.min.store(mn, std::memory_order_relaxed);
         lv.max.store(mx, std::memory_order_relaxed);
         lv.sum.store(sum, std::memory_order_relaxed);
+      };
+      if (rtai_task != nullptr) {
+        // ---- RTAI API loop: the task's own periodic timer, RTAI counts (TSC ticks) ----
+        const RTIME period = nano2count(static_cast<RTIME>(t.summary.interval_us) * 1000);
+        const RTIME start = nano2count(origin_ns.load(std::memory_order_relaxed) - rt_get_time_ns()) + rt_get_time() + period;
+        rt_task_make_periodic(rtai_task, start, period);
+        rt_task_set_overrun_policy(rtai_task, RT_OVERRUN_SKIP);
+        while (!halt.load(std::memory_order_relaxed) && (o.loops == 0 || cycles < o.loops)) {
+          const RTIME release = next_period();
+          unsigned long missed = 0;
+          rt_task_wait_period_overruns(&missed);
+          const RTIME now = rt_get_time();  // the task body starts here
+          RTIME rel = release;
+          if (missed > 1) rel += static_cast<RTIME>(missed - 1) * period;  // skip: released for the newest passed one
+          t.overruns += missed > 1 ? missed - 1 : 0;
+          record(Duration(count2nano(now - rel)));
+        }
+        rt_task_delete(rtai_task);
+      } else {
+      // ---- measuring loop: no allocation, no lock, no log from here ----
+      const Duration interval = std::chrono::microseconds(t.summary.interval_us);
+      rt::PeriodicTimer timer(TimePoint(Duration(origin_ns.load(std::memory_order_relaxed))) + interval, interval,
+                              rt::OverrunPolicy::catch_up);
+      while (!halt.load(std::memory_order_relaxed) && (o.loops == 0 || cycles < o.loops)) {
+        const rt::WaitResult w = timer.wait_next();
+        const TimePoint body = monotonic_now();  // the task body starts here
+        const auto ovh = body - w.woke;
+        t.overhead.add(ovh);
+        const auto ob = static_cast<std::size_t>(std::max<std::int64_t>(0, ovh.count()) / 10);
+        if (ob < t.overhead_hist.size()) ++t.overhead_hist[ob];
+        record(body - w.release);
+        // cyclictest: after a late wake-up, the next sleep is for a release still in the future.
+        t.overruns += timer.skip_passed(monotonic_now());
+      }
       }
       // ---- end of the measuring loop ----
       // cyclictest: the first thread to reach -l loops ends the whole run.
@@ -164,6 +206,10 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
       t.avg_exact_us = cycles ? static_cast<double>(sum) / static_cast<double>(cycles) : 0.0;
       lv.done.store(true, std::memory_order_release);
     });
+  }
+  if (o.api == "rtai") {
+    rt_set_oneshot_mode();
+    start_rt_timer(0);
   }
   ready.count_down();
   ready.wait();

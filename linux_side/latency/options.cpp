@@ -110,6 +110,8 @@ Result<Options> parse_options(const std::vector<std::string>& args_in) {
   app.add_option("--load-cpus", load_cpus, "CPUSET for the stressor (default: the CPUs not measured)");
   app.add_option("--load-tool", o.load_tool, "auto (stress-ng if installed), stress-ng or builtin")
       ->check(CLI::IsMember({"auto", "stress-ng", "builtin"}));
+  app.add_option("--api", o.api, "core: rt::PeriodicTimer (measures the layer overhead); rtai: rt_task_make_periodic/rt_task_wait_period")
+      ->check(CLI::IsMember({"core", "rtai"}));
   app.add_option("--plot", o.plot_file, "write an OSADL-style latency plot (PNG, log counts) to FILE");
   try {
     // CLI11's vector overload takes the arguments in reverse order.

@@ -31,6 +31,8 @@ struct Options {
   std::vector<int> load_cpus;            // --load-cpus CPUSET: where the stressor runs (default: CPUs not measured)
   std::string load_tool = "auto";        // --load-tool auto|stress-ng|builtin
   std::string plot_file;                 // --plot FILE.png: OSADL-style latency plot (log counts)
+  std::string api = "core";              // --api core|rtai: measuring threads on rt/periodic (and
+                                         //   its wake-up stamp) or on the RTAI API (rt_task_wait_period)
   std::string cmdline;                   // as given, for the JSON
 };
 

@@ -76,6 +76,11 @@ TEST(LatencyOptions, OptionalArgumentsAndLongForms) {
   EXPECT_EQ(l->load, "cpu,vm");
   EXPECT_EQ(l->plot_file, "p.png");
   EXPECT_TRUE(l->strict);
+  auto api = parse({"--api=rtai"});
+  ASSERT_TRUE(api);
+  EXPECT_EQ(api->api, "rtai");
+  EXPECT_EQ(parse({})->api, "core");
+  EXPECT_FALSE(parse({"--api=posix"}));
   EXPECT_EQ(*parse_cpuset("3-5,0"), (std::vector<int>{3, 4, 5, 0}));
   EXPECT_EQ(*parse_duration("1h"), std::chrono::hours(1));
   EXPECT_EQ(*parse_duration("2d"), std::chrono::hours(48));
@@ -243,4 +248,17 @@ TEST(LatencyJson, CyclictestKeysPlusReflex) {
   }
   EXPECT_TRUE(j["reflex"].contains("best_effort"));
   EXPECT_TRUE(j["reflex"]["rt"].contains("cpu_dma_latency_held"));
+}
+
+TEST(LatencyRtaiApi, MeasuresThroughRtTaskWaitPeriod) {
+  int rc = -1;
+  const std::string out = run_cmd(std::string(REFLEX_LATENCY_BIN) + " --api=rtai -l 60 -i 1000 -q -t 2", &rc);
+  ASSERT_EQ(rc, 0) << out;
+  auto p = parse_cyclictest_output(out);
+  ASSERT_TRUE(p) << p.error().message;
+  ASSERT_EQ(p->threads.size(), 2u);
+  EXPECT_EQ(p->threads[0].cycles, 60u);
+  EXPECT_EQ(p->threads[1].interval_us, 1500);
+  EXPECT_LE(p->threads[0].min_us, p->threads[0].max_us);
+  EXPECT_GE(p->threads[0].min_us, 0);
 }
