@@ -3,7 +3,8 @@
 # load, alternating rounds so slow drifts of this noisy VM hit both tools alike. Both are run with
 # -q -h and their histograms summed over the rounds; median and p99 come from the summed 1-us
 # histograms by the same rule for both. Target: reflex/cyclictest within 10% for median and p99.
-# Also reports reflex-latency's own overhead (kernel wake-up -> task body).
+# Also reports reflex-latency's own overhead (kernel wake-up -> task body), and the same run through
+# the RTAI API (--api=rtai: rt_task_wait_period) against the core layer.
 #   tests/bench/latency/run.sh BUILD_DIR [seconds-per-round] [rounds]
 # Results: BUILD_DIR/bench/latency/{results.json,summary.txt,compare.png,reflex-load.png}
 set -euo pipefail
@@ -43,9 +44,10 @@ start_load() {
 for cond in idle load; do
   [[ $cond == load ]] && start_load
   for r in $(seq 1 "$rounds"); do
-    echo "== $cond round $r/$rounds: cyclictest, then reflex-latency ($secs s each, CPU $cpu, -p $prio -i $interval) =="
+    echo "== $cond round $r/$rounds: cyclictest, reflex-latency, reflex-latency --api=rtai ($secs s each, CPU $cpu, -p $prio -i $interval) =="
     "$ct" $common > "$out/ct-$cond-$r.txt"
     "$ours" $common --json="$out/reflex-$cond-$r.json" > "$out/reflex-$cond-$r.txt"
+    "$ours" $common --api=rtai > "$out/rtai-$cond-$r.txt"
   done
   if [[ $cond == load ]]; then
     # One run of the tool's own --load mode and plot, for the record (stress-ng is already running
@@ -80,7 +82,7 @@ def pct(b, over, q):
 
 res = {}
 for cond in ("idle", "load"):
-    for tool, prefix in (("cyclictest", "ct"), ("reflex", "reflex")):
+    for tool, prefix in (("cyclictest", "ct"), ("reflex", "reflex"), ("reflex-rtai", "rtai")):
         tot, over, mx = {}, 0, 0
         for r in range(1, rounds + 1):
             b, o, m = parse(os.path.join(out, f"{prefix}-{cond}-{r}.txt"))
@@ -107,18 +109,21 @@ for cond in ("idle", "load"):
     o = res[cond]["reflex_overhead_ns"]
     lines.append(f"{cond:10} reflex-latency overhead (wake-up -> body): mean {o['mean']:.0f} ns, p99 {o['p99']:.0f} ns, max {o['max']:.0f} ns"
                  + ("  [BEST-EFFORT run]" if res[cond]["reflex_best_effort"] else ""))
+for cond in ("idle", "load"):
+    c, a = res[cond]["reflex"], res[cond]["reflex-rtai"]
+    lines.append(f"{cond:10} RTAI API (--api=rtai) vs core: p50 {a['p50_us']} vs {c['p50_us']} us, p99 {a['p99_us']} vs {c['p99_us']} us")
 lines.append("verdict: " + ("within 10% of cyclictest" if ok else "NOT within 10% on some metric"))
 txt = "\n".join(lines)
 print(txt)
 open(os.path.join(out, "summary.txt"), "w").write(txt + "\n")
 for cond in res:
-    for t in ("cyclictest", "reflex"): res[cond][t]["hist"] = {str(k): v for k, v in sorted(res[cond][t]["hist"].items())}
+    for t in ("cyclictest", "reflex", "reflex-rtai"): res[cond][t]["hist"] = {str(k): v for k, v in sorted(res[cond][t]["hist"].items())}
 json.dump(res, open(os.path.join(out, "results.json"), "w"), indent=1)
 try:
     import matplotlib; matplotlib.use("Agg"); import matplotlib.pyplot as plt
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
     for ax, cond in zip(axs, ("idle", "load")):
-        for t, col in (("cyclictest", "tab:blue"), ("reflex", "tab:red")):
+        for t, col in (("cyclictest", "tab:blue"), ("reflex", "tab:red"), ("reflex-rtai", "tab:green")):
             h = {int(k): v for k, v in res[cond][t]["hist"].items()}
             if not h: continue
             xs = list(range(0, max(h) + 2))
