@@ -180,7 +180,9 @@ Result<Rtdb> Rtdb::open(const OpenOptions& opts) {
 
 Result<void> Rtdb::remove(std::string_view region_name) { return shm::Region::unlink(region_name); }
 
-Result<Rtdb> Rtdb::open(Config cfg, const OpenOptions& opts) {
+Result<Rtdb> Rtdb::open(Config cfg, const OpenOptions& opts) { return open_impl(std::move(cfg), opts, true); }
+
+Result<Rtdb> Rtdb::open_impl(Config cfg, const OpenOptions& opts, bool may_reclaim) {
   if (cfg.agents.size() > L::kMaxAgents || cfg.items.size() > L::kMaxItems)
     return fail(Errc::invalid_argument, cfg.file + ": more agents or items than this build supports");
   if (auto r = resolve_sizes(cfg, opts.types ? *opts.types : TypeRegistry::builtin()); !r)
@@ -263,11 +265,21 @@ Result<Rtdb> Rtdb::open(Config cfg, const OpenOptions& opts) {
     // Pairs with the acquire load below in other processes: the tables and cells are initialised.
     h->ready.store(1, std::memory_order_release);
   } else {
-    for (int i = 0; i < 400 && h->ready.load(std::memory_order_acquire) == 0; ++i)
+    // The creator may still be initialising the tables: wait (init-only), unless it died.
+    bool creator_gone = false;
+    for (int i = 0; i < 400 && h->ready.load(std::memory_order_acquire) == 0 && !creator_gone; ++i) {
       std::this_thread::sleep_for(std::chrono::milliseconds(5));
+      if (i % 10 == 9) creator_gone = shm::Region::inspect(name).stale;
+    }
     const std::string hint = " (stop its users, or remove /dev/shm/" + name + ")";
-    if (h->ready.load(std::memory_order_acquire) == 0)
+    if (h->ready.load(std::memory_order_acquire) == 0) {
+      if (creator_gone && may_reclaim) {  // a creator that died half-way: nobody can use it, start over
+        region.reset();
+        (void)shm::Region::unlink(name);
+        return open_impl(std::move(cfg), opts, false);
+      }
       return fail(Errc::stale, "RTDB region " + name + " was never initialised (its creator died?)" + hint);
+    }
     if (h->self_agent != static_cast<std::uint32_t>(*self))
       return fail(Errc::invalid_argument, "RTDB region " + name + " belongs to agent " + std::to_string(h->self_agent) +
                                               ", this process is agent " + std::to_string(*self) + " (" +

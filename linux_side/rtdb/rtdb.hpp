@@ -156,6 +156,7 @@ class Rtdb {
  private:
   struct Impl;
   explicit Rtdb(std::unique_ptr<Impl> p) noexcept;
+  static Result<Rtdb> open_impl(Config cfg, const OpenOptions& opts, bool may_reclaim);
   std::unique_ptr<Impl> impl_;
 };
 

@@ -2,6 +2,7 @@
 // write_remote age arithmetic on an injected clock, Whoami rules, refusal of regions of another
 // layout version or config, and that put/get do not allocate.
 #include <gtest/gtest.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <atomic>
@@ -238,6 +239,30 @@ TEST_F(RtdbApi, RefusesRegionBuiltFromAnotherConfig) {
   ASSERT_FALSE(wrong);
   EXPECT_NE(wrong.error().message.find("belongs to agent 1, this process is agent 2"), std::string::npos)
       << wrong.error().message;
+}
+
+TEST_F(RtdbApi, RegionWhoseCreatorDiedBeforeInitialisingIsReclaimed) {
+  namespace L = reflex::rtdb_layout;
+  std::uint64_t payload = 0;
+  {
+    auto probe = open("r1");  // learn the payload size of this config
+    payload = reflex::shm::Region::inspect(name_).payload_size;
+  }
+  ASSERT_TRUE(rtdb::Rtdb::remove(name_));
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // creates the region, then dies before the RTDB tables are written
+    auto r = reflex::shm::Region::create(name_, L::kKind, L::kLayoutVersion, static_cast<std::size_t>(payload));
+    ::_exit(r ? 0 : 1);
+  }
+  int st = 0;
+  ASSERT_EQ(::waitpid(child, &st, 0), child);
+  ASSERT_TRUE(WIFEXITED(st) && WEXITSTATUS(st) == 0);
+  ASSERT_TRUE(reflex::shm::Region::inspect(name_).stale);
+  auto db = open("r1");
+  EXPECT_TRUE(db.created());
+  ASSERT_TRUE(db.put(BALL, ball(3)));
+  EXPECT_EQ(db.get<ReflexBall>(R1, BALL)->value.frame_seq, 3u);
 }
 
 TEST_F(RtdbApi, OpenWithoutCreateFailsWhenMissing) {
