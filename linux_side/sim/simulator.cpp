@@ -694,14 +694,13 @@ Result<Simulator> Simulator::load(const std::string& sim_yaml, int width, int he
 }
 
 Result<Simulator> Simulator::load(const SimSpec& spec, const std::string& sim_yaml, int width, int height) {
-  const SimSpec* s = &spec;
-  auto f = load_field(resolve(s->field_path, sim_yaml));
+  auto f = load_field(resolve(spec.field_path, sim_yaml));
   if (!f) return Unexpected<Error>{f.error()};
-  auto fr = CameraModel::load(resolve(s->front_camera_path, sim_yaml));
+  auto fr = CameraModel::load(resolve(spec.front_camera_path, sim_yaml));
   if (!fr) return Unexpected<Error>{fr.error()};
-  auto om = CameraModel::load(resolve(s->omni_camera_path, sim_yaml));
+  auto om = CameraModel::load(resolve(spec.omni_camera_path, sim_yaml));
   if (!om) return Unexpected<Error>{om.error()};
-  return create(*s, *f, *fr, *om, width, height);
+  return create(spec, *f, *fr, *om, width, height);
 }
 
 void Simulator::step(Duration dt) noexcept {
