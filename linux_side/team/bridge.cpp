@@ -1,6 +1,6 @@
 // Bridge implementation; see bridge.hpp. Sample flow of one poll():
 //   waitset wakes (data or our slot) -> take beacons (TDMA events, liveliness) -> take items
-//   (validate, write_remote) -> lease fallback -> if our slot has come: Beacon, then the items.
+//   (validate, write_remote) -> lease fallback -> if our slot has come: the items, then the Beacon.
 #include "linux_side/team/bridge.hpp"
 
 #include <algorithm>
@@ -192,7 +192,6 @@ void Bridge::send_burst(TimePoint now) {
   const auto& c = validator_.counters();
   b.accepted = c.accepted;
   for (std::size_t r = 0; r < kRejectKinds; ++r) b.rejected[r] = c.by_reason[r];
-  dds_write(dds_->beacon_writer(), &b);
 
   reflex_team_RtdbItem s;
   std::memset(&s, 0, sizeof s);
@@ -213,6 +212,10 @@ void Bridge::send_burst(TimePoint now) {
     s.payload._release = false;
     if (dds_write(dds_->item_writer(), &s) == DDS_RETCODE_OK) ++stats_.items_sent;
   }
+  // The beacon closes the burst: team-mates take its arrival as our send event (every agent's
+  // bursts end the same way, so the TDMA offsets compare) and the items, sent first, reach the
+  // receivers' RTDBs without queuing behind it.
+  dds_write(dds_->beacon_writer(), &b);
   tdma_.on_sent(now);
   ++burst_;
   ++stats_.bursts;

@@ -1,5 +1,5 @@
 // Bridge: one team member's link between its local RTDB and the team over DDS (reflex-bridge).
-// Each TDMA slot it publishes a Beacon and then its shared items with their current age; it
+// Each TDMA slot it publishes its shared items with their current age, then a Beacon; it
 // writes valid team-mates' items into their areas of the local RTDB with their age at the sender,
 // tracks who is alive (DDS liveliness) and re-computes the slots when agents join or leave.
 // Guarantees: refused samples never reach the store; single-threaded (one owner thread);
