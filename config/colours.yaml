@@ -10,7 +10,7 @@ classes:
   # robots Y 38 M 1; shading, illumination gradient and vignetting scale Y - 16 and M by 0.4..1.15.
   ball:     { y: [30, 230], m: [28, 182], p: [110, 148] }
   field:    { y: [30, 170], m: [14, 110], p: [205, 275] }
-  line:     { y: [140, 255], m: [0, 8], p: [0, 360] }
-  blue:     { y: [20, 170], m: [28, 182], p: [300, 5] }
-  yellow:   { y: [80, 255], m: [35, 182], p: [152, 185] }
+  line:     { y: [150, 255], m: [0, 6], p: [0, 360] }
+  blue:     { y: [15, 170], m: [18, 182], p: [300, 5] }
+  yellow:   { y: [60, 255], m: [25, 182], p: [152, 185] }
   obstacle: { y: [0, 75], m: [0, 12], p: [0, 360] }

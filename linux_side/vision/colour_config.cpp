@@ -232,9 +232,9 @@ ColourConfig default_colour_config() {
   auto add = [&](ColourClass k, YmpRange r, ClassMask ov = 0) { c.classes.push_back(ColourClassConfig{k, r, ov, 0}); };
   add(ColourClass::ball, {30, 230, 28, 182, 110, 148});
   add(ColourClass::field, {30, 170, 14, 110, 205, 275});
-  add(ColourClass::line, {140, 255, 0, 8, 0, 360});
-  add(ColourClass::blue, {20, 170, 28, 182, 300, 5});
-  add(ColourClass::yellow, {80, 255, 35, 182, 152, 185});
+  add(ColourClass::line, {150, 255, 0, 6, 0, 360});
+  add(ColourClass::blue, {15, 170, 18, 182, 300, 5});
+  add(ColourClass::yellow, {60, 255, 25, 182, 152, 185});
   add(ColourClass::obstacle, {0, 75, 0, 12, 0, 360});
   return c;
 }

@@ -49,6 +49,7 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.min_surround = 0.6f;
     p.must_surround = grass;
     p.min_must = 0.1f;
+    p.aspect_free_when_cut = true;  // a ball is round: only the image edge makes it look otherwise
     p.anchor = RegionParams::Anchor::centroid;
     p.anchor_height_m = 0.11f;  // ball radius (FIFA size 5)
     return true;
@@ -57,9 +58,12 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.target = kind == "blue_goal" ? ColourClass::blue : ColourClass::yellow;
     p.candidate_step = 4;
     p.min_area = 60;
+    p.forbid_surround = bit(ColourClass::ball);
+    p.max_forbidden = 0.2f;
     p.max_aspect = 1.5f;  // goals are wide (2 m x 1 m), only near-edge views are taller
     p.min_fill = 0.3f;
-    p.touch_below = grass;  // a goal stands on the field
+    // A goal stands on the field; its keeper (a robot) often stands in front of it.
+    p.touch_below = static_cast<ClassMask>(grass | bit(ColourClass::obstacle));
     p.min_touch_below = 0.4f;
     p.anchor = RegionParams::Anchor::bottom_centre;
     return true;
@@ -68,8 +72,15 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.target = kind == "blue_post" ? ColourClass::blue : ColourClass::yellow;
     p.candidate_step = 2;
     p.min_area = 10;
-    p.min_aspect = 2.0f;  // tall and thin
-    p.min_fill = 0.5f;
+    // Tall and thin, but seen through a distorting lens: slanted, so its box is wide and sparse.
+    // Thinness is height over mean row width (= height^2 / area).
+    p.min_aspect = 1.5f;
+    p.min_fill = 0.15f;
+    p.min_elongation = 2.5f;
+    p.min_height_px = 8;  // a 1 m post 15 m away is ~10 px tall at 320x240
+    // The blended rim of an orange ball on green is yellowish and can look like a thin post.
+    p.forbid_surround = bit(ColourClass::ball);
+    p.max_forbidden = 0.05f;
     p.anchor = RegionParams::Anchor::bottom_centre;
     return true;
   }
@@ -82,6 +93,7 @@ struct RegionTracker::Region {
   int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
   std::uint32_t border = 0, border_known = 0, border_ok = 0;  // outside samples / classified / in `surround`
   std::uint32_t border_must = 0;                              // in `must_surround`
+  std::uint32_t border_forbidden = 0;                         // in `forbid_surround`
   std::uint32_t below = 0, below_ok = 0;    // lower-border neighbours / those in `touch_below`
   std::uint32_t reads = 0;
 };
@@ -123,6 +135,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
   r.x0 = r.x1 = sx0;
   r.y0 = r.y1 = sy0;
   const ClassMask sur = params_.surround, below = params_.touch_below, must = params_.must_surround;
+  const ClassMask forbid = params_.forbid_surround;
   while (head < tail) {
     const std::int32_t idx = q[head++];
     const int x = idx % w_, y = idx / w_;
@@ -131,10 +144,11 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
     r.sy += y;
     r.x0 = std::min(r.x0, x); r.x1 = std::max(r.x1, x);
     r.y0 = std::min(r.y0, y); r.y1 = std::max(r.y1, y);
-    // 4 neighbours: left, right, up, down.
-    const int nx[4] = {x - 1, x + 1, x, x};
-    const int ny[4] = {y, y, y - 1, y + 1};
-    for (int k = 0; k < 4; ++k) {
+    // 8-connected growth (thin slanted posts are only 8-connected); the surroundings are judged
+    // along the 4 axis directions (k < 4: left, right, up, down).
+    const int nx[8] = {x - 1, x + 1, x, x, x - 1, x + 1, x - 1, x + 1};
+    const int ny[8] = {y, y, y - 1, y + 1, y - 1, y - 1, y + 1, y + 1};
+    for (int k = 0; k < 8; ++k) {
       if (nx[k] < 0 || nx[k] >= w_ || ny[k] < 0 || ny[k] >= h_) continue;  // image edge: neither in nor out
       const std::int32_t n = ny[k] * w_ + nx[k];
       if (vis[n] == ep) continue;
@@ -143,7 +157,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
       if (m & want) {
         vis[n] = ep;
         q[tail++] = n;  // each pixel enters once (marked on push): tail <= w*h
-      } else if (sur || below || must) {
+      } else if (k < 4 && (sur || below || must || forbid)) {
         // Judge the surroundings a few pixels further out: the ring next to a region has blended
         // chroma (4:2:2 subsampling, lens blur) and belongs to neither colour.
         const int ox = nx[k] + kSurroundGap * (nx[k] - x), oy = ny[k] + kSurroundGap * (ny[k] - y);
@@ -155,6 +169,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
         if (o) ++r.border_known;
         if (o & sur) ++r.border_ok;
         if (o & must) ++r.border_must;
+        if (o & forbid) ++r.border_forbidden;
         if (k == 3) {
           ++r.below;
           if (o & below) ++r.below_ok;
@@ -171,7 +186,7 @@ bool RegionTracker::validate(const Region& r, float& confidence) const noexcept 
   const float bw = static_cast<float>(r.x1 - r.x0 + 1), bh = static_cast<float>(r.y1 - r.y0 + 1);
   const float aspect = bh / bw;
   // A region cut by the image edge has lost its shape: its aspect says nothing.
-  const bool cut = r.x0 == 0 || r.y0 == 0 || r.x1 == w_ - 1 || r.y1 == h_ - 1;
+  const bool cut = p.aspect_free_when_cut && (r.x0 == 0 || r.y0 == 0 || r.x1 == w_ - 1 || r.y1 == h_ - 1);
   if (!cut && (aspect < p.min_aspect || aspect > p.max_aspect)) return false;
   const float fill = static_cast<float>(r.area) / (bw * bh);
   if (fill < p.min_fill) return false;
@@ -183,6 +198,9 @@ bool RegionTracker::validate(const Region& r, float& confidence) const noexcept 
     if (sur < p.min_surround) return false;
     if (static_cast<float>(r.border_must) < p.min_must * static_cast<float>(r.border)) return false;
   }
+  if (p.forbid_surround && static_cast<float>(r.border_forbidden) > p.max_forbidden * static_cast<float>(r.border)) return false;
+  if (bh < static_cast<float>(p.min_height_px)) return false;
+  if (p.min_elongation > 0 && bh * bh < p.min_elongation * static_cast<float>(r.area)) return false;
   if (p.touch_below) {
     bel = r.below ? static_cast<float>(r.below_ok) / static_cast<float>(r.below) : 0.f;
     if (bel < p.min_touch_below) return false;

@@ -2,7 +2,8 @@
 // unknown) a candidate search walks outwards in square rings over a grid of pixels; a pixel of the
 // object's colour seeds an expansion queue that grows the 4-connected region; the region is then
 // validated (area, aspect, fill, surrounding colours, touching colours). A refused region stays
-// marked visited and the search goes on; the worst case is one pass over the whole grid.
+// marked visited and the search goes on; the worst case is one pass over the whole grid (plus
+// the growth of every refused region, each pixel at most once).
 // No allocation per call: the visited map and the queue are sized at create().
 #pragma once
 
@@ -24,9 +25,14 @@ struct RegionParams {
   int candidate_step = 2;
   std::uint32_t min_area = 6, max_area = 1u << 30;
   float min_aspect = 0, max_aspect = 1e9f;  // bbox height / width
+  bool aspect_free_when_cut = false;        // skip the aspect test for regions at the image edge
   float min_fill = 0;                       // area / bbox area
   ClassMask surround = 0;                   // colours expected around the region
   float min_surround = 0;                   // share of the classified surroundings in `surround`
+  ClassMask forbid_surround = 0;            // colours that must (nearly) not be around it...
+  float max_forbidden = 0;                  // ...at most this share of the surroundings
+  int min_height_px = 0;                    // bbox height
+  float min_elongation = 0;                 // height / mean row width = height^2 / area
   ClassMask must_surround = 0;              // colours that must be among the surroundings...
   float min_must = 0;                       // ...with at least this share of all of them
   ClassMask touch_below = 0;                // colours expected just below the region (goal on the field)

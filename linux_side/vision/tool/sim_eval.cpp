@@ -104,7 +104,7 @@ Result<Report> run(const Options& opt) {
     if (ec) return fail(Errc::io, "cannot create " + opt.png_dir + ": " + ec.message());
   }
   const long total = static_cast<long>(opt.seeds.size()) * opt.frames;
-  int failures_written = 0;
+  int failures_written[5] = {0, 0, 0, 0, 0};  // per object (goals, posts), ball
   for (auto seed : opt.seeds) {
     auto spec = *spec0;
     spec.seed = seed;
@@ -198,6 +198,7 @@ Result<Report> run(const Options& opt) {
       }
       // Goals and posts (front).
       ObjectResult orr[4];
+      int obj_fail[4] = {0, 0, 0, 0};  // 1 missed, 2 false
       for (int k = 0; k < 4; ++k) {
         TrackerState next;
         obj[k]->find(cam[0].view(w, h), info, os[k], orr[k], next);
@@ -219,6 +220,7 @@ Result<Report> run(const Options& opt) {
         auto& O = rep.objects[static_cast<std::size_t>(k)];
         if (!any_visible) count(O.silent_when_absent, !orr[k].found);
         if (clearly) count(O.found_when_visible, orr[k].found);
+        obj_fail[k] = (clearly && !orr[k].found) ? 1 : (!any_visible && orr[k].found) ? 2 : 0;
         if (orr[k].found && any_visible) count(O.position_ok, inside);
       }
       // Obstacles.
@@ -257,10 +259,16 @@ Result<Report> run(const Options& opt) {
           const bool missed = ct.visible && ct.bbox.width() >= 4 && ct.bbox.height() >= 4 && !br[c].found;
           if (f % std::max(1, opt.png_every) == 0) {
             if (auto wr = write(c, ""); !wr) return Unexpected<Error>{wr.error()};
-          } else if (missed && failures_written < opt.png_failures) {
-            ++failures_written;
+          } else if (missed && failures_written[4] < opt.png_failures) {
+            ++failures_written[4];
             if (auto wr = write(c, "miss_ball_"); !wr) return Unexpected<Error>{wr.error()};
           }
+        }
+        for (int k = 0; k < 4; ++k) {
+          if (!obj_fail[k] || failures_written[k] >= opt.png_failures) continue;
+          ++failures_written[k];
+          const std::string tag = std::string(obj_fail[k] == 1 ? "miss_" : "false_") + obj_names[k] + "_";
+          if (auto wr = write(0, tag.c_str()); !wr) return Unexpected<Error>{wr.error()};
         }
       }
       if (opt.progress && (rep.frames % 100 == 0 || rep.frames == total))
