@@ -2,6 +2,11 @@
 // ball, other robots) rendered by the front (perspective, distorted) and omni (radial) cameras as
 // YUYV 4:2:2 into caller buffers, with the ground truth of every frame. After create() nothing
 // allocates: step() and render() work in buffers sized at construction.
+// Models: the front camera ray-casts spheres (ball), cylinders (posts, robots) and boxes (goals)
+// through the calibrated lens (distortion included); the omni camera is an ideal top-down radial
+// view, so objects appear as their floor footprints (a robot's nearest dark pixel is its nearest
+// point). Effects (noise, illumination gradient, vignetting, motion blur) change pixels, never
+// the truth.
 //
 //   auto sim = reflex::sim::Simulator::load("config/sim.yaml", 320, 240);
 //   std::vector<std::uint8_t> buf(sim->frame_bytes());
