@@ -1,8 +1,13 @@
 # Vision tests: colour tables against a float YMP oracle, calibration files, trackers on painted
-# scenes and on the synthetic field's ground truth, frame checks (run under ASan).
+# scenes and on the synthetic field's ground truth (truth_*), frame checks (run under ASan).
 file(GLOB VISION_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 foreach(src ${VISION_TESTS})
   get_filename_component(n ${src} NAME_WE)
-  reflex_test(NAME vision_${n} SOURCES ${src} LIBS reflex_vision LABELS unit TIMEOUT 120)
+  if(n MATCHES "^truth_")
+    reflex_test(NAME vision_${n} SOURCES ${src} LIBS reflex_vision_eval LABELS unit TIMEOUT 600)
+    set_tests_properties(vision_${n} PROPERTIES WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  else()
+    reflex_test(NAME vision_${n} SOURCES ${src} LIBS reflex_vision LABELS unit TIMEOUT 120)
+  endif()
   set_tests_properties(vision_${n} PROPERTIES ENVIRONMENT "REFLEX_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
 endforeach()
