@@ -1,6 +1,7 @@
 <?xml version="1.0" encoding="utf-8"?>
 <!-- reflex team DDS profile: the team's Wi-Fi (or any shared LAN, e.g. the test's veth bridge).
-     Interface: ${REFLEX_DDS_INTERFACE} (robot config team.interface, the environment, or wlan0).
+     Interface: the REFLEX_DDS_INTERFACE variable below (robot config team.interface, --interface,
+     the environment, or wlan0).
      Multicast for discovery only (SPDP): on 802.11 multicast goes out at the lowest basic rate and
      is never acknowledged, so data goes unicast to each team-mate; at 5 robots x ~10 items per
      100 ms that is a few hundred small datagrams a second. MaxMessageSize under the Wi-Fi MTU keeps
