@@ -241,11 +241,9 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
   bool found = false;
   float conf = 0;
 
-  // Test one candidate grid point; true when a valid region was found there.
-  auto candidate = [&](int gx, int gy) noexcept -> bool {
-    const int x = gx * s, y = gy * s;
-    ++reads;
-    if (!(pixel_mask(*table_, f.row(y), x) & want)) return false;
+  // A candidate pixel of the object's colour: grow its region unless already visited; true when
+  // the region is valid. (The rare path; the scans below only test colours.)
+  auto hit = [&](int x, int y) noexcept -> bool {
     const std::size_t idx = static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x);
     if (visited_[idx] == ep) return false;  // part of a region already grown (and refused)
     Region r;
@@ -258,19 +256,44 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
     ++rejected;
     return false;
   };
+  const ColourTable& t = *table_;
+  const std::size_t stride = static_cast<std::size_t>(f.stride);
+  // Grid points gx0..gx1 of grid row gy.
+  auto scan_row = [&](int gy, int gx0, int gx1) noexcept -> bool {
+    const int y = gy * s;
+    const std::uint8_t* row = f.row(y);
+    reads += static_cast<std::uint32_t>(gx1 - gx0 + 1);
+    for (int gx = gx0; gx <= gx1; ++gx) {
+      const int x = gx * s;
+      const std::uint8_t* pair = row + (static_cast<std::size_t>(x) >> 1) * 4;
+      if ((t.y(pair[(x & 1) * 2]) & t.uv(pair[1], pair[3]) & want) && hit(x, y)) return true;
+    }
+    return false;
+  };
+  // Grid points gy0..gy1 of grid column gx.
+  auto scan_col = [&](int gx, int gy0, int gy1) noexcept -> bool {
+    const int x = gx * s;
+    const std::size_t off = (static_cast<std::size_t>(x) >> 1) * 4;
+    const int yb = (x & 1) * 2;
+    reads += static_cast<std::uint32_t>(gy1 - gy0 + 1);
+    const std::uint8_t* pair = f.data + static_cast<std::size_t>(gy0 * s) * stride + off;
+    const std::size_t step = stride * static_cast<std::size_t>(s);
+    for (int gy = gy0; gy <= gy1; ++gy, pair += step) {
+      if ((t.y(pair[yb]) & t.uv(pair[1], pair[3]) & want) && hit(x, gy * s)) return true;
+    }
+    return false;
+  };
 
   for (int r = 0; r <= rmax && !found; ++r) {
     const int gx0 = std::max(0, cgx - r), gx1 = std::min(gw - 1, cgx + r);
-    if (cgy - r >= 0)
-      for (int gx = gx0; gx <= gx1 && !found; ++gx) found = candidate(gx, cgy - r);
-    if (r > 0 && cgy + r < gh)
-      for (int gx = gx0; gx <= gx1 && !found; ++gx) found = candidate(gx, cgy + r);
-    if (r > 0) {
+    if (cgy - r >= 0) found = scan_row(cgy - r, gx0, gx1);
+    if (!found && r > 0 && cgy + r < gh) found = scan_row(cgy + r, gx0, gx1);
+    if (!found && r > 0) {
       const int gy0 = std::max(0, cgy - r + 1), gy1 = std::min(gh - 1, cgy + r - 1);
-      if (cgx - r >= 0)
-        for (int gy = gy0; gy <= gy1 && !found; ++gy) found = candidate(cgx - r, gy);
-      if (cgx + r < gw)
-        for (int gy = gy0; gy <= gy1 && !found; ++gy) found = candidate(cgx + r, gy);
+      if (gy0 <= gy1) {
+        if (cgx - r >= 0) found = scan_col(cgx - r, gy0, gy1);
+        if (!found && cgx + r < gw) found = scan_col(cgx + r, gy0, gy1);
+      }
     }
   }
 
