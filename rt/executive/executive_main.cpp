@@ -48,7 +48,15 @@ int main(int argc, char** argv) {
   }
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  if (!json) std::fputs((*ex)->hygiene().to_text().c_str(), stdout);
+  if (!json) {
+    // The process line is the main thread's (SCHED_OTHER by design); the tasks' threads follow.
+    std::fputs((*ex)->hygiene().to_text().c_str(), stdout);
+    for (std::size_t i = 0; i < (*ex)->task_count(); ++i) {
+      const auto& t = (*ex)->task_config(i);
+      std::printf("# task %s: module %s, SCHED_FIFO %d on CPU %d%s\n", t.name.c_str(), t.module.c_str(), t.priority, t.cpu,
+                  (*ex)->best_effort() ? " (BEST-EFFORT: see the warnings)" : "");
+    }
+  }
   const auto t0 = std::chrono::steady_clock::now();
   while (!g_stop && (duration <= 0 || std::chrono::steady_clock::now() - t0 < std::chrono::duration<double>(duration)))
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
