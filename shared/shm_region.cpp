@@ -124,6 +124,12 @@ Result<Region> Region::create(std::string_view name, std::string_view kind, std:
     if (errno != EEXIST) return Unexpected<Error>{errno_error(
         errno == EACCES ? Errc::permission_denied : Errc::io, "shm_open(" + *n + ", O_CREAT)")};
     auto info = inspect(*n);
+    if (info.stale && info.creator_pid == 0) {
+      // No header yet: either a creator died between shm_open and writing it, or one is doing
+      // that right now. Give a live creator a moment (init-only path) before calling it stale.
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+      info = inspect(*n);
+    }
     if (info.stale && opts.reclaim_stale && attempt == 0) {
       ::shm_unlink(n->c_str());
       continue;

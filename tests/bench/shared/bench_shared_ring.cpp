@@ -123,6 +123,22 @@ void BM_RoundTrip(benchmark::State& state) {
   state.counters["order_errors"] = static_cast<double>(errors);
 }
 
+// One thread pushes 16 then pops 16: the instruction cost of the queue alone, without the
+// cross-core cache traffic and scheduling the two-thread benchmarks include (robust on a busy box).
+template <class Q>
+void BM_SameThread(benchmark::State& state) {
+  auto q = std::make_unique<Q>();
+  bench::pin_this_thread(bench::kMainCpu);
+  Msg m{1, 2}, out{};
+  for (auto _ : state) {
+    for (int i = 0; i < 16; ++i) benchmark::DoNotOptimize(q->push(m));
+    for (int i = 0; i < 16; ++i) benchmark::DoNotOptimize(q->pop(out));
+  }
+  state.SetItemsProcessed(static_cast<std::int64_t>(state.iterations() * 16));
+}
+
+BENCHMARK_TEMPLATE(BM_SameThread, OurQueue)->Name("ring_same_thread/reflex")->UseRealTime();
+BENCHMARK_TEMPLATE(BM_SameThread, BoostQueue)->Name("ring_same_thread/boost")->UseRealTime();
 BENCHMARK_TEMPLATE(BM_Throughput, OurQueue)->Name("ring_throughput/reflex")->UseRealTime()->MinTime(0.5);
 BENCHMARK_TEMPLATE(BM_Throughput, BoostQueue)->Name("ring_throughput/boost")->UseRealTime()->MinTime(0.5);
 BENCHMARK_TEMPLATE(BM_RoundTrip, OurQueue)->Name("ring_roundtrip/reflex")->UseRealTime()->MinTime(0.5);
