@@ -14,6 +14,10 @@ namespace {
 std::atomic<long> g_allocs{0};
 }
 
+// The replacements below pair malloc with free by design; with sanitizers g++ inlines them and
+// cannot see that, hence:
+#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
+
 void* operator new(std::size_t n) {
   g_allocs.fetch_add(1, std::memory_order_relaxed);
   if (void* p = std::malloc(n ? n : 1)) return p;
@@ -44,8 +48,9 @@ TEST(SimAlloc, StepAndRenderDoNotAllocate) {
   }
   EXPECT_EQ(g_allocs.load() - before, 0);
   // The counter works: a vector allocates.
-  std::vector<int>* v = new std::vector<int>(10);
-  EXPECT_GT(g_allocs.load() - before, 0);
-  delete v;
+  {
+    std::vector<int> v(10);
+    EXPECT_GT(g_allocs.load() - before, 0);
+  }
   EXPECT_GE(visible, 0);
 }
