@@ -24,6 +24,7 @@ int main(int argc, char** argv) {
   app.add_option("--png", o.png_dir, "write annotated frames (front + omni) into this folder");
   app.add_option("--png-every", o.png_every, "frames between PNGs")->capture_default_str();
   app.add_option("--png-failures", o.png_failures, "PNGs of failures per object (missed or false)")->capture_default_str();
+  app.add_flag("--show", o.show, "live window of the annotated front camera (needs $DISPLAY; ignored without)");
   app.add_flag("--json", json, "print JSON instead of the table");
   CLI11_PARSE(app, argc, argv);
   if (!colours.empty()) {

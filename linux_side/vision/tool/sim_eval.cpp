@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <nlohmann/json.hpp>
 
 #include "linux_side/sim/simulator.hpp"
@@ -105,6 +106,8 @@ Result<Report> run(const Options& opt) {
   }
   const long total = static_cast<long>(opt.seeds.size()) * opt.frames;
   int failures_written[5] = {0, 0, 0, 0, 0};  // per object (goals, posts), ball
+  std::optional<DebugWindow> window;
+  if (opt.show) window = DebugWindow::open_if_display("reflex vision (front)");
   for (auto seed : opt.seeds) {
     auto spec = *spec0;
     spec.seed = seed;
@@ -253,6 +256,12 @@ Result<Report> run(const Options& opt) {
         std::snprintf(name, sizeof name, "/%s%s_s%llu_%05d.png", tag, c == 0 ? "front" : "omni", static_cast<unsigned long long>(seed), f);
         return write_png(*img, opt.png_dir + name);
       };
+      if (window) {
+        std::vector<DebugObject> objs{{"ball", br[0]}};
+        for (int k = 0; k < 4; ++k) objs.push_back({obj_names[k], orr[k]});
+        DebugScene sc{objs, scan[0].get(), &obs[0], nullptr, "front seed " + std::to_string(seed) + " #" + std::to_string(f)};
+        if (auto img = render_debug(cam[0].view(w, h), table, sc); img) window->show(*img, 1);
+      }
       if (!opt.png_dir.empty()) {
         for (int c = 0; c < 2; ++c) {
           const auto& ct = t.ball().in(static_cast<CameraId>(c));

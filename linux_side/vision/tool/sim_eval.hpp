@@ -25,6 +25,7 @@ struct Options {
   int png_every = 100;      // frames between PNGs
   int png_failures = 20;    // PNGs of frames where a visible ball was missed (at most)
   bool progress = false;    // progress line on stderr
+  bool show = false;        // live window of the front camera's annotated view, when a display exists
 };
 
 struct Rate {
