@@ -155,6 +155,12 @@ Result<Report> run(const Options& opt) {
     auto liner = need(LineTracker::create(lp, w, h, table, cam[1].ground.get()), "line tracker");
     if (!liner) return Unexpected<Error>{liner.error()};
     auto& lines = *liner;
+    LineParams kp;
+    line_params_for("kgoal_omni", kp);
+    auto kgr = need(LineTracker::create(kp, w, h, table, cam[1].ground.get()), "kgoal tracker");
+    if (!kgr) return Unexpected<Error>{kgr.error()};
+    auto& kgoal = *kgr;
+    auto kg_out = std::make_unique<TrackOutput>();
 
     TrackerState bs[2], os[4];
     auto out = std::make_unique<TrackOutput>();
@@ -241,8 +247,35 @@ Result<Report> run(const Options& opt) {
         const auto& p = line_out->lines.points[static_cast<std::size_t>(i)];
         double best = 1e9;
         for (const auto& s : t.line_samples()) best = std::min(best, std::hypot(p.ground.x - s.x_m, p.ground.y - s.y_m));
+        const sim::LineSample* nearest = nullptr;
+        for (const auto& smp : t.line_samples()) {
+          const double d = std::hypot(p.ground.x - smp.x_m, p.ground.y - smp.y_m);
+          if (d <= best) nearest = &smp;
+        }
         count(rep.lines.points_on_lines, best <= 0.10);
+        if (nearest && best <= 0.10 && p.kind != LineKind::unclassified) {
+          const bool curved = nearest->type == sim::LineType::circle || nearest->type == sim::LineType::corner_arc;
+          count(rep.lines.kind_agrees, curved == (p.kind == LineKind::curved));
+        }
       }
+      // KGoal (omni): the goal line, when the goal is right behind it.
+      kgoal->track(cam[1].view(w, h), info, TrackerState{}, *kg_out);
+      int goal_samples = 0;
+      double kg_best = 1e9;
+      for (const auto& smp : t.line_samples()) {
+        if (smp.type != sim::LineType::goal) continue;
+        ++goal_samples;
+        if (kg_out->object.found) {
+          // Distance of the sample to the reported line (normal form through its foot point).
+          const double a = std::atan2(kg_out->object.ground.y, kg_out->object.ground.x);
+          kg_best = std::min(kg_best, std::fabs(smp.x_m * std::cos(a) + smp.y_m * std::sin(a) - kg_out->object.distance_m));
+        }
+      }
+      if (kg_out->object.found) count(rep.lines.kgoal_on_goal_line, goal_samples > 0 && kg_best <= 0.15);
+      bool goal_near = false;
+      for (const auto& ob : t.all())
+        if ((ob.kind == ObjectKind::blue_goal || ob.kind == ObjectKind::yellow_goal) && ob.in(CameraId::omni).visible) goal_near = true;
+      if (goal_samples >= 10 && goal_near) count(rep.lines.kgoal_found_near, kg_out->object.found);
       // PNGs: every png_every frames, and (up to png_failures) frames where a visible ball was missed.
       auto write = [&](int c, const char* tag) -> Result<void> {
         std::vector<DebugObject> objs{{"ball", br[c]}};
@@ -335,6 +368,9 @@ std::string to_table(const Report& r) {
   }
   s += "field lines (omni)\n";
   row("line points within 0.1 m of a line", r.lines.points_on_lines);
+  row("straight/curved agrees with the line type", r.lines.kind_agrees);
+  row("KGoal: reported line is the goal line", r.lines.kgoal_on_goal_line);
+  row("KGoal: found when goal line and goal seen", r.lines.kgoal_found_near);
   return s;
 }
 
@@ -366,7 +402,11 @@ std::string to_json(const Report& r) {
                                                  {"cost_min", O.cost_min},
                                                  {"cost_max", O.cost_max}};
   }
-  j["lines"] = {{"points_on_lines", rate(r.lines.points_on_lines)}, {"frames_with_lines", r.lines.frames_with_lines}};
+  j["lines"] = {{"points_on_lines", rate(r.lines.points_on_lines)},
+                {"kind_agrees", rate(r.lines.kind_agrees)},
+                {"frames_with_lines", r.lines.frames_with_lines},
+                {"kgoal_on_goal_line", rate(r.lines.kgoal_on_goal_line)},
+                {"kgoal_found_near", rate(r.lines.kgoal_found_near)}};
   return j.dump(2);
 }
 

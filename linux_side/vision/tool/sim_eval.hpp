@@ -60,7 +60,10 @@ struct Report {
   } obstacles[2];
   struct Lines {
     Rate points_on_lines;      // line points within 0.1 m of a truth line sample
+    Rate kind_agrees;          // classified points: straight <-> side/goal/centre/area, curved <-> circle/arc
     long frames_with_lines = 0;
+    Rate kgoal_on_goal_line;   // KGoal found: its foot point within 0.15 m of the true goal line
+    Rate kgoal_found_near;     // goal line samples seen, goal within 1.5 m: KGoal found
   } lines;
 };
 
