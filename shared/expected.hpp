@@ -23,7 +23,10 @@ Unexpected<std::decay_t<E>> unexpected(E&& e) {
 template <class T, class E>
 class [[nodiscard]] Expected {
  public:
-  Expected(T v) : v_(std::in_place_index<0>, std::move(v)) {}  // NOLINT: implicit like std::expected
+  // By reference, not by value: over-aligned T (e.g. SpscRing's cache-line-aligned handle) would
+  // otherwise trigger g++'s -Wpsabi note on every call.
+  Expected(const T& v) : v_(std::in_place_index<0>, v) {}        // NOLINT: implicit like std::expected
+  Expected(T&& v) : v_(std::in_place_index<0>, std::move(v)) {}  // NOLINT
   template <class G>
   Expected(Unexpected<G> u) : v_(std::in_place_index<1>, std::move(u.error)) {}  // NOLINT
 
