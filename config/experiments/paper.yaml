@@ -12,19 +12,21 @@ policy:
   rt_cpus: [1]            # one CPU for everything, like the paper's single Pentium III
   soft_cpus: [1]
 
-# Cost model (paper Fig. 3): a tracker spends ns_per_pixel for every pixel it visited. A full
-# 320x240 search visits ~77k pixels -> ~30 ms; a ball found next to its last position a few
-# hundred pixels -> < 2.5 ms; obstacle scans (bounded) a few ms, as Avoid_* (7-9 ms upper bounds).
+# Cost model (paper Fig. 3): a tracker spends ns_per_pixel of CPU time for every pixel it
+# visited. The ball search reads every other pixel of every other row: a full 320x240 search
+# (ball lost) visits 19200 pixels -> ~15 ms, a ball found near its last position a few hundred
+# -> < 2.5 ms; the bounded obstacle scans (8435 / 5912 pixels) -> 6.7 / 4.7 ms (the paper's
+# Avoid_* upper bounds were 9 / 7 ms).
 emulate:
   enabled: true
-  ns_per_pixel: 400
+  ns_per_pixel: 800
   per_activation_ms: 0.5
   per_frame_grab_ms: 2
   jitter: 0.1
   seed: 2005
 
 experiment:
-  frames: 600             # 30 s of 20 fps per architecture
+  frames: 400             # 20 s of 20 fps per architecture
   output_dir: build/experiment-paper
 
 trace:

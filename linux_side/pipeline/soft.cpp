@@ -149,6 +149,10 @@ int run_soft(const RoleArgs& a) {
     if (!trace.try_push(r)) b.trace_dropped.fetch_add(1, std::memory_order_relaxed);
   }
   (void)pool->unregister_reader(*reader);
+  if ((*runner)->rtdb_errors() || (*runner)->track_errors())
+    std::fprintf(stderr, "%s: %llu RTDB writes failed (last: %s), %llu frames rejected by the tracker\n", a.process.c_str(),
+                 static_cast<unsigned long long>((*runner)->rtdb_errors()), rtdb::to_string((*runner)->last_rtdb_error()),
+                 static_cast<unsigned long long>((*runner)->track_errors()));
   return 0;
 }
 

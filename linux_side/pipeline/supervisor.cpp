@@ -176,6 +176,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
   };
 
   std::string fatal;
+  std::vector<std::size_t> reclaimed(cfg.cameras.size(), 0);
   auto reap = [&](bool stopping) {
     int st = 0;
     pid_t pid;
@@ -187,6 +188,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
         if (k.block >= 0) shm->process(static_cast<std::size_t>(k.block)).pid.store(0, std::memory_order_relaxed);
         if (k.camera >= 0) {
           const auto n = pools[static_cast<std::size_t>(k.camera)]->reclaim_dead_readers();
+          reclaimed[static_cast<std::size_t>(k.camera)] += n;
           if (n && !stopping)
             std::fprintf(stderr, "\nreflex-vision: reclaimed %zu frame attachment(s) of %s\n", n, k.role == "soft" ? k.arg.c_str() : k.role.c_str());
         }
@@ -372,10 +374,25 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
                     {"source_errors", shm->camera(c).source_errors.load()},
                     {"acquire_failures", st.acquire_failures},
                     {"readers_registered_at_exit", registered},
-                    {"readers_attached_at_exit", attached}});
+                    {"readers_attached_at_exit", attached},
+                    {"readers_reclaimed", reclaimed[c]}});
   }
   int restarts = 0;
   for (const auto& k : kids) restarts += k.restarts;
+  // The RTDB's last ball sightings (what control code would read now).
+  nlohmann::json balls = nlohmann::json::object();
+  for (const char* item : {"BALL_FR", "BALL_OM"}) {
+    const int id = db->item_id(item);
+    if (id < 0) continue;
+    auto b = db->get<ReflexBall>(db->self(), id);
+    if (!b) {
+      balls[item] = {{"error", rtdb::to_string(b.error())}};
+      continue;
+    }
+    balls[item] = {{"found", b->value.found != 0}, {"frame_seq", b->value.frame_seq}, {"ground_x", b->value.ground_x},
+                   {"ground_y", b->value.ground_y}, {"distance_m", b->value.distance_m},
+                   {"age_ms", to_ms(b->age)}, {"version", b->version}};
+  }
   out.summary = {{"architecture", to_string(cfg.architecture)},
                  {"instance", cfg.instance},
                  {"config", cfg.file},
@@ -383,6 +400,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
                  {"processes", procs},
                  {"cameras", cams},
                  {"restarts", restarts},
+                 {"rtdb_ball", balls},
                  {"trace_records", trace.records.size()},
                  {"error", fatal}};
   if (o.print_table) {

@@ -203,6 +203,7 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
   const auto err = tracker_->track(view, info, state_, out);
   res.ok = err == vision::TrackError::ok;
   if (res.ok) state_ = out.state;
+  else ++track_errors_;
   res.found = res.ok && (item_kind_ == Item::obstacles ? true : out.object.found);
   if (item_kind_ == Item::lines) res.found = res.ok && out.lines.n_points > 0;
   res.pixels = out.object.pixels_visited;
@@ -228,7 +229,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       b.ground_y = ob.ground.y;
       b.distance_m = ob.distance_m;
       b.confidence = ob.confidence;
-      (void)db_->put(item_, b);
+      note(db_->put(item_, b));
       break;
     }
     case Item::goal: {
@@ -242,7 +243,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       g.distance_m = ob.distance_m;
       g.bearing_rad = std::atan2(ob.ground.y, ob.ground.x);
       g.confidence = ob.confidence;
-      (void)db_->put(item_, g);
+      note(db_->put(item_, g));
       break;
     }
     case Item::lines: {
@@ -259,7 +260,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
                                      : p.kind == vision::LineKind::straight ? REFLEX_LINE_FIELD
                                                                             : REFLEX_LINE_UNKNOWN;
       }
-      (void)db_->put(item_, l);
+      note(db_->put(item_, l));
       break;
     }
     case Item::obstacles: {
@@ -274,7 +275,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       }
       for (std::uint32_t i = 0; i < n; ++i)
         x.nearest_m[i] = o.obstacles.sectors[i].found ? o.obstacles.sectors[i].distance_m : REFLEX_OBSTACLE_NONE;
-      (void)db_->put(item_, x);
+      note(db_->put(item_, x));
       break;
     }
     case Item::none: break;

@@ -82,6 +82,10 @@ class TaskRunner {
   const std::string& name() const noexcept { return name_; }
   int item() const noexcept { return item_; }
   const vision::TrackOutput& last() const noexcept { return *out_; }
+  /// RTDB writes that failed, and the last failure (for the process's exit message).
+  std::uint64_t rtdb_errors() const noexcept { return rtdb_errors_; }
+  rtdb::DbError last_rtdb_error() const noexcept { return last_rtdb_error_; }
+  std::uint64_t track_errors() const noexcept { return track_errors_; }
 
  private:
   TaskRunner() = default;
@@ -96,6 +100,14 @@ class TaskRunner {
   std::unique_ptr<CostModel> cost_;
   rtdb::Rtdb* db_ = nullptr;
   int item_ = -1;
+  std::uint64_t rtdb_errors_ = 0, track_errors_ = 0;
+  rtdb::DbError last_rtdb_error_ = rtdb::DbError::no_data;
+  void note(const Expected<void, rtdb::DbError>& r) noexcept {
+    if (!r) {
+      ++rtdb_errors_;
+      last_rtdb_error_ = r.error();
+    }
+  }
   enum class Item : std::uint8_t { none, ball, goal, lines, obstacles } item_kind_ = Item::none;
 };
 

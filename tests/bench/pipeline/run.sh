@@ -1,0 +1,75 @@
+#!/usr/bin/env bash
+# Pipeline benchmarks (run by tests/bench/run-all with the build dir as $1):
+#  1. frame arrival -> hard task start latency (p50/p99/max), idle and with stress-ng loading the
+#     other core (the RT executive runs on the last CPU);
+#  2. CPU use of the whole subsystem (supervisor + every child) at 2 cameras x 20 fps 320x240,
+#     no workload emulation — target < 5 % of one core;
+#  3. the paper's experiment: monolithic/modular inter-activation jitter ratio (target >= 10).
+# Results: <build>/bench-results/pipeline.json and a table on stdout.
+set -euo pipefail
+build=${1:-build/release}
+top=$(cd "$(dirname "$0")/../../.." && pwd)
+bin=$build/bin/reflex-vision
+[[ -x $bin ]] || { echo "pipeline bench: $bin not built" >&2; exit 1; }
+build=$(cd "$build" && pwd)
+out=$build/bench-results
+mkdir -p "$out"
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cd "$top"
+secs=${REFLEX_BENCH_SECONDS:-10}
+other=0   # the RT executive takes the last CPU; stress the other one
+
+latency() {  # trace -> "p50 p99 max" of start - release (ms) for hard tasks
+  /usr/bin/python3 - "$1" <<'PY'
+import sys
+lat = []
+procs = []
+for line in open(sys.argv[1]):
+    f = line.split()
+    if f and f[0] == "process": procs.append(f[-1] == "hard")
+for line in open(sys.argv[1]):
+    f = line.split()
+    if f and f[0] == "a" and procs[int(f[1])]:
+        lat.append((int(f[3]) - int(f[2])) / 1e6)
+lat.sort()
+def q(p): return lat[min(len(lat) - 1, int(p * len(lat)))] if lat else 0
+print("%.3f %.3f %.3f %d" % (q(0.5), q(0.99), lat[-1] if lat else 0, len(lat)))
+PY
+}
+
+echo "== pipeline: idle run (${secs} s) =="
+/usr/bin/time -f "%U %S %e" -o "$work/time-idle" \
+  "$bin" --config config/robot.yaml --instance bench-pipe --duration "$secs" --trace "$work/idle.trace" --quiet >/dev/null
+read -r p50 p99 max n <<<"$(latency "$work/idle.trace")"
+read -r u s e <"$work/time-idle"
+cpu=$(awk -v u="$u" -v s="$s" -v e="$e" 'BEGIN { printf "%.2f", 100 * (u + s) / e }')
+echo "frame arrival -> hard start, idle:   p50 ${p50} ms  p99 ${p99} ms  max ${max} ms  (${n} activations)"
+echo "CPU use, whole subsystem, 2 x 20 fps 320x240, no emulation: ${cpu} % of one core (target < 5 %)"
+
+sp50=0 sp99=0 smax=0 sn=0
+if command -v stress-ng >/dev/null; then
+  echo "== pipeline: with stress-ng --cpu 1 --vm 1 on CPU ${other} =="
+  stress-ng --cpu 1 --vm 1 --vm-bytes 64M --taskset "$other" --timeout "$((secs + 5))s" --quiet &
+  spid=$!
+  sleep 1
+  "$bin" --config config/robot.yaml --instance bench-pipe --duration "$secs" --trace "$work/stress.trace" --quiet >/dev/null
+  kill "$spid" 2>/dev/null || true
+  wait "$spid" 2>/dev/null || true
+  read -r sp50 sp99 smax sn <<<"$(latency "$work/stress.trace")"
+  echo "frame arrival -> hard start, stress: p50 ${sp50} ms  p99 ${sp99} ms  max ${smax} ms  (${sn} activations)"
+fi
+
+echo "== pipeline: the paper's experiment (monolithic then modular) =="
+"$bin" --config config/robot.yaml --experiment paper >"$work/experiment.txt" 2>"$work/experiment.err" || {
+  cat "$work/experiment.err" >&2; exit 1; }
+edir=$(sed -n 's/^results in \(.*\)\/ (.*/\1/p' "$work/experiment.txt")
+ratio=$(/usr/bin/python3 -c "import json,sys; print('%.1f' % json.load(open(sys.argv[1]))['comparison']['jitter_ratio'])" "$edir/summary.json")
+sed -n '/^Monolithic vs modular/,$p' "$work/experiment.txt"
+cat >"$out/pipeline.json" <<JSON
+{"idle": {"p50_ms": $p50, "p99_ms": $p99, "max_ms": $max, "n": $n},
+ "stress": {"p50_ms": $sp50, "p99_ms": $sp99, "max_ms": $smax, "n": $sn},
+ "cpu_percent_one_core": $cpu,
+ "experiment_jitter_ratio": $ratio}
+JSON
+echo "pipeline bench: results in $out/pipeline.json (experiment: $edir)"
