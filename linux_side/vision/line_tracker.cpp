@@ -133,7 +133,9 @@ TrackError LineTracker::track(const ImageView& f, const FrameInfo& info, const T
   // 2. Straight lines: repeated Hough peaks over the points not yet on a line.
   const float rbin = 2 * rho_max_ / kRhos;
   const float tol = metric_ ? params_.tolerance : params_.tolerance;  // image coordinates are px/100
-  for (int li = 0; li < kMaxFieldLines; ++li) {
+  constexpr std::uint8_t kArc = 0xfe;  // temporary id: points of a curved cluster
+  int li = 0;
+  for (int iter = 0; iter < 2 * kMaxFieldLines && li < kMaxFieldLines; ++iter) {
     std::fill(acc_.begin(), acc_.end(), std::uint16_t{0});
     for (std::uint16_t i = 0; i < ls.n_points; ++i) {
       if (ls.points[i].line_id != 0xff) continue;
@@ -170,16 +172,51 @@ TrackError LineTracker::track(const ImageView& f, const FrameInfo& info, const T
       break;
     }
     float rho = static_cast<float>(sum / n);
+    // Curvature test: fit the offsets e(t) = c0 + c1 t + c2 t^2 along the line; an arc of radius R
+    // has c2 ~ 1/(2R). The centre circle (R = 2 m) and corner arcs look locally straight to the
+    // Hough vote, this tells them apart. Normal equations solved by Cramer's rule.
+    {
+      double S[5] = {0, 0, 0, 0, 0}, T[3] = {0, 0, 0};
+      double tmin = 1e9, tmax = -1e9;
+      for (std::uint16_t i = 0; i < ls.n_points; ++i) {
+        const auto& lp = ls.points[i];
+        if (lp.line_id != li) continue;
+        const double tt = -lp.ground.x * s + lp.ground.y * c;
+        const double e = lp.ground.x * c + lp.ground.y * s - rho;
+        double tp = 1;
+        for (int k = 0; k < 5; ++k) { S[k] += tp; if (k < 3) T[k] += e * tp; tp *= tt; }
+        tmin = std::min(tmin, tt);
+        tmax = std::max(tmax, tt);
+      }
+      auto det3 = [](double a00, double a01, double a02, double a10, double a11, double a12, double a20, double a21, double a22) {
+        return a00 * (a11 * a22 - a12 * a21) - a01 * (a10 * a22 - a12 * a20) + a02 * (a10 * a21 - a11 * a20);
+      };
+      const double D = det3(S[0], S[1], S[2], S[1], S[2], S[3], S[2], S[3], S[4]);
+      const double span = tmax - tmin;
+      if (metric_ && span > 0.3 && std::fabs(D) > 1e-12) {
+        const double c2 = det3(S[0], S[1], T[0], S[1], S[2], T[1], S[2], S[3], T[2]) / D;
+        if (std::fabs(c2) > params_.max_straight_curvature / 2) {
+          for (std::uint16_t i = 0; i < ls.n_points; ++i)
+            if (ls.points[i].line_id == li) { ls.points[i].line_id = kArc; ls.points[i].kind = LineKind::curved; }
+          continue;
+        }
+      }
+    }
     float ang = static_cast<float>(kPi * a / kAngles);
     if (rho < 0) { rho = -rho; ang += static_cast<float>(kPi); }
     ls.lines[static_cast<std::size_t>(li)] = FieldLine{ang, rho, static_cast<std::uint16_t>(n), 0};
     ls.n_lines = static_cast<std::uint16_t>(li + 1);
+    ++li;
   }
+  for (std::uint16_t i = 0; i < ls.n_points; ++i)
+    if (ls.points[i].line_id == kArc) ls.points[i].line_id = 0xff;
   int rest = 0;
-  for (std::uint16_t i = 0; i < ls.n_points; ++i) rest += ls.points[i].line_id == 0xff;
+  for (std::uint16_t i = 0; i < ls.n_points; ++i) rest += ls.points[i].line_id == 0xff && ls.points[i].kind != LineKind::curved;
   if (rest >= params_.min_votes)
     for (std::uint16_t i = 0; i < ls.n_points; ++i)
       if (ls.points[i].line_id == 0xff) ls.points[i].kind = LineKind::curved;
+  rest = 0;
+  for (std::uint16_t i = 0; i < ls.n_points; ++i) rest += ls.points[i].line_id == 0xff;
 
   out.object.pixels_visited = reads;
   if (!params_.goal_line) {
@@ -191,10 +228,10 @@ TrackError LineTracker::track(const ImageView& f, const FrameInfo& info, const T
   // 3. KGoal: the straight line with the most points that see goal colour beyond them.
   int best_line = -1;
   int best_votes = 0;
-  for (int li = 0; li < ls.n_lines; ++li) {
+  for (int gl = 0; gl < ls.n_lines; ++gl) {
     int votes = 0;
-    for (std::uint16_t i = 0; i < ls.n_points; ++i) votes += ls.points[i].line_id == li && goal_beyond_[i];
-    if (votes > best_votes && 2 * votes >= ls.lines[static_cast<std::size_t>(li)].points) { best_votes = votes; best_line = li; }
+    for (std::uint16_t i = 0; i < ls.n_points; ++i) votes += ls.points[i].line_id == gl && goal_beyond_[i];
+    if (votes > best_votes && 2 * votes >= ls.lines[static_cast<std::size_t>(gl)].points) { best_votes = votes; best_line = gl; }
   }
   if (best_line < 0 || best_votes < std::max(2, params_.min_votes / 2)) {
     ++out.state.misses;

@@ -25,6 +25,7 @@ struct LineParams {
   int min_width_px = 1, max_width_px = 12;  // line width along a ray
   int min_votes = 8;                        // points a straight line needs (fewer: chords of arcs)
   float tolerance = 0.04f;                  // distance of a point to its line (m, or px/100 without geometry)
+  float max_straight_curvature = 0.2f;      // 1/m: a cluster bent more (radius < 5 m) is an arc (metric only)
 };
 
 bool line_params_for(std::string_view kind, LineParams& out);
