@@ -13,6 +13,7 @@ add_library(reflex_pipeline STATIC runtime.cpp work.cpp sources.cpp supervisor.c
             display.cpp)
 target_link_libraries(reflex_pipeline PUBLIC reflex_pipeline_core reflex_report reflex_vision reflex_geometry
                       reflex_sim reflex_rtdb reflex_executive reflex_rt ${OpenCV_LIBS})
+target_link_libraries(reflex_pipeline PUBLIC reflex_capture_v4l2)  # cameras.*.source: v4l2
 reflex_target(reflex_pipeline)
 
 # The executive host registers its module (REFLEX_RT_MODULE) at static initialisation: an OBJECT

@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "linux_side/capture/v4l2_source.hpp"
 #include "linux_side/sim/config.hpp"
 #include "linux_side/sim/simulator.hpp"
 
@@ -198,9 +199,16 @@ Result<std::unique_ptr<capture::FrameSource>> make_source(const RobotConfig& cfg
       if (!s) return Unexpected<Error>{s.error()};
       return std::unique_ptr<capture::FrameSource>(std::move(*s));
     }
-    case SourceKind::v4l2:
-      return fail(Errc::unsupported, "cameras." + c.name + ".source: v4l2 (" + c.source_path +
-                                         ") is not available in this build: use synthetic, raw or video");
+    case SourceKind::v4l2: {
+      capture::V4l2Config v;
+      v.device = c.source_path;
+      v.format.width = c.width;
+      v.format.height = c.height;
+      v.format.fps = c.fps;
+      auto s = capture::V4l2Source::open(std::move(v));
+      if (!s) return Unexpected<Error>{Error{s.error().code, "cameras." + c.name + ": " + s.error().message}};
+      return std::unique_ptr<capture::FrameSource>(std::move(*s));
+    }
   }
   return fail(Errc::invalid_argument, "unknown source");
 }

@@ -284,6 +284,20 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
     (void)db->put(health_item, vh);
   };
 
+  // What a control process would read: the RTDB's ball items, sampled every 500 ms (summary).
+  nlohmann::json ball_samples = nlohmann::json::array();
+  auto last_sample = t0;
+  const int ball_ids[2] = {db->item_id("BALL_FR"), db->item_id("BALL_OM")};
+  auto sample_balls = [&] {
+    for (int k = 0; k < 2; ++k) {
+      if (ball_ids[k] < 0) continue;
+      auto b = db->get<ReflexBall>(db->self(), ball_ids[k]);
+      if (!b) continue;
+      ball_samples.push_back({{"item", k == 0 ? "BALL_FR" : "BALL_OM"}, {"found", b->value.found != 0},
+                              {"frame_seq", b->value.frame_seq}, {"ground_x", b->value.ground_x},
+                              {"ground_y", b->value.ground_y}, {"age_ms", to_ms(b->age)}});
+    }
+  };
   while (fatal.empty() && !g_stop.load()) {
     std::this_thread::sleep_for(std::chrono::milliseconds(20));
     drain();
@@ -301,6 +315,10 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
         k.pid = spawn(o, k);
         if (k.block >= 0) shm->process(static_cast<std::size_t>(k.block)).pid.store(k.pid, std::memory_order_relaxed);
       }
+    }
+    if (now - last_sample >= std::chrono::milliseconds(500)) {
+      sample_balls();
+      last_sample = now;
     }
     if (now - last_health >= std::chrono::milliseconds(100)) {
       write_health();
@@ -401,6 +419,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
                  {"cameras", cams},
                  {"restarts", restarts},
                  {"rtdb_ball", balls},
+                 {"rtdb_ball_samples", ball_samples},
                  {"trace_records", trace.records.size()},
                  {"error", fatal}};
   if (o.print_table) {
