@@ -16,6 +16,14 @@ std::int32_t to_us32(Duration d) {
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(us, INT32_MIN, INT32_MAX));
 }
 
+// Adaptive: start now (listen one round, then align on the others). Fixed phase (the control):
+// every bridge sends on the boundaries of the period on this host's clock, i.e. all together.
+TimePoint start_instant(const BridgeOptions& opt, Duration period) {
+  const TimePoint now = Clock::now();
+  if (opt.adaptive) return now;
+  return TimePoint(now.time_since_epoch() - now.time_since_epoch() % period);
+}
+
 std::string_view bounded(const char* s, std::size_t cap) {
   std::size_t n = 0;
   while (n < cap && s[n]) ++n;
@@ -49,7 +57,7 @@ Bridge::Bridge(const TeamConfig& cfg, TeamSchema schema, int self, ItemStore& st
       store_(store),
       opt_(opt),
       dds_(std::move(dds)),
-      tdma_(opt.tdma, self, Clock::now()),
+      tdma_(opt.tdma, self, start_instant(opt, cfg.period)),
       validator_(schema_, self, dds_->participant_id(), cfg.lease) {
   std::size_t biggest = 0;
   for (const auto& it : schema_.agents[static_cast<std::size_t>(self_)].shared) biggest = std::max(biggest, it.size);
@@ -131,7 +139,11 @@ void Bridge::take_beacons() {
         ++st.joins;
         update_alive();
       }
-      tdma_.on_observed_send(b->agent, rx);
+      // The sender's ideal instant: reception minus the lateness it reports (transit, ~0.1 ms on
+      // loopback, stays in). Implausible claims (beyond half a round) are used raw.
+      const auto late = std::chrono::microseconds(b->own_late_us);
+      const bool plausible = late.count() >= 0 && late < cfg_.period / 2;
+      tdma_.on_observed_send(b->agent, plausible ? rx - late : rx);
     }
     dds_return_loan(dds_->beacon_reader(), samples, n);
     if (static_cast<std::size_t>(n) < kTakeBatch) break;
@@ -186,7 +198,6 @@ void Bridge::send_burst(TimePoint now) {
   b.lease_us = static_cast<std::uint32_t>(std::chrono::duration_cast<std::chrono::microseconds>(cfg_.lease).count());
   const auto& own = schema_.agents[static_cast<std::size_t>(self_)].shared;
   b.items = static_cast<std::uint16_t>(own.size());
-  b.own_late_us = to_us32(now - tdma_.next_send());
   for (int a = 0; a < kMaxAgents && a < static_cast<int>(reflex_team_MAX_AGENTS); ++a)
     if (a != self_ && tdma_.alive(a)) b.offset_us[a] = to_us32(tdma_.offsets(a).last);
   const auto& c = validator_.counters();
@@ -215,6 +226,9 @@ void Bridge::send_burst(TimePoint now) {
   // The beacon closes the burst: team-mates take its arrival as our send event (every agent's
   // bursts end the same way, so the TDMA offsets compare) and the items, sent first, reach the
   // receivers' RTDBs without queuing behind it.
+  // Lateness of this beacon against our ideal instant (scheduling delay + the items before it):
+  // receivers subtract it, so they re-synchronise on our schedule, not on our noise.
+  b.own_late_us = to_us32(Clock::now() - tdma_.next_send());
   dds_write(dds_->beacon_writer(), &b);
   tdma_.on_sent(now);
   ++burst_;
@@ -279,15 +293,14 @@ std::string Bridge::status_table() const {
   o << "  agent         alive rank  last seen   offset(last/mean|abs|/max) ms   joins losses\n";
   for (const auto& a : j["agents"]) {
     const bool seen = a.contains("last_seen_ms");
-    std::snprintf(line, sizeof line, "  %-12s  %-5s %4d  %9s   %s   %5llu %6llu\n", a["name"].get<std::string>().c_str(),
-                  a["self"].get<bool>() ? "self" : (a["alive"].get<bool>() ? "yes" : "no"), a["rank"].get<int>(),
-                  seen ? (std::to_string(static_cast<int>(a["last_seen_ms"].get<double>())) + " ms").c_str() : "-",
-                  seen ? [&] {
-                    static char b[64];
-                    std::snprintf(b, sizeof b, "%7.2f /%6.2f /%7.2f     ", a["offset_ms"]["last"].get<double>(),
-                                  a["offset_ms"]["mean_abs"].get<double>(), a["offset_ms"]["max_abs"].get<double>());
-                    return static_cast<const char*>(b);
-                  }() : "          -                   ",
+    char last[32] = "-", off[64] = "          -";
+    if (seen) {
+      std::snprintf(last, sizeof last, "%d ms", static_cast<int>(a["last_seen_ms"].get<double>()));
+      std::snprintf(off, sizeof off, "%7.2f /%6.2f /%7.2f", a["offset_ms"]["last"].get<double>(),
+                    a["offset_ms"]["mean_abs"].get<double>(), a["offset_ms"]["max_abs"].get<double>());
+    }
+    std::snprintf(line, sizeof line, "  %-12s  %-5s %4d  %9s   %-28s    %5llu %6llu\n", a["name"].get<std::string>().c_str(),
+                  a["self"].get<bool>() ? "self" : (a["alive"].get<bool>() ? "yes" : "no"), a["rank"].get<int>(), last, off,
                   static_cast<unsigned long long>(a["joins"].get<std::uint64_t>()),
                   static_cast<unsigned long long>(a["losses"].get<std::uint64_t>()));
     o << line;

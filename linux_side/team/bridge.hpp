@@ -39,8 +39,9 @@ struct BridgeStats {
   std::uint64_t beacons_received = 0;
 };
 
-/// What the bridge does on TDMA: `adaptive` false sends every period at a fixed phase (the
-/// control configuration for tests and benchmarks).
+/// What the bridge does on TDMA: `adaptive` false sends on the period boundaries of the host
+/// clock, no re-synchronisation — every such bridge at the same instant (the control
+/// configuration for tests and benchmarks: TDMA off).
 struct BridgeOptions {
   TdmaConfig tdma{};
   bool adaptive = true;

@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
   app.add_option("--status-ms", status_ms, "status print interval (0: none)");
   app.add_option("--duration-s", duration_s, "stop after this many seconds (0: run until SIGINT/SIGTERM)");
   app.add_flag("--json", json, "one JSON status object per line instead of the table");
-  app.add_flag("--no-adapt", no_adapt, "fixed phase, no TDMA re-synchronisation (the control configuration)");
+  app.add_flag("--no-adapt", no_adapt, "TDMA off: send on the period boundaries of the host clock, no re-synchronisation (the control configuration)");
   app.add_flag("--quiet", quiet, "no periodic status; one final status at exit");
   CLI11_PARSE(app, argc, argv);
   if (period_ms > 0) o.period_ms = period_ms;

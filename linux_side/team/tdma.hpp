@@ -26,7 +26,7 @@ struct TdmaConfig {
   double deadband = 0.03;
   /// At most this fraction of the slot is added to one round (a burst of late receptions cannot
   /// throw our slot far away in one step).
-  double max_step = 0.5;
+  double max_step = 1.0;
 };
 
 /// Offset of one agent's sends from its ideal slot, as seen by this scheduler (signed; > 0 late).

@@ -15,6 +15,7 @@
 #include <random>
 #include <thread>
 
+#include "linux_side/rtdb/include/reflex_items.h"
 #include "linux_side/rtdb/rtdb.hpp"
 
 using namespace reflex;
@@ -60,6 +61,25 @@ int main(int argc, char** argv) {
     if (!db) return std::fprintf(stderr, "%s\n", db.error().message.c_str()), 1;
     for (const auto& it : db->items(db->self())) {
       std::vector<std::byte> b(it.size, std::byte{0x42});
+      if (it.name == "VISION_HEALTH" && it.size == sizeof(ReflexVisionHealth)) {
+        // A plausible health item (the paper's tasks); Ball_Fr with overruns and skipped frames, so
+        // the monitor has something to highlight.
+        ReflexVisionHealth h{};
+        const char* names[] = {"Avoid_Fr", "Avoid_Om", "Ball_Om", "Ball_Fr", "KGoal", "Line"};
+        const unsigned period_ms[] = {50, 50, 50, 50, 100, 400};
+        h.task_count = 6;
+        h.frame_seq = 1200;
+        for (unsigned t = 0; t < 6; ++t) {
+          std::snprintf(h.tasks[t].name, sizeof h.tasks[t].name, "%s", names[t]);
+          h.tasks[t].activations = 1200 * 50 / period_ms[t];
+          h.tasks[t].max_interval_us = period_ms[t] * 1000 + 3000;
+          h.tasks[t].last_response_us = 4000;
+        }
+        h.tasks[3].overruns = 7;
+        h.tasks[3].skipped_frames = 7;
+        h.tasks[3].max_interval_us = 150000;
+        std::memcpy(b.data(), &h, sizeof h);
+      }
       (void)db->put_raw(it.id, b);
     }
     return 0;

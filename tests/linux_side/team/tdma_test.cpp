@@ -59,7 +59,7 @@ TEST(TeamTdma, LateTeamMateDelaysUsEarlyOneDoesNot) {
   a.on_observed_send(1, at(140ms));
   EXPECT_EQ(a.next_send(), at(200ms));
   EXPECT_EQ(*a.offset_of(1, at(140ms)), -10ms);
-  // Seen at 170: 20 ms late, we delay by 20 (gain 1, within the half-slot cap of 25).
+  // Seen at 170: 20 ms late, we delay by 20 (gain 1, within the one-slot cap of 50).
   a.on_observed_send(1, at(170ms));
   EXPECT_EQ(a.next_send(), at(220ms));
   EXPECT_EQ(a.adjustments(), 1u);
@@ -73,15 +73,15 @@ TEST(TeamTdma, StepIsCappedAfterTheFirstSendButNotWhileListening) {
   TdmaConfig cfg;
   cfg.period = 100ms;
   TdmaScheduler b(cfg, 1, at(0ms));
-  const int both[] = {0, 1};
-  b.set_alive(both);
-  // Listening: agent 0 (rank 0) expected at 0 + 50 (one slot before us, modulo the round); seen
-  // at 40+50=90 -> 40 ms late: aligned in one step.
-  b.on_observed_send(0, at(90ms));
+  const int four[] = {0, 1, 2, 3};
+  b.set_alive(four);  // slot 25 ms, we are rank 1
+  // Listening: agent 0 (rank 0) is expected three slots after our reference (0 + 75); seen at
+  // 115 -> 40 ms late: aligned in one step.
+  b.on_observed_send(0, at(115ms));
   EXPECT_EQ(b.next_send(), at(140ms));
   b.on_sent(at(140ms));
-  // After our first send a 40 ms lateness is capped at half a slot (25 ms).
-  b.on_observed_send(0, at(230ms));
+  // After our first send a 40 ms lateness is capped at one slot (25 ms).
+  b.on_observed_send(0, at(255ms));
   EXPECT_EQ(b.next_send(), at(265ms));
 }
 

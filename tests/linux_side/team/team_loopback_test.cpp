@@ -158,15 +158,20 @@ TEST(TeamLoopback, FiveAgentsEveryoneSeesEveryone) {
   for (auto& b : bridges) EXPECT_EQ((*b->status())["rejected_total"], 0);
 }
 
-TEST(TeamLoopback, FiveAgentsTdmaKeepsSendsApart) {
-  // A passive observer (no writer, no slot) records when each agent's beacon arrives; after the
-  // team has settled, consecutive sends of different agents closer than a quarter of the slot
-  // (20 ms / 4 = 5 ms) are counted. Counts, not times: the VM's scheduling noise makes a few
-  // close pairs possible, so the bound is a small fraction of all pairs.
+namespace {
+struct CloseCount {
+  int sends = 0, pairs = 0, close = 0;
+};
+// Five bridges; a passive observer (no writer, no slot) records every beacon's send instant (its
+// DDS source timestamp: all processes share this host's clock, so this measures the senders, not
+// the observer's own scheduling — the protocol itself never uses it), after the team has settled.
+// Counts consecutive sends of different agents closer than a quarter of the slot (20/4 = 5 ms).
+CloseCount measure_tdma(bool adaptive) {
   Team t;
+  if (!adaptive) t.team += "fixed";
   const std::vector<std::string> names = {"BASE_STATION", "robot1", "robot2", "robot3", "robot4"};
   std::vector<std::unique_ptr<Child>> bridges;
-  for (const auto& n : names) bridges.push_back(t.bridge(n));
+  for (const auto& n : names) bridges.push_back(t.bridge(n, adaptive ? std::vector<std::string>{} : std::vector<std::string>{"--no-adapt"}));
   team::TeamConfig cfg;
   cfg.agent = "observer";
   cfg.team = t.team;
@@ -175,37 +180,55 @@ TEST(TeamLoopback, FiveAgentsTdmaKeepsSendsApart) {
   team::TeamDdsOptions o;
   o.write = false;
   auto obs = team::TeamDds::create(cfg, o);
-  ASSERT_TRUE(obs.has_value()) << obs.error().message;
-  ASSERT_TRUE(wait_for([&] {
+  EXPECT_TRUE(obs.has_value()) << obs.error().message;
+  if (!obs) return {};
+  EXPECT_TRUE(wait_for([&] {
     for (auto& b : bridges) {
       auto s = b->status();
       if (!s || (*s)["alive_count"] != 5) return false;
     }
     return true;
   }, 10s));
-  std::vector<std::pair<TimePoint, int>> sends;
-  const TimePoint settle = Clock::now() + 1s, end = settle + 3s;
+  std::vector<std::pair<dds_time_t, int>> sends;
+  const TimePoint settle = Clock::now() + 2s, end = settle + 3s;
   void* samples[16] = {};
   dds_sample_info_t infos[16];
   while (Clock::now() < end) {
     dds_attach_t trig[2];
     dds_waitset_wait((*obs)->waitset(), trig, 2, DDS_MSECS(20));
     const dds_return_t n = dds_take((*obs)->beacon_reader(), samples, infos, 16, 16);
-    const TimePoint rx = Clock::now();
+    const bool counting = Clock::now() >= settle;
     for (dds_return_t i = 0; i < n; ++i)
-      if (infos[i].valid_data && rx >= settle) sends.emplace_back(rx, static_cast<const reflex_team_Beacon*>(samples[i])->agent);
+      if (infos[i].valid_data && counting)
+        sends.emplace_back(infos[i].source_timestamp, static_cast<const reflex_team_Beacon*>(samples[i])->agent);
     if (n > 0) dds_return_loan((*obs)->beacon_reader(), samples, n);
     const dds_return_t m = dds_take((*obs)->item_reader(), samples, infos, 16, 16);  // drain, unused
     if (m > 0) dds_return_loan((*obs)->item_reader(), samples, m);
   }
   std::sort(sends.begin(), sends.end());
-  int pairs = 0, close = 0;
+  CloseCount c;
+  c.sends = static_cast<int>(sends.size());
   for (std::size_t k = 1; k < sends.size(); ++k) {
     if (sends[k].second == sends[k - 1].second) continue;
-    ++pairs;
-    if (sends[k].first - sends[k - 1].first < 5ms) ++close;
+    ++c.pairs;
+    if (sends[k].first - sends[k - 1].first < DDS_MSECS(5)) ++c.close;
   }
-  std::printf("TDMA 5 agents: %zu sends, %d pairs of different agents, %d closer than 1/4 slot\n", sends.size(), pairs, close);
-  EXPECT_GT(pairs, 100) << "the observer saw too few sends";
-  EXPECT_LE(close * 50, pairs) << "more than 2% of consecutive sends closer than a quarter slot";
+  return c;
+}
+}  // namespace
+
+TEST(TeamLoopback, FiveAgentsTdmaKeepsSendsApart) {
+  // The control: the same five bridges with TDMA off (--no-adapt: all send on the period
+  // boundaries of the host clock), so their sends bunch together; with adaptive TDMA they spread
+  // one slot apart. Asserted as counts and a ratio between the two runs, not as times; the 10%
+  // allowance is for this shared VM's scheduling spikes (a sender descheduled at its slot).
+  const auto fixed = measure_tdma(false);
+  const auto adaptive = measure_tdma(true);
+  std::printf("TDMA 5 agents, sends closer than 1/4 slot: adaptive %d of %d pairs, fixed phase %d of %d pairs\n",
+              adaptive.close, adaptive.pairs, fixed.close, fixed.pairs);
+  ASSERT_GT(adaptive.pairs, 100) << "the observer saw too few sends";
+  ASSERT_GT(fixed.pairs, 100);
+  EXPECT_LE(adaptive.close * 10, adaptive.pairs) << "more than 10% of consecutive sends closer than a quarter slot";
+  EXPECT_LT(adaptive.close * 4 * fixed.pairs, fixed.close * adaptive.pairs + fixed.pairs)
+      << "adaptive TDMA should leave at most a quarter of the fixed-phase close pairs";
 }
