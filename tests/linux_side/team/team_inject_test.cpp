@@ -86,6 +86,12 @@ TEST(TeamInject, BadAndForeignSamplesAreRefusedCountedAndNeverWritten) {
     return m1.current_count >= 1 && m2.current_count >= 1;
   }, 10s)) << "injectors never matched the bridge";
 
+  // injector1 claims robot2's id first (whoever sends first owns it).
+  std::vector<std::uint8_t> got(n);
+  ASSERT_TRUE(wait_for([&] {
+    write_item(w1, st.team, 2, ball, good);
+    return db->get_raw(2, ball, got.data(), n) && got == good;
+  }, 10s));
   // Best-effort, keep-last 1: repeat each kind until the bridge has counted it (with a deadline).
   const char* reasons[] = {"unknown_agent", "unknown_item", "not_shared", "wrong_size", "foreign_team", "own_agent", "duplicate_agent"};
   ASSERT_TRUE(wait_for([&] {
@@ -104,7 +110,6 @@ TEST(TeamInject, BadAndForeignSamplesAreRefusedCountedAndNeverWritten) {
 
   // The last sample written was the duplicate (0x33), and every refused one differs from 0x22:
   // robot2's item in robot1's RTDB is the good one; robot1's own item is untouched.
-  std::vector<std::uint8_t> got(n);
   ASSERT_TRUE(wait_for([&] { return db->get_raw(2, ball, got.data(), n) && got == good; }, 2s));
   write_item(w2, st.team, 2, ball, dup);
   write_item(w1, "other" + st.team, 2, ball, foreign);
