@@ -26,13 +26,8 @@ namespace {
 const eval::Report& report() {
   static const eval::Report r = [] {
     eval::Options o;
-#if defined(__SANITIZE_ADDRESS__)
-    o.seeds = {11, 12};
-    o.frames = 250;  // ASan: the same checks on fewer frames
-#else
     o.seeds = {11, 12, 13, 14};
-    o.frames = 600;  // 2400 frames per camera
-#endif
+    o.frames = 600;  // 2400 frames per camera (~25 s under ASan)
     auto res = eval::run(o);
     if (!res) {
       ADD_FAILURE() << res.error().message;
