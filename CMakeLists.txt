@@ -40,6 +40,8 @@ find_package(Threads REQUIRED)
 add_subdirectory(shared)
 add_subdirectory(rt)
 add_subdirectory(linux_side)
+# Install rules, find_package(reflex) and pkg-config files (after every part is defined).
+include(cmake/ReflexPackage.cmake)
 
 if(REFLEX_BUILD_TESTS)
   enable_testing()
