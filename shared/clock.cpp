@@ -6,6 +6,7 @@
 #include <time.h>
 #include <x86intrin.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -15,6 +16,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include "shared/latest_cell.hpp"
 #include "shared/shm_region.hpp"
 
 namespace reflex {
@@ -25,10 +27,37 @@ ClockCalibration g_cal;
 std::atomic<bool> g_ready{false};
 std::once_flag g_once;
 
+// The conversion in force, replaced as a whole by resync(). From tsc_anchor to slew_end_tsc the
+// rate is mult_slew (base rate nudged to remove the offset measured at the last resync); after
+// slew_end_tsc it is the base rate again, so an offset correction never outlives its horizon.
+struct Params {
+  std::uint64_t tsc_anchor;
+  std::int64_t ns_anchor;
+  std::uint64_t mult_slew;
+  std::uint64_t slew_end_tsc;
+  std::int64_t slew_end_ns;
+  std::uint64_t mult_base;
+};
+
 struct SharedCalibration {
   char boot_id[40];
-  ClockCalibration cal;
+  ClockCalibration first;                       // the first calibration: the long baseline starts here
+  std::atomic<std::uint32_t> resync_lock;       // 0 free, 1 a resync is writing params (try-lock only)
+  std::uint32_t reserved0;
+  std::atomic<std::int64_t> last_resync_ns;     // CLOCK_MONOTONIC of the last resync
+  alignas(64) unsigned char params[SeqCellRaw::bytes_for(sizeof(Params))];
 };
+static_assert(std::atomic<std::int64_t>::is_always_lock_free);
+
+constexpr std::uint32_t kSharedVersion = 2;
+constexpr const char* kName = "/reflex.clock";
+constexpr std::int64_t kSlewHorizonNs = 1'000'000'000;  // remove a measured offset over 1 s
+constexpr double kMaxSlew = 200e-6;                      // never change the rate by more than 200 ppm
+
+shm::Region* g_region = nullptr;  // kept mapped for the process lifetime (leaked on purpose)
+SeqCellRaw* g_params = nullptr;   // in g_region, or in g_local_params when sharing failed
+alignas(64) unsigned char g_local_params[SeqCellRaw::bytes_for(sizeof(Params))];
+SharedCalibration* g_shared = nullptr;
 
 std::int64_t mono_ns() noexcept {
   timespec ts{};
@@ -75,6 +104,25 @@ ClockCalibration calibrate_tsc() {
   return c;
 }
 
+Params params_from(const ClockCalibration& c) {
+  return Params{c.tsc_anchor, c.mono_anchor_ns, c.mult, c.tsc_anchor, c.mono_anchor_ns, c.mult};
+}
+
+std::int64_t convert(const Params& p, std::uint64_t tsc) noexcept {
+  if (tsc < p.slew_end_tsc) {
+    const std::int64_t dt = static_cast<std::int64_t>(tsc - p.tsc_anchor);
+    return p.ns_anchor + static_cast<std::int64_t>((static_cast<__int128>(dt) * static_cast<__int128>(p.mult_slew)) >> 32);
+  }
+  const std::int64_t dt = static_cast<std::int64_t>(tsc - p.slew_end_tsc);
+  return p.slew_end_ns + static_cast<std::int64_t>((static_cast<__int128>(dt) * static_cast<__int128>(p.mult_base)) >> 32);
+}
+
+void use_local(const ClockCalibration& c) {
+  g_params = SeqCellRaw::init(g_local_params, sizeof(Params));
+  const Params p = params_from(c);
+  g_params->write(&p, sizeof p);
+}
+
 ClockCalibration load_or_calibrate() {
   const char* env = std::getenv("REFLEX_CLOCK");
   const std::string want = env ? env : "";
@@ -89,34 +137,50 @@ ClockCalibration load_or_calibrate() {
     return c;
   }
   const std::string boot = boot_id();
-  constexpr const char* kName = "/reflex.clock";
-  constexpr std::uint32_t kVersion = 1;
   auto valid = [&](const SharedCalibration* s) {
-    return std::strncmp(s->boot_id, boot.c_str(), sizeof s->boot_id) == 0 && s->cal.source == ClockSource::tsc &&
-           s->cal.mult != 0;
+    return std::strncmp(s->boot_id, boot.c_str(), sizeof s->boot_id) == 0 && s->first.source == ClockSource::tsc &&
+           s->first.mult != 0;
   };
   for (int attempt = 0; attempt < 3; ++attempt) {
-    if (auto r = shm::Region::open(kName, "reflex.clock", kVersion, sizeof(SharedCalibration))) {
-      auto* s = static_cast<const SharedCalibration*>(r->payload());
-      if (valid(s)) return s->cal;
-      (void)shm::Region::unlink(kName);  // another boot's or a broken one
+    auto r = shm::Region::open(kName, "reflex.clock", kSharedVersion, sizeof(SharedCalibration));
+    if (r) {
+      auto* s = static_cast<SharedCalibration*>(r->payload());
+      if (valid(s)) {
+        g_region = new shm::Region(std::move(*r));
+        g_shared = s;
+        g_params = reinterpret_cast<SeqCellRaw*>(s->params);
+        return s->first;
+      }
     }
+    if (!r && r.error().code == Errc::permission_denied) break;
+    if (r || r.error().code != Errc::not_found) (void)shm::Region::unlink(kName);  // another boot's, version or broken
     ClockCalibration c = calibrate_tsc();
     shm::CreateOptions o;
     o.mode = 0660;
     o.reclaim_stale = false;  // the calibration outlives its creator on purpose
-    if (auto r = shm::Region::create(kName, "reflex.clock", kVersion, sizeof(SharedCalibration), o)) {
-      auto* s = static_cast<SharedCalibration*>(r->payload());
+    auto w = shm::Region::create(kName, "reflex.clock", kSharedVersion, sizeof(SharedCalibration), o);
+    if (w) {
+      auto* s = static_cast<SharedCalibration*>(w->payload());
       std::snprintf(s->boot_id, sizeof s->boot_id, "%s", boot.c_str());
-      s->cal = c;
+      s->first = c;
+      s->last_resync_ns.store(c.mono_anchor_ns, std::memory_order_relaxed);
+      g_params = SeqCellRaw::init(s->params, sizeof(Params));
+      const Params p = params_from(c);
+      g_params->write(&p, sizeof p);
+      g_region = new shm::Region(std::move(*w));
+      g_shared = s;
       return c;
-    } else if (r.error().code == Errc::permission_denied || attempt == 2) {
-      return c;  // cannot share: keep our own calibration
+    }
+    if (w.error().code == Errc::permission_denied || attempt == 2) {
+      use_local(c);  // cannot share: keep our own calibration
+      return c;
     }
     // lost a creation race (already_exists / stale): loop and open the winner's
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  return calibrate_tsc();
+  ClockCalibration c = calibrate_tsc();
+  use_local(c);
+  return c;
 }
 
 }  // namespace
@@ -126,6 +190,42 @@ void Clock::init() {
     g_cal = load_or_calibrate();
     g_ready.store(true, std::memory_order_release);
   });
+  resync();
+}
+
+void Clock::resync() {
+  if (!g_ready.load(std::memory_order_acquire)) init();
+  if (g_cal.source != ClockSource::tsc || g_shared == nullptr) return;
+  SharedCalibration* s = g_shared;
+  std::uint64_t tsc = 0;
+  std::int64_t mono = 0;
+  sample(tsc, mono);
+  if (mono - s->last_resync_ns.load(std::memory_order_relaxed) < 200'000'000) return;  // at most 5 Hz
+  std::uint32_t expected = 0;
+  if (!s->resync_lock.compare_exchange_strong(expected, 1, std::memory_order_acquire)) return;
+  Params p{};
+  g_params->read(&p, sizeof p);
+  const std::int64_t now_ns = convert(p, tsc);  // what Clock says now: continuity point
+  const double err_ns = static_cast<double>(mono - now_ns);  // > 0: Clock is behind CLOCK_MONOTONIC
+  // Base rate over the longest baseline we have (the first calibration to now): tracks the
+  // kernel's slewing of CLOCK_MONOTONIC and shrinks the calibration error as uptime grows.
+  const double ns_per_tick = static_cast<double>(mono - s->first.mono_anchor_ns) /
+                             static_cast<double>(tsc - s->first.tsc_anchor);
+  const double slew = std::clamp(err_ns / static_cast<double>(kSlewHorizonNs), -kMaxSlew, kMaxSlew);
+  Params q{};
+  q.tsc_anchor = tsc;
+  q.ns_anchor = now_ns;
+  q.mult_base = static_cast<std::uint64_t>(ns_per_tick * 4294967296.0);
+  q.mult_slew = static_cast<std::uint64_t>(ns_per_tick * (1.0 + slew) * 4294967296.0);
+  q.slew_end_tsc = tsc + static_cast<std::uint64_t>(static_cast<double>(kSlewHorizonNs) / ns_per_tick);
+  q.slew_end_ns = now_ns + static_cast<std::int64_t>(static_cast<double>(kSlewHorizonNs) * (1.0 + slew));
+  g_params->write(&q, sizeof q);
+  s->last_resync_ns.store(mono, std::memory_order_relaxed);
+  s->resync_lock.store(0, std::memory_order_release);
+}
+
+Duration Clock::offset_from_monotonic() noexcept {
+  return now() - monotonic_now();
 }
 
 const ClockCalibration& Clock::calibration() noexcept {
@@ -137,9 +237,9 @@ Clock::time_point Clock::now() noexcept {
   if (!g_ready.load(std::memory_order_acquire)) [[unlikely]]
     init();
   if (g_cal.source == ClockSource::tsc) {
-    const std::int64_t dt = static_cast<std::int64_t>(__rdtsc() - g_cal.tsc_anchor);
-    const __int128 ns = (static_cast<__int128>(dt) * static_cast<__int128>(g_cal.mult)) >> g_cal.shift;
-    return time_point(duration(g_cal.mono_anchor_ns + static_cast<std::int64_t>(ns)));
+    Params p;
+    g_params->read(&p, sizeof p);  // seqlock read: a few ns, never blocks the resync writer
+    return time_point(duration(convert(p, __rdtsc())));
   }
   return time_point(duration(mono_ns()));
 }
@@ -183,9 +283,9 @@ std::uint64_t Tsc::from_duration(Duration d) noexcept {
 TimePoint Tsc::to_time(Ticks t) noexcept {
   const auto& c = Clock::calibration();
   if (c.source != ClockSource::tsc) return TimePoint(Duration(static_cast<std::int64_t>(t.count)));
-  const std::int64_t dt = static_cast<std::int64_t>(t.count - c.tsc_anchor);
-  const __int128 ns = (static_cast<__int128>(dt) * static_cast<__int128>(c.mult)) >> c.shift;
-  return TimePoint(Duration(c.mono_anchor_ns + static_cast<std::int64_t>(ns)));
+  Params p;
+  g_params->read(&p, sizeof p);
+  return TimePoint(Duration(convert(p, t.count)));
 }
 
 }  // namespace reflex

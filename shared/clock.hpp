@@ -1,6 +1,7 @@
 // reflex::Clock — the one clock of reflex: the invariant TSC scaled to nanoseconds where the CPU
 // has one (cpuid: constant_tsc + nonstop_tsc), CLOCK_MONOTONIC otherwise. All reflex processes on
-// a machine share one calibration (kept in shm), so stamps taken in different processes compare.
+// a machine share one calibration (kept in shm), so stamps taken in different processes compare;
+// Clock::resync() keeps it steered onto CLOCK_MONOTONIC.
 // Time is typed: Clock::time_point and std::chrono durations; raw TSC counts only as Tsc::Ticks.
 #pragma once
 
@@ -34,6 +35,14 @@ struct Clock {
   /// lazily, so call it during init to keep the first now() cheap. REFLEX_CLOCK=monotonic forces
   /// the fallback, REFLEX_CLOCK=tsc refuses to start without an invariant TSC.
   static void init();
+  /// [non-rt] Steer the machine's shared conversion back onto CLOCK_MONOTONIC: the kernel slews
+  /// MONOTONIC by ppm, so a fixed TSC rate drifts by microseconds a minute. Measures the offset,
+  /// re-estimates the rate over the longest baseline (first calibration -> now) and removes the
+  /// offset over the next second, continuously (no step). Try-locked and rate-limited (5 Hz), so
+  /// any long-running non-RT loop may call it; init() calls it too. RT readers are never blocked.
+  static void resync();
+  /// [rt-safe] now() - CLOCK_MONOTONIC; small (microseconds) while someone resyncs.
+  static duration offset_from_monotonic() noexcept;
   static const ClockCalibration& calibration() noexcept;
   static ClockSource source() noexcept { return calibration().source; }
   static std::string describe();  // [non-rt] e.g. "tsc 2.10 GHz (invariant)"
