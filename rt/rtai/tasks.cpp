@@ -301,6 +301,7 @@ void rt_set_periodic_mode(void) {
 }
 
 RTIME start_rt_timer(int period) {
+  Clock::resync();  // init path: bring Clock onto CLOCK_MONOTONIC, which the task sleeps use
   Layout* l = layout();
   if (!l) return 0;
   l->header.timer_running.store(1);
@@ -352,6 +353,7 @@ void rt_busy_sleep(int nanosecs) {
 // ---- periodic ----
 
 int rt_task_make_periodic(RT_TASK* task, RTIME start_time, RTIME period) {
+  Clock::resync();  // releases are kept in counts (Clock) but slept on CLOCK_MONOTONIC
   TaskSlot* t = task_of(task);
   Layout* l = layout();
   if (!t || !l) return RTE_OBJINV;

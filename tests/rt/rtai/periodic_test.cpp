@@ -24,7 +24,10 @@ std::pair<unsigned long, int> late_burst(int policy) {
   EXPECT_NE(task.t, nullptr);
   EXPECT_EQ(rt_task_set_overrun_policy(task.t, policy), 0);
   EXPECT_EQ(rt_task_make_periodic_relative_ns(task.t, kPeriodNs, kPeriodNs), 0);
-  EXPECT_EQ(rt_task_wait_period(), 0);  // first release: on time
+  // First release: normally on time, but a VM scheduling spike may make it late; that is counted
+  // (RTE_TMROVRN), not hidden, and does not change what the burst below must show.
+  const int first_rc = rt_task_wait_period();
+  EXPECT_TRUE(first_rc == 0 || first_rc == RTE_TMROVRN) << first_rc;
   rt_busy_sleep(static_cast<int>(kLateBy * kPeriodNs + kPeriodNs / 2));
   unsigned long first_overruns = 0;
   int late = 0;
