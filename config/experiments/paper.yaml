@@ -14,12 +14,12 @@ policy:
 
 # Cost model (paper Fig. 3): a tracker spends ns_per_pixel of CPU time for every pixel it
 # visited. The ball search reads every other pixel of every other row: a full 320x240 search
-# (ball lost) visits 19200 pixels -> ~15 ms, a ball found near its last position a few hundred
-# -> < 2.5 ms; the bounded obstacle scans (8435 / 5912 pixels) -> 6.7 / 4.7 ms (the paper's
+# (ball lost) visits 19200 pixels -> ~10 ms, a ball found near its last position a few hundred
+# -> < 2.5 ms; the bounded obstacle scans (8435 / 5912 pixels) -> 4.2 / 3.0 ms (the paper's
 # Avoid_* upper bounds were 9 / 7 ms).
 emulate:
   enabled: true
-  ns_per_pixel: 800
+  ns_per_pixel: 500
   per_activation_ms: 0.5
   per_frame_grab_ms: 2
   jitter: 0.1

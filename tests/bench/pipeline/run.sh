@@ -38,12 +38,29 @@ print("%.3f %.3f %.3f %d" % (q(0.5), q(0.99), lat[-1] if lat else 0, len(lat)))
 PY
 }
 
-echo "== pipeline: idle run (${secs} s) =="
-/usr/bin/time -f "%U %S %e" -o "$work/time-idle" \
-  "$bin" --config config/robot.yaml --instance bench-pipe --duration "$secs" --trace "$work/idle.trace" --quiet >/dev/null
+cpu_of_tree() {  # pid -> utime+stime (s) of it and its children, from /proc
+  /usr/bin/python3 - "$1" <<'PY'
+import os, sys
+root = int(sys.argv[1]); hz = os.sysconf("SC_CLK_TCK"); total = 0
+for d in os.listdir("/proc"):
+    if not d.isdigit(): continue
+    try: f = open("/proc/%s/stat" % d).read().rsplit(")", 1)[1].split()
+    except OSError: continue
+    if int(d) == root or int(f[1]) == root: total += int(f[11]) + int(f[12])
+print("%.3f" % (total / hz))
+PY
+}
+
+echo "== pipeline: idle run (${secs} s + start-up) =="
+"$bin" --config config/robot.yaml --instance bench-pipe --duration "$((secs + 4))" --trace "$work/idle.trace" --quiet >/dev/null &
+vpid=$!
+sleep 5   # start-up (asset loading in every process) is not steady-state CPU use
+c0=$(cpu_of_tree "$vpid"); t0=$(date +%s.%N)
+sleep "$((secs - 2))"
+c1=$(cpu_of_tree "$vpid"); t1=$(date +%s.%N)
+wait "$vpid"
 read -r p50 p99 max n <<<"$(latency "$work/idle.trace")"
-read -r u s e <"$work/time-idle"
-cpu=$(awk -v u="$u" -v s="$s" -v e="$e" 'BEGIN { printf "%.2f", 100 * (u + s) / e }')
+cpu=$(awk -v a="$c0" -v b="$c1" -v s="$t0" -v e="$t1" 'BEGIN { printf "%.2f", 100 * (b - a) / (e - s) }')
 echo "frame arrival -> hard start, idle:   p50 ${p50} ms  p99 ${p99} ms  max ${max} ms  (${n} activations)"
 echo "CPU use, whole subsystem, 2 x 20 fps 320x240, no emulation: ${cpu} % of one core (target < 5 %)"
 
