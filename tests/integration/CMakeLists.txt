@@ -1,8 +1,10 @@
 # Integration tests: they start reflex-vision (processes, shared memory, SCHED_FIFO where
-# permitted) and check what it did through its JSON summary, its trace and the live RTDB.
+# permitted) and check what it did through its JSON summary and its trace.
+# no-asan: reflex-vision mlockall()s its RT processes; under ASan that would try to lock the
+# sanitizer's shadow mappings (and ASan's slow-down turns the timing ratios into noise).
 foreach(t vision_e2e vision_restart vision_overload)
   reflex_test(NAME integration_${t}_test SOURCES ${t}_test.cpp
-              LIBS reflex_pipeline reflex_report reflex_sim LABELS integration TIMEOUT 120)
+              LIBS reflex_pipeline reflex_report reflex_sim LABELS "integration;no-asan" TIMEOUT 120)
   target_compile_definitions(integration_${t}_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                              REFLEX_VISION_BIN="$<TARGET_FILE:reflex-vision>")
   add_dependencies(integration_${t}_test reflex-vision)
