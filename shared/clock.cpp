@@ -197,10 +197,10 @@ void Clock::resync() {
   if (!g_ready.load(std::memory_order_acquire)) init();
   if (g_cal.source != ClockSource::tsc || g_shared == nullptr) return;
   SharedCalibration* s = g_shared;
+  if (mono_ns() - s->last_resync_ns.load(std::memory_order_relaxed) < 200'000'000) return;  // at most 5 Hz
   std::uint64_t tsc = 0;
   std::int64_t mono = 0;
   sample(tsc, mono);
-  if (mono - s->last_resync_ns.load(std::memory_order_relaxed) < 200'000'000) return;  // at most 5 Hz
   std::uint32_t expected = 0;
   if (!s->resync_lock.compare_exchange_strong(expected, 1, std::memory_order_acquire)) return;
   Params p{};

@@ -85,6 +85,7 @@ int main(int argc, char** argv) {
   };
   while (!g_stop) {
     (*bridge)->poll(std::chrono::milliseconds(20));
+    Clock::resync();  // non-RT loop: keeps the machine's shared Clock on CLOCK_MONOTONIC (rate-limited)
     const TimePoint now = Clock::now();
     if (duration_s > 0 && now - start >= std::chrono::duration<double>(duration_s)) break;
     if (status_ms > 0 && !quiet && now >= next_status) {
