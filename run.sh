@@ -26,44 +26,53 @@ install_deps() {
   fi
 }
 
-# configure_build DIR [cmake args...]
+# Line tables only (-g1): stack traces keep file:line, compile and link stay fast on 2 cores.
+release_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
+               "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
+# Sanitizer builds: -O1 (fast to compile, still fast enough to run) with assertions on.
+sanitizer_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1"
+                 "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O1 -g1" -DREFLEX_BUILD_BENCH=OFF)
+
+# configure_build DIR [cmake args...] [-- build args...]
 configure_build() {
   local dir=$1; shift
-  cmake -S "$top" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo "$@" >/dev/null
-  cmake --build "$dir" -j "$jobs"
+  local cfg=() bld=()
+  while (($#)); do [[ $1 == -- ]] && { shift; bld=("$@"); break; }; cfg+=("$1"); shift; done
+  cmake -S "$top" -B "$dir" "${cfg[@]}" >/dev/null
+  cmake --build "$dir" -j "$jobs" "${bld[@]}"
 }
 
 cmd=${1:-vision}; shift || true
 case "$cmd" in
   build)
     install_deps
-    configure_build build/release -DREFLEX_WERROR=ON
+    configure_build build/release "${release_flags[@]}" -DREFLEX_WERROR=ON
     ;;
   vision)
     install_deps
-    configure_build build/release -DREFLEX_WERROR=ON
+    configure_build build/release "${release_flags[@]}" -DREFLEX_WERROR=ON
     exec build/release/bin/reflex-vision --config config/robot.yaml "$@"
     ;;
   test)
     install_deps
     SECONDS=0
     echo "== normal build (-Werror) =="
-    configure_build build/release -DREFLEX_WERROR=ON
+    configure_build build/release "${release_flags[@]}" -DREFLEX_WERROR=ON
     (cd build/release && ctest --output-on-failure -j "$jobs")
+    echo "run.sh: normal build and tests took ${SECONDS}s"
     echo "== ASan+UBSan build =="
-    configure_build build/asan -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=address,undefined -DREFLEX_BUILD_BENCH=OFF
+    configure_build build/asan "${sanitizer_flags[@]}" -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=address,undefined
     (cd build/asan && ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
        ctest --output-on-failure -j "$jobs" -LE no-asan)
+    echo "run.sh: ASan+UBSan build and tests done at ${SECONDS}s"
     echo "== TSan build (concurrency tests) =="
-    cmake -S "$top" -B build/tsan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=thread \
-      -DREFLEX_BUILD_BENCH=OFF >/dev/null
-    cmake --build build/tsan -j "$jobs" --target concurrency-tests
+    configure_build build/tsan "${sanitizer_flags[@]}" -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=thread -- --target concurrency-tests
     (cd build/tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --output-on-failure -j "$jobs" -L concurrency)
     echo "run.sh: all test builds passed in ${SECONDS}s"
     ;;
   bench)
     install_deps
-    configure_build build/release -DREFLEX_WERROR=ON
+    configure_build build/release "${release_flags[@]}" -DREFLEX_WERROR=ON
     tests/bench/run-all build/release
     ;;
   *)
