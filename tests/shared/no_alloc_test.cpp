@@ -3,9 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <array>
-#include <atomic>
-#include <cstdlib>
-#include <new>
 
 #include "shared/event.hpp"
 #include "shared/frame_pool.hpp"
@@ -13,21 +10,9 @@
 #include "shared/spsc_ring.hpp"
 #include "shared/stats.hpp"
 #include "test_util.hpp"
+#include "tests/support/alloc_counter.hpp"
 
-namespace {
-std::atomic<std::uint64_t> g_allocs{0};
-}
-
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+REFLEX_TEST_COUNT_ALLOCATIONS();
 
 using namespace reflex;
 using namespace std::chrono_literals;
@@ -51,7 +36,7 @@ TEST(NoAllocation, HotPathsOfSharedPrimitives) {
   Histogram hist(0ms, 1ms, 100);
   Clock::init();
 
-  const auto before = g_allocs.load();
+  const auto before = test::allocations();
   std::uint64_t sink = 0;
   for (int i = 0; i < 1000; ++i) {
     auto s = pool->try_acquire();
@@ -80,12 +65,12 @@ TEST(NoAllocation, HotPathsOfSharedPrimitives) {
     hist.add(Duration(i) * 1000);
     sink += static_cast<std::uint64_t>(hist.percentile(0.5).count());
   }
-  const auto after = g_allocs.load();
+  const auto after = test::allocations();
   EXPECT_EQ(after - before, 0u) << "allocations on rt-safe paths";
   EXPECT_NE(sink, 0u);
   // The counter works (so a zero above means something).
   auto* p = new int(5);
-  EXPECT_EQ(g_allocs.load(), after + 1);
+  EXPECT_EQ(test::allocations(), after + 1);
   delete p;
   (void)shm::Region::unlink(name);
 }

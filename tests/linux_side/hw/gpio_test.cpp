@@ -7,29 +7,14 @@
 
 #include <atomic>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
-#include <new>
 #include <thread>
 
 #include "linux_side/hw/gpio.hpp"
 #include "linux_side/hw/gpio_fake.hpp"
+#include "tests/support/alloc_counter.hpp"
 
-// (-Wmismatched-new-delete: gcc sees free() on new's result; they pair here by construction.)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<std::uint64_t> g_allocs{0};
-}
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
+REFLEX_TEST_COUNT_ALLOCATIONS();
 
 using namespace reflex;
 using namespace reflex::hw;
@@ -218,13 +203,13 @@ TEST(GpioNoAllocation, HotCallsNeverAllocate) {
   auto& trig = *set->triggers.at("front");
   gpio->inject_edge(0, 22, monotonic_now());
   (void)trig.wait(0, monotonic_now() + 1s);  // the fake's first wait may create its queue node
-  const auto before = g_allocs.load();
+  const auto before = reflex::test::allocations();
   std::uint64_t raised = 0;
   for (int i = 0; i < 1000; ++i) {
     ActivityPin::Scope s(pin);
     auto r = set->alarm->report(static_cast<unsigned>(i & 1), (i % 7) < 3 ? 0.2f : 2.0f);
     raised += r && *r;
   }
-  EXPECT_EQ(g_allocs.load(), before);
+  EXPECT_EQ(reflex::test::allocations(), before);
   EXPECT_GT(raised, 0u);
 }

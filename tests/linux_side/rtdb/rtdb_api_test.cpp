@@ -5,42 +5,19 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
-#include <atomic>
-#include <cstdlib>
 #include <cstring>
-#include <new>
 #include <string>
 
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "linux_side/rtdb/rtdb.hpp"
 #include "shared/rtdb_layout.hpp"
 #include "shared/shm_region.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 namespace rtdb = reflex::rtdb;
 using namespace std::chrono_literals;
 
-// ---- allocation counter: every operator new in this binary goes through here ----
-// (The replaced operators pair malloc with free; g++ cannot see that new and delete are both ours.)
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<long> g_allocs{0};
-}
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete[](void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-void operator delete[](void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+REFLEX_TEST_COUNT_ALLOCATIONS();
 
 namespace {
 
@@ -304,7 +281,7 @@ TEST_F(RtdbApi, PutAndGetDoNotAllocate) {
   lines.count = 3;
   const auto mate = ball(1);
   ASSERT_TRUE(db.put(LINES, lines));  // warm up
-  const long before = g_allocs.load();
+  const auto before = reflex::test::allocations();
   for (int i = 0; i < 1000; ++i) {
     lines.frame_seq = static_cast<std::uint64_t>(i);
     auto p = db.put(LINES, lines);
@@ -315,5 +292,5 @@ TEST_F(RtdbApi, PutAndGetDoNotAllocate) {
     ASSERT_TRUE(p && g && r && m && !e);
     ASSERT_EQ(g->value.frame_seq, static_cast<std::uint64_t>(i));
   }
-  EXPECT_EQ(g_allocs.load(), before);
+  EXPECT_EQ(reflex::test::allocations(), before);
 }

@@ -3,33 +3,20 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
-#include <atomic>
 #include <cstdlib>
-#include <new>
 #include <string>
 
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "linux_side/rtdb/include/rtdb.h"
 #include "linux_side/rtdb/rtdb.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 extern "C" int reflex_c_round_trip(int ball_id, int lines_id, int mate, int base, int base_item);
 
 namespace rtdb = reflex::rtdb;
 
 // Counting operator new: DB_put / DB_get must not allocate.
-#pragma GCC diagnostic push
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<long> g_allocs{0};
-}
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
-#pragma GCC diagnostic pop
+REFLEX_TEST_COUNT_ALLOCATIONS();
 
 class RtdbCApi : public ::testing::Test {
  protected:
@@ -89,7 +76,7 @@ TEST_F(RtdbCApi, PutAndGetDoNotAllocate) {
   ReflexBall b{};
   ReflexVisionHealth h{};
   const int self = Whoami();
-  const long before = g_allocs.load();
+  const auto before = reflex::test::allocations();
   int bad = 0;
   for (int i = 0; i < 1000; ++i) {
     b.frame_seq = static_cast<std::uint64_t>(i);
@@ -97,7 +84,7 @@ TEST_F(RtdbCApi, PutAndGetDoNotAllocate) {
     if (DB_get(self, ball, &b) < 0 || DB_get(self, health, &h) < 0) ++bad;
     if (DB_get(self, 999, &b) != -1) ++bad;
   }
-  EXPECT_EQ(g_allocs.load(), before);
+  EXPECT_EQ(reflex::test::allocations(), before);
   EXPECT_EQ(bad, 0);
   EXPECT_EQ(b.frame_seq, 999u);
 }

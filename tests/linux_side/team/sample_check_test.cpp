@@ -4,9 +4,7 @@
 
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
+#include "tests/support/alloc_counter.hpp"
 
 using namespace std::chrono_literals;
 using reflex::TimePoint;
@@ -93,31 +91,20 @@ TEST(TeamSampleCheck, AnAgentIdClaimedByTwoParticipants) {
 }
 
 // Counting allocator for this test binary: proves the validator's hot path allocates nothing.
-// (operator new/delete replaced by malloc/free as a pair; GCC cannot see that and warns.)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<std::uint64_t> g_allocs{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  ++g_allocs;
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+REFLEX_TEST_COUNT_ALLOCATIONS();
 
 TEST(TeamSampleCheck, CheckAllocatesNothingAcceptedOrRefused) {
   auto s = schema();
   SampleValidator v(s, 1, pid(1), 300ms);
   (void)v.check(item(0, 0, 48, 10), at(0ms));
-  const auto before = g_allocs.load();
+  const auto before = reflex::test::allocations();
   for (int k = 0; k < 1000; ++k) {
     (void)v.check(item(0, 0, 48, 10), at(std::chrono::milliseconds(k)));
     (void)v.check(item(0, 0, 48, 11, "a-foreign-team-with-a-rather-long-name"), at(std::chrono::milliseconds(k)));
     (void)v.check(item(0, 9, 48, 10), at(std::chrono::milliseconds(k)));
     (void)v.check(item(0, 0, 48, 11), at(std::chrono::milliseconds(k)));  // duplicate claim
   }
-  EXPECT_EQ(g_allocs.load() - before, 0u);
+  EXPECT_EQ(reflex::test::allocations() - before, 0u);
   EXPECT_EQ(v.counters().accepted, 1001u);
   EXPECT_EQ(v.counters().total_rejected(), 3000u);
 }

@@ -1,29 +1,17 @@
 // Region-growing tracker on painted scenes: finds, refuses, costs, frame checks, no allocation.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstdlib>
-#include <new>
-
 #include "linux_side/vision/colour_config.hpp"
 #include "linux_side/vision/region_tracker.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 #include "paint.hpp"
+#include "tests/support/alloc_counter.hpp"
 
 using namespace reflex::vision;
 using namespace reflex::vision::test;
 
 // Count heap allocations made by this test binary (operator new is replaceable).
-// (-Wmismatched-new-delete: gcc sees free() on new's result; they pair here by construction.)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-static std::atomic<long> g_allocs{0};
-void* operator new(std::size_t n) {
-  g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+REFLEX_TEST_COUNT_ALLOCATIONS();
 
 namespace {
 const ColourTable& table() {
@@ -185,12 +173,12 @@ TEST(RegionTracker, TrackDoesNotAllocate) {
   segment(busy, 0, 180, 319, 170, 2, kLine);
   const Image e_img = empty.yuyv(), b_img = busy.yuyv();
   auto out = std::make_unique<TrackOutput>();
-  const long before = g_allocs.load();
+  const auto before = reflex::test::allocations();
   for (int i = 0; i < 5; ++i)
     for (auto& t : ts) {
       ASSERT_EQ(t->track((i % 2 ? b_img : e_img).view(), FrameInfo{std::uint64_t(i), {}}, out->state, *out), TrackError::ok);
     }
-  EXPECT_EQ(g_allocs.load() - before, 0);
+  EXPECT_EQ(reflex::test::allocations() - before, 0);
 }
 
 TEST(RegionTracker, CreateRejectsBadParameters) {
