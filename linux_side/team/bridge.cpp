@@ -9,8 +9,6 @@
 
 namespace reflex::team {
 namespace {
-constexpr std::size_t kTakeBatch = 32;
-
 std::int32_t to_us32(Duration d) {
   const auto us = std::chrono::duration_cast<std::chrono::microseconds>(d).count();
   return static_cast<std::int32_t>(std::clamp<std::int64_t>(us, INT32_MIN, INT32_MAX));
@@ -22,12 +20,6 @@ TimePoint start_instant(const BridgeOptions& opt, Duration period) {
   const TimePoint now = Clock::now();
   if (opt.adaptive) return now;
   return TimePoint(now.time_since_epoch() - now.time_since_epoch() % period);
-}
-
-std::string_view bounded(const char* s, std::size_t cap) {
-  std::size_t n = 0;
-  while (n < cap && s[n]) ++n;
-  return {s, n};
 }
 }  // namespace
 
@@ -106,81 +98,47 @@ void Bridge::check_timeouts(TimePoint now) {
 }
 
 void Bridge::take_beacons() {
-  void* samples[kTakeBatch] = {};
-  dds_sample_info_t infos[kTakeBatch];
-  for (;;) {
-    const dds_return_t n = dds_take(dds_->beacon_reader(), samples, infos, kTakeBatch, kTakeBatch);
-    if (n <= 0) break;
-    const TimePoint rx = Clock::now();
-    for (dds_return_t i = 0; i < n; ++i) {
-      const auto* b = static_cast<const reflex_team_Beacon*>(samples[i]);
-      const auto& info = infos[i];
-      if (!info.valid_data) {
-        // Instance (= agent) has no live writer any more: lease expired or the writer left.
-        if (info.instance_state != DDS_IST_ALIVE && b->agent < kMaxAgents) mark_lost(b->agent);
-        continue;
-      }
-      SampleMeta m;
-      m.team = bounded(b->team, sizeof b->team);
-      m.agent = b->agent;
-      m.agent_name = bounded(b->agent_name, sizeof b->agent_name);
-      if (m.agent_name.empty()) m.agent_name = "?";  // a beacon must name its agent
-      if (auto p = dds_->participant_of(info.publication_handle)) m.source = *p;
-      if (m.source == dds_->participant_id()) continue;  // our own sample, should ignore-local not apply
-      if (validator_.check(m, rx)) continue;
-      ++stats_.beacons_received;
-      auto& st = agents_[b->agent];
-      st.last_seen = rx;
-      st.burst = b->burst;
-      st.claimed_rank = b->rank;
-      st.claimed_alive = b->alive_count;
-      if (!st.alive) {
-        st.alive = true;
-        ++st.joins;
-        update_alive();
-      }
-      // The sender's ideal instant: reception minus the lateness it reports (transit, ~0.1 ms on
-      // loopback, stays in). Implausible claims (beyond half a round) are used raw.
-      const auto late = std::chrono::microseconds(b->own_late_us);
-      const bool plausible = late.count() >= 0 && late < cfg_.period / 2;
-      tdma_.on_observed_send(b->agent, plausible ? rx - late : rx);
+  take_each<reflex_team_Beacon>(dds_->beacon_reader(), [&](const reflex_team_Beacon& b, const dds_sample_info_t& info, TimePoint rx) {
+    if (!info.valid_data) {
+      // Instance (= agent) has no live writer any more: lease expired or the writer left.
+      if (info.instance_state != DDS_IST_ALIVE && b.agent < kMaxAgents) mark_lost(b.agent);
+      return;
     }
-    dds_return_loan(dds_->beacon_reader(), samples, n);
-    if (static_cast<std::size_t>(n) < kTakeBatch) break;
-  }
+    const auto m = dds_->meta_of(b, info);
+    if (!m || validator_.check(*m, rx)) return;
+    ++stats_.beacons_received;
+    auto& st = agents_[b.agent];
+    st.last_seen = rx;
+    st.burst = b.burst;
+    st.claimed_rank = b.rank;
+    st.claimed_alive = b.alive_count;
+    if (!st.alive) {
+      st.alive = true;
+      ++st.joins;
+      update_alive();
+    }
+    // The sender's ideal instant: reception minus the lateness it reports (transit, ~0.1 ms on
+    // loopback, stays in). Implausible claims (beyond half a round) are used raw.
+    const auto late = std::chrono::microseconds(b.own_late_us);
+    const bool plausible = late.count() >= 0 && late < cfg_.period / 2;
+    tdma_.on_observed_send(b.agent, plausible ? rx - late : rx);
+  });
 }
 
 void Bridge::take_items() {
-  void* samples[kTakeBatch] = {};
-  dds_sample_info_t infos[kTakeBatch];
-  for (;;) {
-    const dds_return_t n = dds_take(dds_->item_reader(), samples, infos, kTakeBatch, kTakeBatch);
-    if (n <= 0) break;
-    const TimePoint rx = Clock::now();
-    for (dds_return_t i = 0; i < n; ++i) {
-      if (!infos[i].valid_data) continue;
-      const auto* s = static_cast<const reflex_team_RtdbItem*>(samples[i]);
-      SampleMeta m;
-      m.team = bounded(s->team, sizeof s->team);
-      m.agent = s->agent;
-      m.is_item = true;
-      m.item = s->item;
-      m.payload_size = s->payload._length;
-      if (auto p = dds_->participant_of(infos[i].publication_handle)) m.source = *p;
-      if (m.source == dds_->participant_id()) continue;  // our own sample, should ignore-local not apply
-      if (validator_.check(m, rx)) continue;
-      const Duration age = std::chrono::milliseconds(s->age_ms) + std::chrono::microseconds(std::min<unsigned>(s->age_us_rem, 999));
-      const auto bytes = std::span<const std::byte>(reinterpret_cast<const std::byte*>(s->payload._buffer), s->payload._length);
-      if (store_.write_remote(s->agent, s->item, bytes, age)) {
-        ++stats_.items_received;
-        ++agents_[s->agent].items_received;
-      } else {
-        ++stats_.store_failures;
-      }
+  take_each<reflex_team_RtdbItem>(dds_->item_reader(), [&](const reflex_team_RtdbItem& s, const dds_sample_info_t& info, TimePoint rx) {
+    if (!info.valid_data) return;
+    const auto m = dds_->meta_of(s, info);
+    if (!m || validator_.check(*m, rx)) return;
+    const Duration age = std::chrono::milliseconds(s.age_ms) + std::chrono::microseconds(std::min<unsigned>(s.age_us_rem, 999));
+    const auto bytes = std::span<const std::byte>(reinterpret_cast<const std::byte*>(s.payload._buffer), s.payload._length);
+    if (store_.write_remote(s.agent, s.item, bytes, age)) {
+      ++stats_.items_received;
+      ++agents_[s.agent].items_received;
+    } else {
+      ++stats_.store_failures;
     }
-    dds_return_loan(dds_->item_reader(), samples, n);
-    if (static_cast<std::size_t>(n) < kTakeBatch) break;
-  }
+  });
 }
 
 void Bridge::send_burst(TimePoint now) {

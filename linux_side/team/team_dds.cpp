@@ -4,6 +4,13 @@
 #include <cstring>
 
 namespace reflex::team {
+namespace {
+std::string_view bounded(const char* s, std::size_t cap) {
+  std::size_t n = 0;
+  while (n < cap && s[n]) ++n;
+  return {s, n};
+}
+}  // namespace
 
 std::string dds_error(const char* what, dds_return_t rc) {
   return std::string(what) + ": " + dds_strretcode(rc);
@@ -99,6 +106,29 @@ std::optional<ParticipantId> TeamDds::participant_of(dds_instance_handle_t publi
     return p;
   }
   return std::nullopt;
+}
+
+std::optional<SampleMeta> TeamDds::meta_of(const reflex_team_Beacon& b, const dds_sample_info_t& info) {
+  SampleMeta m;
+  m.team = bounded(b.team, sizeof b.team);
+  m.agent = b.agent;
+  m.agent_name = bounded(b.agent_name, sizeof b.agent_name);
+  if (m.agent_name.empty()) m.agent_name = "?";  // a beacon must name its agent
+  if (auto p = participant_of(info.publication_handle)) m.source = *p;
+  if (m.source == self_) return std::nullopt;
+  return m;
+}
+
+std::optional<SampleMeta> TeamDds::meta_of(const reflex_team_RtdbItem& s, const dds_sample_info_t& info) {
+  SampleMeta m;
+  m.team = bounded(s.team, sizeof s.team);
+  m.agent = s.agent;
+  m.is_item = true;
+  m.item = s.item;
+  m.payload_size = s.payload._length;
+  if (auto p = participant_of(info.publication_handle)) m.source = *p;
+  if (m.source == self_) return std::nullopt;
+  return m;
 }
 
 int TeamDds::matched_beacon_writers() const {

@@ -7,7 +7,6 @@
 
 namespace reflex::team {
 namespace {
-constexpr std::size_t kBatch = 32;
 std::string_view bounded(const char* s, std::size_t cap) {
   std::size_t n = 0;
   while (n < cap && s[n]) ++n;
@@ -61,105 +60,72 @@ void TeamView::poll(Duration max_wait) {
 }
 
 void TeamView::take_beacons() {
-  void* samples[kBatch] = {};
-  dds_sample_info_t infos[kBatch];
-  for (;;) {
-    const dds_return_t n = dds_take(dds_->beacon_reader(), samples, infos, kBatch, kBatch);
-    if (n <= 0) break;
-    const TimePoint rx = Clock::now();
-    for (dds_return_t i = 0; i < n; ++i) {
-      const auto* b = static_cast<const reflex_team_Beacon*>(samples[i]);
-      if (!infos[i].valid_data) {
-        if (infos[i].instance_state != DDS_IST_ALIVE && b->agent < agents_.size() && agents_[b->agent].alive) {
-          agents_[b->agent].alive = false;
-          ++agents_[b->agent].losses;
-          validator_.release(b->agent);
-        }
-        continue;
+  take_each<reflex_team_Beacon>(dds_->beacon_reader(), [&](const reflex_team_Beacon& b, const dds_sample_info_t& info, TimePoint rx) {
+    if (!info.valid_data) {
+      if (info.instance_state != DDS_IST_ALIVE && b.agent < agents_.size() && agents_[b.agent].alive) {
+        agents_[b.agent].alive = false;
+        ++agents_[b.agent].losses;
+        validator_.release(b.agent);
       }
-      SampleMeta m;
-      m.team = bounded(b->team, sizeof b->team);
-      m.agent = b->agent;
-      m.agent_name = bounded(b->agent_name, sizeof b->agent_name);
-      if (m.agent_name.empty()) m.agent_name = "?";
-      if (auto p = dds_->participant_of(infos[i].publication_handle)) m.source = *p;
-      if (m.source == dds_->participant_id()) continue;  // our own sample, should ignore-local not apply
-      if (validator_.check(m, rx)) continue;
-      auto& ag = agents_[b->agent];
-      ag.seen = ag.alive = true;
-      ag.last_seen = rx;
-      ag.rank = b->rank;
-      ag.alive_count = b->alive_count;
-      ag.burst = b->burst;
-      ag.alive_mask = b->alive_mask;
-      ag.lease = std::chrono::microseconds(b->lease_us);
-      ag.own_late_us = b->own_late_us;
-      ag.accepted = b->accepted;
-      for (std::size_t r = 0; r < kRejectKinds; ++r) ag.rejected[r] = b->rejected[r];
-      ++ag.bursts_seen;
-      // Offset of this send from its ideal slot against the team's phase (latest send of each
-      // agent alive within the last round).
-      std::vector<ObservedSend> sends;
-      std::size_t me = 0;
-      for (std::size_t a = 0; a < agents_.size(); ++a) {
-        const auto& x = agents_[a];
-        if (!x.alive || rx - x.last_seen > cfg_.period) continue;
-        if (a == b->agent) me = sends.size();
-        sends.push_back({static_cast<int>(a), x.rank, x.alive_count, x.last_seen});
-      }
-      std::vector<Duration> off(sends.size());
-      team_slot_offsets(sends, cfg_.period, off);
-      if (sends.size() > 1) {
-        ag.offset = off[me];
-        ag.abs_offset.add(off[me].count() < 0 ? -off[me] : off[me]);
-      }
+      return;
     }
-    dds_return_loan(dds_->beacon_reader(), samples, n);
-    if (static_cast<std::size_t>(n) < kBatch) break;
-  }
+    const auto m = dds_->meta_of(b, info);
+    if (!m || validator_.check(*m, rx)) return;
+    auto& ag = agents_[b.agent];
+    ag.seen = ag.alive = true;
+    ag.last_seen = rx;
+    ag.rank = b.rank;
+    ag.alive_count = b.alive_count;
+    ag.burst = b.burst;
+    ag.alive_mask = b.alive_mask;
+    ag.lease = std::chrono::microseconds(b.lease_us);
+    ag.own_late_us = b.own_late_us;
+    ag.accepted = b.accepted;
+    for (std::size_t r = 0; r < kRejectKinds; ++r) ag.rejected[r] = b.rejected[r];
+    ++ag.bursts_seen;
+    // Offset of this send from its ideal slot against the team's phase (latest send of each
+    // agent alive within the last round).
+    std::vector<ObservedSend> sends;
+    std::size_t me = 0;
+    for (std::size_t a = 0; a < agents_.size(); ++a) {
+      const auto& x = agents_[a];
+      if (!x.alive || rx - x.last_seen > cfg_.period) continue;
+      if (a == b.agent) me = sends.size();
+      sends.push_back({static_cast<int>(a), x.rank, x.alive_count, x.last_seen});
+    }
+    std::vector<Duration> off(sends.size());
+    team_slot_offsets(sends, cfg_.period, off);
+    if (sends.size() > 1) {
+      ag.offset = off[me];
+      ag.abs_offset.add(off[me].count() < 0 ? -off[me] : off[me]);
+    }
+  });
 }
 
 void TeamView::take_items() {
-  void* samples[kBatch] = {};
-  dds_sample_info_t infos[kBatch];
-  for (;;) {
-    const dds_return_t n = dds_take(dds_->item_reader(), samples, infos, kBatch, kBatch);
-    if (n <= 0) break;
-    const TimePoint rx = Clock::now();
-    for (dds_return_t i = 0; i < n; ++i) {
-      if (!infos[i].valid_data) continue;
-      const auto* s = static_cast<const reflex_team_RtdbItem*>(samples[i]);
-      SampleMeta m;
-      m.team = bounded(s->team, sizeof s->team);
-      m.agent = s->agent;
-      m.is_item = true;
-      m.item = s->item;
-      m.payload_size = s->payload._length;
-      if (auto p = dds_->participant_of(infos[i].publication_handle)) m.source = *p;
-      if (m.source == dds_->participant_id()) continue;  // our own sample, should ignore-local not apply
-      if (validator_.check(m, rx)) continue;
-      auto& ag = agents_[s->agent];
-      const auto& shared = schema_.agents[s->agent].shared;
-      for (std::size_t k = 0; k < shared.size(); ++k) {
-        if (shared[k].id != s->item) continue;
-        auto& it = ag.items[k];
-        if (it.seen) {
-          const double dt = to_ms(rx - it.last_rx);
-          it.interval_ewma_ms = it.updates > 1 ? 0.8 * it.interval_ewma_ms + 0.2 * dt : dt;
-        }
-        it.seen = true;
-        it.last_rx = rx;
-        it.age_at_rx = std::chrono::milliseconds(s->age_ms) + std::chrono::microseconds(s->age_us_rem);
-        ++it.updates;
-        if (shared[k].name == "VISION_HEALTH" && s->payload._length == sizeof(ReflexVisionHealth)) {
-          std::memcpy(&ag.health, s->payload._buffer, sizeof ag.health);
-          ag.health_valid = true;
-        }
+  take_each<reflex_team_RtdbItem>(dds_->item_reader(), [&](const reflex_team_RtdbItem& s, const dds_sample_info_t& info, TimePoint rx) {
+    if (!info.valid_data) return;
+    const auto m = dds_->meta_of(s, info);
+    if (!m || validator_.check(*m, rx)) return;
+    auto& ag = agents_[s.agent];
+    const auto& shared = schema_.agents[s.agent].shared;
+    for (std::size_t k = 0; k < shared.size(); ++k) {
+      if (shared[k].id != s.item) continue;
+      auto& it = ag.items[k];
+      if (it.seen) {
+        const double dt = to_ms(rx - it.last_rx);
+        it.interval_ewma_ms = it.updates > 1 ? 0.8 * it.interval_ewma_ms + 0.2 * dt : dt;
+      }
+      it.seen = true;
+      it.last_rx = rx;
+      it.age_at_rx = std::chrono::milliseconds(s.age_ms) + std::chrono::microseconds(s.age_us_rem);
+      ++it.updates;
+      if (shared[k].name == "VISION_HEALTH" && s.payload._length == sizeof(ReflexVisionHealth)) {
+        std::memcpy(&ag.health, s.payload._buffer, sizeof ag.health);
+        ag.health_valid = true;
       }
     }
-    dds_return_loan(dds_->item_reader(), samples, n);
-    if (static_cast<std::size_t>(n) < kBatch) break;
-  }
+  });
 }
 
 nlohmann::json TeamView::snapshot() const {
