@@ -11,6 +11,7 @@
 
 #include "linux_side/team/bridge.hpp"
 #include "linux_side/team/rtdb_store.hpp"
+#include "linux_side/team/team_cli.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -26,14 +27,11 @@ int main(int argc, char** argv) {
   int status_ms = 1000;
   double duration_s = 0;
   bool json = false, no_adapt = false, quiet = false;
-  int period_ms = 0, lease_ms = 0, domain = -1;
+  int lease_ms = 0;
   app.add_option("--agent", o.agent, "agent name from rtdb.conf AGENTS (default: robot config, $AGENT)");
-  app.add_option("--team", o.team, "team name: DDS partition reflex.team.<T> (default: robot config, $REFLEX_TEAM, 'reflex')");
-  app.add_option("--domain", domain, "DDS domain id (default: robot config, $REFLEX_DDS_DOMAIN, 0)");
-  app.add_option("--profile", o.profile, "Cyclone XML profile (default: config/dds/loopback.xml; $REFLEX_DDS_PROFILE)");
-  app.add_option("--interface", o.interface, "network interface for ${REFLEX_DDS_INTERFACE} in the profile");
-  app.add_option("--robot-config", o.robot_config, "robot config with agent: and team: {...} ($REFLEX_ROBOT_CONFIG)");
-  app.add_option("--period-ms", period_ms, "team period (default 100)");
+  add_team_options(app, o,
+                   {"team name: DDS partition reflex.team.<T> (default: robot config, $REFLEX_TEAM, 'reflex')",
+                    "robot config with agent: and team: {...} ($REFLEX_ROBOT_CONFIG)"});
   app.add_option("--lease-ms", lease_ms, "liveliness lease (default 300 = 3 periods)");
   app.add_option("--rtdb-conf", rtdb_conf, "rtdb.conf (default: $REFLEX_RTDB_CONF or the installed one)");
   app.add_option("--rtdb-name", rtdb_name, "RTDB shm region (default: $REFLEX_RTDB_NAME or reflex.rtdb.<agent>)");
@@ -43,9 +41,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-adapt", no_adapt, "TDMA off: send on the period boundaries of the host clock, no re-synchronisation (the control configuration)");
   app.add_flag("--quiet", quiet, "no periodic status; one final status at exit");
   CLI11_PARSE(app, argc, argv);
-  if (period_ms > 0) o.period_ms = period_ms;
   if (lease_ms > 0) o.lease_ms = lease_ms;
-  if (domain >= 0) o.domain = domain;
 
   auto cfg = resolve_team_config(o);
   if (!cfg) {

@@ -11,6 +11,7 @@
 #include <unistd.h>
 
 #include "linux_side/team/rtdb_store.hpp"
+#include "linux_side/team/team_cli.hpp"
 #include "linux_side/team/team_view.hpp"
 
 namespace {
@@ -24,15 +25,12 @@ int main(int argc, char** argv) {
   CLI::App app{"reflex-monitor: watch a team's agents, shared RTDB items and vision health over DDS"};
   TeamOverrides o;
   std::string rtdb_conf;
-  int interval_ms = 500, wait_ms = 1500, domain = -1, period_ms = 0;
+  int interval_ms = 500, wait_ms = 1500;
   double duration_s = 0;
   bool json = false, once = false, color_flag = false, no_color = false;
-  app.add_option("--team", o.team, "team to watch (default: robot config, $REFLEX_TEAM, 'reflex')");
-  app.add_option("--domain", domain, "DDS domain id (default: robot config, $REFLEX_DDS_DOMAIN, 0)");
-  app.add_option("--profile", o.profile, "Cyclone XML profile (default: config/dds/loopback.xml)");
-  app.add_option("--interface", o.interface, "network interface for ${REFLEX_DDS_INTERFACE}");
-  app.add_option("--robot-config", o.robot_config, "robot config: team: {...} and the process table (task periods)");
-  app.add_option("--period-ms", period_ms, "team period (default 100)");
+  add_team_options(app, o,
+                   {"team to watch (default: robot config, $REFLEX_TEAM, 'reflex')",
+                    "robot config: team: {...} and the process table (task periods)"});
   app.add_option("--rtdb-conf", rtdb_conf, "rtdb.conf with the team's items (default: $REFLEX_RTDB_CONF or the installed one)");
   app.add_option("--interval-ms", interval_ms, "refresh interval");
   app.add_option("--wait-ms", wait_ms, "with --once: how long to listen before the snapshot");
@@ -42,8 +40,6 @@ int main(int argc, char** argv) {
   app.add_flag("--color", color_flag, "ANSI colours even when stdout is not a terminal");
   app.add_flag("--no-color", no_color, "no ANSI colours");
   CLI11_PARSE(app, argc, argv);
-  if (domain >= 0) o.domain = domain;
-  if (period_ms > 0) o.period_ms = period_ms;
   o.agent = "monitor";
   auto cfg = resolve_team_config(o);
   if (!cfg) {
