@@ -8,6 +8,9 @@ set -euo pipefail
 cd "$(dirname "$0")"
 top=$PWD
 jobs=$(nproc)
+# ccache (when installed) keyed on paths relative to the checkout, so a second clone or CI reuses
+# the objects of an earlier build of the same sources.
+export CCACHE_BASEDIR="$top" CCACHE_NOHASHDIR=1
 
 install_deps() {
   local missing=()
