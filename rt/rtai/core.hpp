@@ -190,6 +190,20 @@ TaskSlot* task_of(const void* handle) noexcept;
 SemObj* sem_of(const void* handle) noexcept;
 MbxObj* mbx_of(const void* handle) noexcept;
 
+/// [rt-safe] Whether a live slot (state 1) of `table` carries `name` (caller holds
+/// header.registry_lock, so no slot changes state meanwhile).
+template <class Slot, std::size_t N>
+bool has_live_name(Slot (&table)[N], std::uint64_t name) noexcept {
+  for (auto& s : table)
+    if (s.state.load() == 1 && s.name == name) return true;
+  return false;
+}
+/// [rt-safe] Whether a task, semaphore or mailbox is registered as `name`: RTAI names form one
+/// namespace across kinds (shm blocks are checked by the callers that must, see has_live_name).
+inline bool name_of_task_sem_or_mbx(Layout& l, std::uint64_t name) noexcept {
+  return has_live_name(l.tasks, name) || has_live_name(l.sems, name) || has_live_name(l.mbx, name);
+}
+
 /// [non-rt] Named shm of this process: map an existing object / the name of a mapped address (0).
 void* shm_map_existing(unsigned long name) noexcept;
 unsigned long shm_name_of(const void* adr) noexcept;

@@ -185,16 +185,8 @@ void sem_kill(SemObj& s) noexcept {
 }
 
 bool name_in_use(Layout& l, std::uint64_t name) noexcept {
-  if (name == 0) return false;
-  for (auto& t : l.tasks)
-    if (t.state.load() == 1 && t.name == name) return true;
-  for (auto& s : l.sems)
-    if (s.state.load() == 1 && s.name == name) return true;
-  for (auto& m : l.mbx)
-    if (m.state.load() == 1 && m.name == name) return true;
-  for (auto& s : l.shm)
-    if (s.state.load() == 1 && s.name == name) return true;
-  return false;
+  if (name == 0) return false;  // anonymous objects never clash
+  return name_of_task_sem_or_mbx(l, name) || has_live_name(l.shm, name);
 }
 
 std::optional<TimePoint> until(RTIME time) noexcept { return counts_to_time(time); }

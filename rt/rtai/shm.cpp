@@ -65,16 +65,6 @@ LocalMap* add_local(unsigned long name, void* addr, std::size_t size) {
   return nullptr;
 }
 
-bool other_kind_has(Layout& l, unsigned long name) {
-  for (auto& t : l.tasks)
-    if (t.state.load() == 1 && t.name == name) return true;
-  for (auto& s : l.sems)
-    if (s.state.load() == 1 && s.name == name) return true;
-  for (auto& m : l.mbx)
-    if (m.state.load() == 1 && m.name == name) return true;
-  return false;
-}
-
 }  // namespace
 
 void* shm_map_existing(unsigned long name) noexcept {
@@ -120,7 +110,7 @@ void* rt_shm_alloc(unsigned long name, int size, int /*suprt*/) {
   l->header.registry_lock.lock();
   ShmRec* rec = nullptr;
   bool created = false;
-  if (!other_kind_has(*l, name)) {
+  if (!name_of_task_sem_or_mbx(*l, name)) {  // one namespace across kinds
     for (auto& s : l->shm)
       if (s.state.load() == 1 && s.name == name) rec = &s;
     if (!rec) {
