@@ -120,6 +120,31 @@ inline bool wait_for(const std::function<bool()>& cond, std::chrono::millisecond
 inline int unique_domain(int base) { return base + static_cast<int>(getpid() % 40); }
 inline std::string unique_tag() { return std::to_string(getpid()); }
 
+/// The RTDB shm region of `agent` in test team `team` (each test removes the ones it made).
+inline std::string test_region(const std::string& team, const std::string& agent) {
+  return "reflex.test." + team + "." + agent;
+}
+
+/// What a test's reflex-bridge is started with.
+struct BridgeArgs {
+  std::string team, agent;
+  int domain = 0;
+  std::string profile, conf;       // Cyclone XML profile, rtdb.conf
+  int status_ms = 100;             // one JSON status line per interval
+  std::vector<std::string> extra;  // appended as given (--interface eth0, --no-adapt, ...)
+};
+
+/// The command line of a reflex-bridge for `a`, its RTDB at test_region(a.team, a.agent),
+/// printing JSON status lines (what Child::status() reads).
+inline std::vector<std::string> bridge_argv(const BridgeArgs& a) {
+  std::vector<std::string> argv = {bin_dir() + "/reflex-bridge", "--agent", a.agent, "--team", a.team,
+                                   "--domain", std::to_string(a.domain), "--profile", a.profile,
+                                   "--rtdb-conf", a.conf, "--rtdb-name", test_region(a.team, a.agent),
+                                   "--json", "--status-ms", std::to_string(a.status_ms)};
+  argv.insert(argv.end(), a.extra.begin(), a.extra.end());
+  return argv;
+}
+
 /// The JSON entry of agent `name` in a bridge status, or null.
 inline nlohmann::json agent_entry(const nlohmann::json& status, const std::string& name) {
   for (const auto& a : status["agents"])

@@ -20,13 +20,9 @@ struct Rig {
   int domain = unique_domain(50);
   std::string conf = source_dir() + "/config/rtdb.conf";
   std::string profile = source_dir() + "/config/dds/loopback.xml";
-  std::string region(const std::string& t, const std::string& agent) const { return "reflex.test." + t + "." + agent; }
+  std::string region(const std::string& t, const std::string& agent) const { return test_region(t, agent); }
   std::unique_ptr<Child> bridge(const std::string& t, const std::string& agent) const {
-    return std::make_unique<Child>(
-        std::vector<std::string>{bin_dir() + "/reflex-bridge", "--agent", agent, "--team", t, "--domain", std::to_string(domain),
-                                 "--profile", profile, "--rtdb-conf", conf, "--rtdb-name", region(t, agent), "--json",
-                                 "--status-ms", "100"},
-        std::vector<std::string>{});
+    return std::make_unique<Child>(bridge_argv({t, agent, domain, profile, conf, 100, {}}), std::vector<std::string>{});
   }
   team::TeamConfig cfg(const std::string& agent) const {
     team::TeamConfig c;

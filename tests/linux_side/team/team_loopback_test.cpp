@@ -24,14 +24,11 @@ struct Team {
   int domain = unique_domain(10);
   std::string conf = source_dir() + "/config/rtdb.conf";
   std::string profile = source_dir() + "/config/dds/loopback.xml";
-  std::string region(const std::string& agent) const { return "reflex.test." + team + "." + agent; }
+  std::string region(const std::string& agent) const { return test_region(team, agent); }
 
   std::unique_ptr<Child> bridge(const std::string& agent, std::vector<std::string> extra = {}) const {
-    std::vector<std::string> argv = {bin_dir() + "/reflex-bridge", "--agent", agent, "--team", team,
-                                     "--domain", std::to_string(domain), "--profile", profile,
-                                     "--rtdb-conf", conf, "--rtdb-name", region(agent), "--json", "--status-ms", "200"};
-    argv.insert(argv.end(), extra.begin(), extra.end());
-    return std::make_unique<Child>(argv, std::vector<std::string>{});
+    return std::make_unique<Child>(bridge_argv({team, agent, domain, profile, conf, 200, std::move(extra)}),
+                                   std::vector<std::string>{});
   }
   rtdb::Rtdb open(const std::string& agent) const {
     rtdb::OpenOptions o;

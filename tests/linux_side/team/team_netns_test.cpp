@@ -77,13 +77,11 @@ TEST(TeamNetns, DiscoveryLossRejoinAndTeamIsolationAcrossNamespaces) {
   const std::string team = "ns" + unique_tag(), other = team + "B";
   const int domain = unique_domain(90);
   const std::string conf = source_dir() + "/config/rtdb.conf", profile = source_dir() + "/config/dds/team-wifi.xml";
-  auto region = [&](const std::string& t, const std::string& agent) { return "reflex.test." + t + "." + agent; };
+  auto region = [&](const std::string& t, const std::string& agent) { return test_region(t, agent); };
   auto start = [&](const std::string& ns, const std::string& t, const std::string& agent) {
-    return std::make_unique<Child>(
-        std::vector<std::string>{"ip", "netns", "exec", net.name(ns), bin_dir() + "/reflex-bridge", "--agent", agent, "--team", t,
-                                 "--domain", std::to_string(domain), "--profile", profile, "--interface", "eth0",
-                                 "--rtdb-conf", conf, "--rtdb-name", region(t, agent), "--json", "--status-ms", "100"},
-        std::vector<std::string>{});
+    auto argv = bridge_argv({t, agent, domain, profile, conf, 100, {"--interface", "eth0"}});
+    argv.insert(argv.begin(), {"ip", "netns", "exec", net.name(ns)});
+    return std::make_unique<Child>(std::move(argv), std::vector<std::string>{});
   };
   struct Cleanup {
     std::vector<std::string> regions;
