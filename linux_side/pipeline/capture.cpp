@@ -24,6 +24,14 @@ namespace {
 void on_term(int) { g_child_stop.store(true, std::memory_order_relaxed); }
 }  // namespace
 
+Result<const VisionAssets*> role_assets(const RoleArgs& a, std::unique_ptr<VisionAssets>& own) {
+  if (a.assets) return a.assets;
+  auto l = VisionAssets::load(a.cfg);
+  if (!l) return Unexpected<Error>{l.error()};
+  own = std::move(*l);
+  return own.get();
+}
+
 void child_signals() {
   std::signal(SIGINT, SIG_IGN);
   std::signal(SIGTERM, on_term);

@@ -163,7 +163,8 @@ int run_executive(const RoleArgs& a) {
     std::fprintf(stderr, "executive: %s\n", db.error().message.c_str());
     return 1;
   }
-  auto assets = VisionAssets::load(cfg);
+  std::unique_ptr<VisionAssets> own_assets;
+  auto assets = role_assets(a, own_assets);
   if (!assets) {
     std::fprintf(stderr, "executive: %s\n", assets.error().message.c_str());
     return 1;
@@ -248,9 +249,21 @@ int run_executive(const RoleArgs& a) {
   if ((*ex)->best_effort()) std::fprintf(stderr, "executive: running BEST-EFFORT:\n%s", (*ex)->hygiene().to_text().c_str());
   for (std::size_t i = 0; i < table.size(); ++i)
     if (table[i].kind == RuntimeKind::hard) shm->process(i).ready.store(1, std::memory_order_release);
+  // Idle until the supervisor's stop (it signals every process's wake event) or SIGTERM (noticed
+  // within the timeout): a blocking wait, not a polling loop.
   auto& h = shm->header();
-  while (!g_child_stop.load(std::memory_order_relaxed) && !h.stop.load(std::memory_order_acquire))
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  std::size_t wake_block = 0;
+  for (std::size_t i = 0; i < table.size(); ++i)
+    if (table[i].kind == RuntimeKind::hard) {
+      wake_block = i;
+      break;
+    }
+  auto& wake = shm->process(wake_block).wake;
+  while (!g_child_stop.load(std::memory_order_relaxed) && !h.stop.load(std::memory_order_acquire)) {
+    const auto seen = wake.value();
+    if (h.stop.load(std::memory_order_acquire)) break;
+    (void)wake.wait(seen, Clock::now() + std::chrono::milliseconds(250));
+  }
   (*ex)->stop();
   for (auto& w : host.cameras) (void)w->pool->unregister_reader(w->reader);
   g_host = nullptr;

@@ -82,6 +82,16 @@ int run_experiment(RunOptions o, const std::string& overlay_file) {
   return 0;
 }
 
+int run_role(const std::string& role, const RoleArgs& ra) {
+  if (role == "capture") return run_capture(ra);
+  if (role == "executive") return run_executive(ra);
+  if (role == "soft") return run_soft(ra);
+  if (role == "monolithic") return run_monolithic(ra);
+  if (role == "display") return run_display(ra);
+  std::fprintf(stderr, "reflex-vision: unknown role '%s'\n", role.c_str());
+  return 2;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -137,20 +147,15 @@ int main(int argc, char** argv) {
 
   if (!role.empty()) {
     child_signals();
-    RoleArgs ra{*cfg, camera, process, record};
-    if (role == "capture") return run_capture(ra);
-    if (role == "executive") return run_executive(ra);
-    if (role == "soft") return run_soft(ra);
-    if (role == "monolithic") return run_monolithic(ra);
-    if (role == "display") return run_display(ra);
-    std::fprintf(stderr, "reflex-vision: unknown role '%s'\n", role.c_str());
-    return 2;
+    RoleArgs ra{*cfg, camera, process, record, nullptr};
+    return run_role(role, ra);
   }
 
   RunOptions o;
   o.cfg = *cfg;
   o.self_exe = self_exe(argv[0]);
   o.child_args = {"--config", config};
+  o.run_role = &run_role;
   if (!overlay.empty()) o.child_args.insert(o.child_args.end(), {"--experiment", overlay});
   if (!architecture.empty() && experiment.empty()) o.child_args.insert(o.child_args.end(), {"--architecture", architecture});
   if (!instance.empty()) o.child_args.insert(o.child_args.end(), {"--instance", instance});

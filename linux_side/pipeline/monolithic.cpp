@@ -45,7 +45,8 @@ int run_monolithic(const RoleArgs& a) {
     std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), db.error().message.c_str());
     return 1;
   }
-  auto assets = VisionAssets::load(cfg);
+  std::unique_ptr<VisionAssets> own_assets;
+  auto assets = role_assets(a, own_assets);
   if (!assets) {
     std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), assets.error().message.c_str());
     return 1;

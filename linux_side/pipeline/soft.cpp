@@ -58,7 +58,8 @@ int run_soft(const RoleArgs& a) {
     std::fprintf(stderr, "%s: %s\n", a.process.c_str(), db.error().message.c_str());
     return 1;
   }
-  auto assets = VisionAssets::load(cfg);
+  std::unique_ptr<VisionAssets> own_assets;
+  auto assets = role_assets(a, own_assets);
   if (!assets) {
     std::fprintf(stderr, "%s: %s\n", a.process.c_str(), assets.error().message.c_str());
     return 1;

@@ -1,7 +1,12 @@
 // The supervisor (see supervisor.hpp). Child bookkeeping, the collector and the status line all
-// run in this one thread, polling every 20 ms: nothing here is on a hard path.
+// run in this one thread: nothing here is on a hard path. It sleeps in poll() on a signalfd
+// (SIGINT, SIGTERM, SIGCHLD) until a signal, a child's exit or its next deadline (the 100 ms
+// collector tick, a restart back-off, the end of --duration) — no short polling sleeps.
 #include "linux_side/pipeline/supervisor.hpp"
 
+#include <poll.h>
+#include <sys/prctl.h>
+#include <sys/signalfd.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -24,6 +29,64 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop.store(true, std::memory_order_relaxed); }
 
+/// SIGINT / SIGTERM / SIGCHLD through a signalfd. The dispositions are installed explicitly
+/// BEFORE the signals are blocked: a background job of a non-interactive shell inherits SIGINT
+/// as SIG_IGN, and an ignored signal is discarded even while blocked for a signalfd. Children
+/// get the previous mask back before exec (restore_in_child()).
+class SignalWait {
+ public:
+  SignalWait() {
+    struct sigaction sa {};
+    sa.sa_handler = on_signal;
+    sigemptyset(&sa.sa_mask);
+    ::sigaction(SIGINT, &sa, &old_int_);
+    ::sigaction(SIGTERM, &sa, &old_term_);
+    std::signal(SIGPIPE, SIG_IGN);
+    sigemptyset(&set_);
+    sigaddset(&set_, SIGINT);
+    sigaddset(&set_, SIGTERM);
+    sigaddset(&set_, SIGCHLD);
+    ::sigprocmask(SIG_BLOCK, &set_, &old_mask_);
+    fd_ = ::signalfd(-1, &set_, SFD_CLOEXEC | SFD_NONBLOCK);
+  }
+  ~SignalWait() {
+    if (fd_ >= 0) ::close(fd_);
+    ::sigprocmask(SIG_SETMASK, &old_mask_, nullptr);
+    ::sigaction(SIGINT, &old_int_, nullptr);
+    ::sigaction(SIGTERM, &old_term_, nullptr);
+  }
+  SignalWait(const SignalWait&) = delete;
+  SignalWait& operator=(const SignalWait&) = delete;
+
+  /// [non-rt] Sleep until a signal arrives or `until` (steady clock) passes. SIGINT/SIGTERM set
+  /// the stop flag; SIGCHLD just wakes (the caller reaps).
+  void wait_until(std::chrono::steady_clock::time_point until) {
+    const auto left = until - std::chrono::steady_clock::now();
+    const auto ms = std::chrono::ceil<std::chrono::milliseconds>(left).count();
+    if (ms > 0) {
+      pollfd p{fd_, POLLIN, 0};
+      if (fd_ >= 0) (void)::poll(&p, 1, static_cast<int>(std::min<long long>(ms, 60'000)));
+      else std::this_thread::sleep_for(std::chrono::milliseconds(std::min<long long>(ms, 20)));  // no signalfd: poll
+    }
+    signalfd_siginfo si;
+    while (fd_ >= 0 && ::read(fd_, &si, sizeof si) == static_cast<ssize_t>(sizeof si))
+      if (si.ssi_signo == SIGINT || si.ssi_signo == SIGTERM) g_stop.store(true, std::memory_order_relaxed);
+  }
+  /// [non-rt] In a forked child: close the signalfd, default SIGINT/SIGTERM, and the mask the
+  /// supervisor was started with.
+  void restore_in_child() const noexcept {
+    if (fd_ >= 0) ::close(fd_);
+    std::signal(SIGINT, SIG_DFL);
+    std::signal(SIGTERM, SIG_DFL);
+    ::sigprocmask(SIG_SETMASK, &old_mask_, nullptr);
+  }
+
+ private:
+  int fd_ = -1;
+  sigset_t set_{}, old_mask_{};
+  struct sigaction old_int_ {}, old_term_ {};
+};
+
 struct Child {
   std::string role;       // capture | executive | soft | monolithic | display
   std::string arg_flag;   // --camera / --process
@@ -38,7 +101,24 @@ struct Child {
   int status = 0;
 };
 
-pid_t spawn(const RunOptions& o, const Child& c) {
+pid_t spawn(const RunOptions& o, const Child& c, const SignalWait& sig, const VisionAssets* assets) {
+  if (o.run_role) {
+    // Fork only: the child runs the role with the supervisor's config and assets.
+    std::fflush(nullptr);  // nothing buffered is written twice
+    const pid_t pid = ::fork();
+    if (pid == 0) {
+      sig.restore_in_child();
+      child_signals();
+      const std::string comm = "rv-" + (c.arg.empty() ? c.role : c.arg);
+      ::prctl(PR_SET_NAME, comm.c_str());
+      RoleArgs ra{o.cfg, c.arg_flag == "--camera" ? c.arg : "", c.arg_flag == "--process" ? c.arg : "",
+                  c.role == "capture" ? o.record_dir : "", assets};
+      const int rc = o.run_role(c.role, ra);
+      std::fflush(nullptr);
+      ::_exit(rc);
+    }
+    return pid;
+  }
   std::vector<std::string> args;
   args.push_back(o.self_exe);
   args.insert(args.end(), o.child_args.begin(), o.child_args.end());
@@ -57,6 +137,7 @@ pid_t spawn(const RunOptions& o, const Child& c) {
   argv.push_back(nullptr);
   const pid_t pid = ::fork();
   if (pid == 0) {
+    sig.restore_in_child();
     ::execv(o.self_exe.c_str(), argv.data());
     std::fprintf(stderr, "reflex-vision: exec %s: %s\n", o.self_exe.c_str(), std::strerror(errno));
     ::_exit(127);
@@ -126,9 +207,19 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
   const bool db_created = db->created();
   const int health_item = db->item_id("VISION_HEALTH");
 
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
-  std::signal(SIGPIPE, SIG_IGN);
+  // The vision assets (colour LUT, per-camera ground tables), built once here: forked children
+  // inherit them instead of each rebuilding them.
+  std::unique_ptr<VisionAssets> assets;
+  if (o.run_role) {
+    auto a = VisionAssets::load(cfg);
+    if (!a) {
+      cleanup_shm();
+      if (db_created) (void)rtdb::Rtdb::remove(db->region_name());
+      return fail(a.error().code, "vision assets: " + a.error().message);
+    }
+    assets = std::move(*a);
+  }
+  SignalWait sig;
 
   // The children: readers first (they register on the pools), capture last.
   std::vector<Child> kids;
@@ -147,7 +238,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
   for (std::size_t c = 0; c < cfg.cameras.size(); ++c)
     kids.push_back(Child{"capture", "--camera", cfg.cameras[c].name, -1, static_cast<int>(c), false});
   for (auto& k : kids) {
-    k.pid = spawn(o, k);
+    k.pid = spawn(o, k, sig, assets.get());
     if (k.block >= 0) shm->process(static_cast<std::size_t>(k.block)).pid.store(k.pid, std::memory_order_relaxed);
   }
 
@@ -223,7 +314,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
       fatal = "processes did not get ready within 30 s";
       break;
     }
-    if (!all_ready) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (!all_ready) sig.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(5));
   }
   h.start_time = Clock::now() + std::chrono::milliseconds(50);
   h.go.store(1, std::memory_order_release);
@@ -298,11 +389,25 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
                               {"ground_y", b->value.ground_y}, {"age_ms", to_ms(b->age)}});
     }
   };
+  // Wake-ups: the 100 ms tick (collector, health, samples, status, frame budget), a child's
+  // exit (SIGCHLD), a restart's back-off, the end of --duration, SIGINT/SIGTERM.
+  constexpr auto kTick = std::chrono::milliseconds(100);
+  auto next_tick = t0 + kTick;
+  const auto t_end = o.duration > Duration::zero()
+                         ? t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(o.duration)
+                         : std::chrono::steady_clock::time_point::max();
   while (fatal.empty() && !g_stop.load()) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    drain();
+    auto wake = std::min(next_tick, t_end);
+    for (const auto& k : kids)
+      if (k.pid == 0 && !k.exited && k.restart_at != std::chrono::steady_clock::time_point{}) wake = std::min(wake, k.restart_at);
+    sig.wait_until(wake);
     reap(false);
     const auto now = std::chrono::steady_clock::now();
+    if (now >= next_tick) {
+      drain();
+      next_tick += kTick;
+      if (next_tick <= now) next_tick = now + kTick;  // a stall: no catch-up burst
+    }
     for (auto& k : kids) {
       if (k.pid == 0 && !k.exited && k.restart_at != std::chrono::steady_clock::time_point{} && now >= k.restart_at) {
         k.restart_at = {};
@@ -312,7 +417,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
           b.ready.store(0, std::memory_order_relaxed);
           b.restarts.fetch_add(1, std::memory_order_relaxed);
         }
-        k.pid = spawn(o, k);
+        k.pid = spawn(o, k, sig, assets.get());
         if (k.block >= 0) shm->process(static_cast<std::size_t>(k.block)).pid.store(k.pid, std::memory_order_relaxed);
       }
     }
@@ -320,7 +425,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
       sample_balls();
       last_sample = now;
     }
-    if (now - last_health >= std::chrono::milliseconds(100)) {
+    if (now - last_health >= kTick) {
       write_health();
       last_health = now;
     }
@@ -328,7 +433,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
       status(false);
       last_status = now;
     }
-    if (o.duration > Duration::zero() && now - t0 >= o.duration) break;
+    if (now >= t_end) break;
     if (o.frame_budget) {
       bool done = true;
       for (std::size_t c = 0; c < cfg.cameras.size(); ++c) done &= shm->camera(c).finished.load() != 0;
@@ -356,7 +461,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
       for (auto& k : kids)
         if (k.pid) ::kill(k.pid, SIGTERM);
     }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    sig.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(10));
   }
   drain();
   write_health();
@@ -439,8 +544,6 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
   cleanup_shm();
   (void)shm::Region::unlink(names.exec);
   if (db_created) (void)rtdb::Rtdb::remove(db->region_name());
-  std::signal(SIGINT, SIG_DFL);
-  std::signal(SIGTERM, SIG_DFL);
   if (!fatal.empty()) {
     std::fprintf(stderr, "reflex-vision: stopped: %s\n", fatal.c_str());
     out.exit_code = 1;

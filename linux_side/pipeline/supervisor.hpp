@@ -14,15 +14,21 @@
 #include <vector>
 
 #include "linux_side/pipeline/config.hpp"
+#include "linux_side/pipeline/roles.hpp"
 #include "linux_side/report/trace.hpp"
 #include "shared/error.hpp"
 
 namespace reflex::pipeline {
 
+/// Runs one role in a forked child (main.cpp's dispatch to run_capture, run_soft, ...).
+using RoleMain = int (*)(const std::string& role, const RoleArgs& args);
+
 struct RunOptions {
   RobotConfig cfg;
   std::string self_exe;                 // this binary (children are exec'd from it)
   std::vector<std::string> child_args;  // how a child re-loads the same config (--config ..., overrides)
+  RoleMain run_role = nullptr;          // set: children are forked and run the role directly, with the
+                                        // supervisor's config and assets (no exec); null: fork+exec self_exe
   Duration duration{};                  // 0: until SIGINT/SIGTERM (or the frame budget)
   std::uint64_t frame_budget = 0;       // capture stops after this many frames per camera (0: none)
   std::string record_dir;               // capture processes also write raw recordings here

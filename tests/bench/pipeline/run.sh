@@ -4,9 +4,11 @@
 #     other core (the RT executive runs on the last CPU);
 #  2. CPU use of the whole subsystem (supervisor + every child) at 2 cameras x 20 fps 320x240,
 #     no workload emulation — target < 5 % of one core;
-#  3. the paper's experiment: monolithic/modular inter-activation jitter ratio (target >= 10).
+#  3. the paper's experiment: monolithic/modular inter-activation jitter ratio (target >= 10;
+#     REFLEX_BENCH_PIPELINE_EXPERIMENT=0 leaves it out).
 # Results: <build>/bench-results/pipeline.json and a table on stdout.
 set -euo pipefail
+edir=
 build=${1:-build/release}
 top=$(cd "$(dirname "$0")/../../.." && pwd)
 bin=$build/bin/reflex-vision
@@ -51,10 +53,24 @@ print("%.3f" % (total / hz))
 PY
 }
 
+echo "== pipeline: CPU of a whole ${secs} s run, start-up included =="
+# wait4() on the supervisor: its own and its (reaped) children's user+sys time.
+whole=$(/usr/bin/python3 - "$bin" "$secs" <<'PY'
+import os, sys, time, subprocess
+t0 = time.time()
+p = subprocess.Popen([sys.argv[1], "--config", "config/robot.yaml", "--instance", "bench-pipe", "--duration", sys.argv[2],
+                      "--quiet", "--json"], stdout=subprocess.DEVNULL)
+_, _, ru = os.wait4(p.pid, 0)
+print("%.2f %.1f" % (100 * (ru.ru_utime + ru.ru_stime) / (time.time() - t0), time.time() - t0))
+PY
+)
+read -r whole_cpu whole_wall <<<"$whole"
+echo "CPU use, whole run incl. start-up (${whole_wall} s wall): ${whole_cpu} % of one core"
+
 echo "== pipeline: idle run (${secs} s + start-up) =="
 "$bin" --config config/robot.yaml --instance bench-pipe --duration "$((secs + 4))" --trace "$work/idle.trace" --quiet >/dev/null &
 vpid=$!
-sleep 5   # start-up (asset loading in every process) is not steady-state CPU use
+sleep 3   # start-up (the supervisor loads the assets once; children fork) is not steady state
 c0=$(cpu_of_tree "$vpid"); t0=$(date +%s.%N)
 sleep "$((secs - 2))"
 c1=$(cpu_of_tree "$vpid"); t1=$(date +%s.%N)
@@ -77,16 +93,20 @@ if command -v stress-ng >/dev/null; then
   echo "frame arrival -> hard start, stress: p50 ${sp50} ms  p99 ${sp99} ms  max ${smax} ms  (${sn} activations)"
 fi
 
+ratio=null
+if [[ ${REFLEX_BENCH_PIPELINE_EXPERIMENT:-1} != 0 ]]; then
 echo "== pipeline: the paper's experiment (monolithic then modular) =="
 "$bin" --config config/robot.yaml --experiment paper >"$work/experiment.txt" 2>"$work/experiment.err" || {
   cat "$work/experiment.err" >&2; exit 1; }
 edir=$(sed -n 's/^results in \(.*\)\/ (.*/\1/p' "$work/experiment.txt")
 ratio=$(/usr/bin/python3 -c "import json,sys; print('%.1f' % json.load(open(sys.argv[1]))['comparison']['jitter_ratio'])" "$edir/summary.json")
 sed -n '/^Monolithic vs modular/,$p' "$work/experiment.txt"
+fi
 cat >"$out/pipeline.json" <<JSON
 {"idle": {"p50_ms": $p50, "p99_ms": $p99, "max_ms": $max, "n": $n},
  "stress": {"p50_ms": $sp50, "p99_ms": $sp99, "max_ms": $smax, "n": $sn},
  "cpu_percent_one_core": $cpu,
+ "cpu_percent_whole_run_with_startup": $whole_cpu,
  "experiment_jitter_ratio": $ratio}
 JSON
-echo "pipeline bench: results in $out/pipeline.json (experiment: $edir)"
+echo "pipeline bench: results in $out/pipeline.json (experiment: ${edir:-not run})"
