@@ -212,6 +212,26 @@ class CameraRenderer {
   }
 
  protected:
+  // A kTile x kTile square of the image (right and bottom ones clipped): renderers cull per tile.
+  struct TileRect {
+    int u0, v0, u1, v1;
+  };
+  // [init-only] `tiles` becomes the image's tiles, row-major; a renderer's Tile derives from
+  // TileRect and fills in its culling bounds afterwards.
+  template <class Tile>
+  void cut_tiles(std::vector<Tile>& tiles) const {
+    const int tw = (w_ + kTile - 1) / kTile, th = (h_ + kTile - 1) / kTile;
+    tiles.resize(static_cast<std::size_t>(tw * th));
+    for (int ty = 0; ty < th; ++ty)
+      for (int tx = 0; tx < tw; ++tx) {
+        TileRect& t = tiles[static_cast<std::size_t>(ty * tw + tx)];
+        t.u0 = tx * kTile;
+        t.v0 = ty * kTile;
+        t.u1 = std::min(w_, t.u0 + kTile);
+        t.v1 = std::min(h_, t.v0 + kTile);
+      }
+  }
+
   static std::uint8_t to_byte(int x) noexcept { return static_cast<std::uint8_t>(std::clamp(x, 0, 255)); }
   void box_blur(int* row, int n, int len) noexcept {
     const int half = len / 2;
@@ -281,32 +301,24 @@ class FrontRenderer final : public CameraRenderer {
       }
     }
     // Tiles: mean ray and the largest angle from it to any of the tile's rays.
-    tw_ = (w_ + kTile - 1) / kTile;
-    th_ = (h_ + kTile - 1) / kTile;
-    tiles_.resize(static_cast<std::size_t>(tw_ * th_));
-    for (int ty = 0; ty < th_; ++ty)
-      for (int tx = 0; tx < tw_; ++tx) {
-        Tile& t = tiles_[static_cast<std::size_t>(ty * tw_ + tx)];
-        t.u0 = tx * kTile;
-        t.v0 = ty * kTile;
-        t.u1 = std::min(w_, t.u0 + kTile);
-        t.v1 = std::min(h_, t.v0 + kTile);
-        Vec3 m{};
-        for (int v = t.v0; v < t.v1; ++v)
-          for (int u = t.u0; u < t.u1; ++u) {
-            const auto& r = rays[idx(u, v)];
-            m.x += r.x, m.y += r.y, m.z += r.z;
-          }
-        const double l = std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
-        t.d = {m.x / l, m.y / l, m.z / l};
-        double worst = 1.0;
-        for (int v = t.v0; v < t.v1; ++v)
-          for (int u = t.u0; u < t.u1; ++u) {
-            const auto& r = rays[idx(u, v)];
-            worst = std::min(worst, r.x * t.d.x + r.y * t.d.y + r.z * t.d.z);
-          }
-        t.half = std::acos(std::clamp(worst, -1.0, 1.0)) + 1e-3;
-      }
+    cut_tiles(tiles_);
+    for (Tile& t : tiles_) {
+      Vec3 m{};
+      for (int v = t.v0; v < t.v1; ++v)
+        for (int u = t.u0; u < t.u1; ++u) {
+          const auto& r = rays[idx(u, v)];
+          m.x += r.x, m.y += r.y, m.z += r.z;
+        }
+      const double l = std::sqrt(m.x * m.x + m.y * m.y + m.z * m.z);
+      t.d = {m.x / l, m.y / l, m.z / l};
+      double worst = 1.0;
+      for (int v = t.v0; v < t.v1; ++v)
+        for (int u = t.u0; u < t.u1; ++u) {
+          const auto& r = rays[idx(u, v)];
+          worst = std::min(worst, r.x * t.d.x + r.y * t.d.y + r.z * t.d.z);
+        }
+      t.half = std::acos(std::clamp(worst, -1.0, 1.0)) + 1e-3;
+    }
   }
 
   void render(const World& w, std::span<const RObject> objs, const FieldMap& map, std::uint8_t* dst, std::size_t stride) noexcept {
@@ -371,8 +383,7 @@ class FrontRenderer final : public CameraRenderer {
   }
 
  private:
-  struct Tile {
-    int u0, v0, u1, v1;
+  struct Tile : TileRect {
     Vec3 d;
     double half;
   };
@@ -454,7 +465,6 @@ class FrontRenderer final : public CameraRenderer {
   Vec3 cam_{};
   std::vector<float> rx_, ry_, rz_, gx_, gy_, gt_, depth_;
   std::vector<Tile> tiles_;
-  int tw_ = 0, th_ = 0;
 };
 
 // ---- omni: the floor around the robot through the radial map ----------------------------------
@@ -477,30 +487,22 @@ class OmniRenderer final : public CameraRenderer {
       gy_[i] = g[i] ? static_cast<float>(g[i]->y) : 0.f;
       kind_[i] = !g[i] ? 0 : (std::hypot(g[i]->x, g[i]->y) < self_r_ ? 1 : 2);
     }
-    tw_ = (w_ + kTile - 1) / kTile;
-    th_ = (h_ + kTile - 1) / kTile;
-    tiles_.resize(static_cast<std::size_t>(tw_ * th_));
-    for (int ty = 0; ty < th_; ++ty)
-      for (int tx = 0; tx < tw_; ++tx) {
-        Tile& t = tiles_[static_cast<std::size_t>(ty * tw_ + tx)];
-        t.u0 = tx * kTile;
-        t.v0 = ty * kTile;
-        t.u1 = std::min(w_, t.u0 + kTile);
-        t.v1 = std::min(h_, t.v0 + kTile);
-        double mx = 0, my = 0;
-        int cnt = 0;
-        for (int v = t.v0; v < t.v1; ++v)
-          for (int u = t.u0; u < t.u1; ++u)
-            if (kind_[idx(u, v)] == 2) mx += gx_[idx(u, v)], my += gy_[idx(u, v)], ++cnt;
-        t.any = cnt > 0;
-        t.cx = cnt ? mx / cnt : 0;
-        t.cy = cnt ? my / cnt : 0;
-        double r = 0;
-        for (int v = t.v0; v < t.v1; ++v)
-          for (int u = t.u0; u < t.u1; ++u)
-            if (kind_[idx(u, v)] == 2) r = std::max(r, std::hypot(gx_[idx(u, v)] - t.cx, gy_[idx(u, v)] - t.cy));
-        t.r = r + 1e-3;
-      }
+    cut_tiles(tiles_);
+    for (Tile& t : tiles_) {
+      double mx = 0, my = 0;
+      int cnt = 0;
+      for (int v = t.v0; v < t.v1; ++v)
+        for (int u = t.u0; u < t.u1; ++u)
+          if (kind_[idx(u, v)] == 2) mx += gx_[idx(u, v)], my += gy_[idx(u, v)], ++cnt;
+      t.any = cnt > 0;
+      t.cx = cnt ? mx / cnt : 0;
+      t.cy = cnt ? my / cnt : 0;
+      double r = 0;
+      for (int v = t.v0; v < t.v1; ++v)
+        for (int u = t.u0; u < t.u1; ++u)
+          if (kind_[idx(u, v)] == 2) r = std::max(r, std::hypot(gx_[idx(u, v)] - t.cx, gy_[idx(u, v)] - t.cy));
+      t.r = r + 1e-3;
+    }
   }
 
   void render(const World& w, std::span<const RObject> objs, const FieldMap& map, std::uint8_t* dst, std::size_t stride,
@@ -582,8 +584,7 @@ class OmniRenderer final : public CameraRenderer {
   }
 
  private:
-  struct Tile {
-    int u0, v0, u1, v1;
+  struct Tile : TileRect {
     bool any;
     double cx, cy, r;
   };
@@ -591,7 +592,6 @@ class OmniRenderer final : public CameraRenderer {
   std::vector<std::uint8_t> kind_;  // 0 outside the map, 1 own chassis, 2 floor
   double self_r_ = 0.2;
   std::vector<Tile> tiles_;
-  int tw_ = 0, th_ = 0;
 };
 
 std::string resolve(const std::string& p, const std::string& sim_yaml) {
