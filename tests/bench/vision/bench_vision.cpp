@@ -15,10 +15,6 @@ using namespace reflex::vision;
 using namespace reflex::vision::test;
 
 namespace {
-const ColourTable& table() {
-  static const ColourTable t = compile(default_colour_config());
-  return t;
-}
 // A field without a ball: carpet, lines, two robots, a goal.
 const Image& frame(int w, int h) {
   static Image small, large;
@@ -41,7 +37,7 @@ void BM_Classify(benchmark::State& st) {
   const Image& im = frame(w, h);
   std::vector<ClassMask> out(static_cast<std::size_t>(w) * static_cast<std::size_t>(h));
   for (auto _ : st) {
-    for (int y = 0; y < h; ++y) table().classify_yuyv_row(im.view().row(y), w, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
+    for (int y = 0; y < h; ++y) default_table().classify_yuyv_row(im.view().row(y), w, out.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(w));
     benchmark::DoNotOptimize(out.data());
     benchmark::ClobberMemory();
   }
@@ -56,7 +52,7 @@ void BM_BallSearchAbsent(benchmark::State& st) {
   RegionParams p;
   region_params_for("ball_front", p);
   p.candidate_step = static_cast<int>(st.range(1));
-  auto t = std::move(*RegionTracker::create(p, w, h, table(), nullptr));
+  auto t = std::move(*RegionTracker::create(p, w, h, default_table(), nullptr));
   const Image& im = frame(w, h);
   ObjectResult r;
   TrackerState next;

@@ -11,14 +11,10 @@ using namespace reflex::vision;
 using namespace reflex::vision::test;
 
 namespace {
-const ColourTable& table() {
-  static const ColourTable t = compile(default_colour_config());
-  return t;
-}
 std::unique_ptr<LineTracker> make(std::string_view kind) {
   LineParams p;
   EXPECT_TRUE(line_params_for(kind, p));
-  auto r = LineTracker::create(p, 320, 240, table(), nullptr);
+  auto r = LineTracker::create(p, 320, 240, default_table(), nullptr);
   EXPECT_TRUE(r) << r.error().message;
   return std::move(*r);
 }

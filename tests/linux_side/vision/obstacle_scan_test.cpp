@@ -12,14 +12,10 @@ using namespace reflex::vision;
 using namespace reflex::vision::test;
 
 namespace {
-const ColourTable& table() {
-  static const ColourTable t = compile(default_colour_config());
-  return t;
-}
 std::unique_ptr<ObstacleScan> make(std::string_view kind, int w = 320, int h = 240) {
   ScanParams p;
   EXPECT_TRUE(scan_params_for(kind, p));
-  auto r = ObstacleScan::create(p, w, h, table(), nullptr);
+  auto r = ObstacleScan::create(p, w, h, default_table(), nullptr);
   EXPECT_TRUE(r) << r.error().message;
   return std::move(*r);
 }
@@ -106,8 +102,8 @@ TEST(ObstacleScan, BadFramesAndParameters) {
   ScanParams p;
   p.rays = 50;
   p.sectors = 16;
-  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, table(), nullptr));
+  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, default_table(), nullptr));
   p.sectors = 40;
   p.rays = 80;
-  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, table(), nullptr));
+  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, default_table(), nullptr));
 }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "linux_side/vision/colour_config.hpp"
 #include "linux_side/vision/image.hpp"
 
 namespace reflex::vision::test {
@@ -15,6 +16,12 @@ struct Yuv {
 // The palette config/colours.yaml is calibrated for (RGB -> YUV, BT.601).
 inline constexpr Yuv kField{99, 99, 77}, kLine{240, 128, 128}, kBall{141, 59, 228}, kBlue{67, 193, 96},
     kYellow{194, 42, 159}, kBlack{20, 128, 128}, kGrey{128, 128, 128};
+
+// The colour table of the default config (config/colours.yaml), compiled once per binary.
+inline const ColourTable& default_table() {
+  static const ColourTable t = compile(default_colour_config());
+  return t;
+}
 
 // A full-resolution YUV scene; yuyv() subsamples chroma per pixel pair (average), as a camera does.
 struct Scene {

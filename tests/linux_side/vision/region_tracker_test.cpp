@@ -14,14 +14,10 @@ using namespace reflex::vision::test;
 REFLEX_TEST_COUNT_ALLOCATIONS();
 
 namespace {
-const ColourTable& table() {
-  static const ColourTable t = compile(default_colour_config());
-  return t;
-}
 std::unique_ptr<RegionTracker> make(std::string_view kind, int w = 320, int h = 240) {
   RegionParams p;
   EXPECT_TRUE(region_params_for(kind, p));
-  auto r = RegionTracker::create(p, w, h, table(), nullptr);
+  auto r = RegionTracker::create(p, w, h, default_table(), nullptr);
   EXPECT_TRUE(r);
   return std::move(*r);
 }
@@ -158,7 +154,7 @@ TEST(RegionTracker, BadFramesAreErrorsNotReads) {
 }
 
 TEST(RegionTracker, TrackDoesNotAllocate) {
-  TrackerSetup s{320, 240, &table(), nullptr};
+  TrackerSetup s{320, 240, &default_table(), nullptr};
   std::vector<std::unique_ptr<Tracker>> ts;
   for (auto k : tracker_kinds()) {
     auto r = make_tracker(k, s);
@@ -184,7 +180,7 @@ TEST(RegionTracker, TrackDoesNotAllocate) {
 TEST(RegionTracker, CreateRejectsBadParameters) {
   RegionParams p;
   p.candidate_step = 0;
-  EXPECT_FALSE(RegionTracker::create(p, 320, 240, table(), nullptr));
-  EXPECT_FALSE(RegionTracker::create(RegionParams{}, 321, 240, table(), nullptr));
-  EXPECT_FALSE(RegionTracker::create(RegionParams{}, 0, 240, table(), nullptr));
+  EXPECT_FALSE(RegionTracker::create(p, 320, 240, default_table(), nullptr));
+  EXPECT_FALSE(RegionTracker::create(RegionParams{}, 321, 240, default_table(), nullptr));
+  EXPECT_FALSE(RegionTracker::create(RegionParams{}, 0, 240, default_table(), nullptr));
 }
