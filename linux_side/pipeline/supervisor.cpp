@@ -523,6 +523,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
                  {"processes", procs},
                  {"cameras", cams},
                  {"restarts", restarts},
+                 {"rtdb", {{"region", db->region_name()}, {"agent", cfg.agent}, {"agent_id", db->self()}}},
                  {"rtdb_ball", balls},
                  {"rtdb_ball_samples", ball_samples},
                  {"trace_records", trace.records.size()},

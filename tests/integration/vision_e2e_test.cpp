@@ -1,5 +1,7 @@
 // End to end on the synthetic field: reflex-vision runs 10 s (modular architecture); while it
-// runs, the RTDB holds the ball near the simulator's ground truth for the frame it came from;
+// runs, this test process — as the robot's control code does — reads the ball through the RTDB C
+// API (DB_init / DB_get, agent robot1, the instance's region by $REFLEX_RTDB_NAME) and finds it
+// near the simulator's ground truth for the frame it came from;
 // every process of the table is activated with its period; the hard tasks see every frame.
 #include <algorithm>
 #include <cmath>
@@ -8,6 +10,9 @@
 #include "linux_side/pipeline/runtime.hpp"
 #include "linux_side/pipeline/work.hpp"
 #include "linux_side/rtdb/include/reflex_items.h"
+#include "linux_side/rtdb/include/rtdb.h"
+#include "linux_side/rtdb/rtdb_conf.hpp"
+#include "linux_side/rtdb/type_registry.hpp"
 #include "linux_side/sim/config.hpp"
 #include "linux_side/sim/simulator.hpp"
 #include "tests/integration/vision_run.hpp"
@@ -31,18 +36,52 @@ TEST(VisionEndToEnd, TenSecondsOnTheSyntheticField) {
   std::vector<std::uint8_t> buf(world->frame_bytes());
   std::uint64_t world_frame = 0;
 
+  // The robot's control code: its own process, the CAMBADA C API. It finds the running
+  // instance's RTDB by the environment (agent robot1; the region reflex-vision names
+  // "<instance>.rtdb.<agent>", or reflex.rtdb.<agent> for the default instance).
+  const auto names = pipeline::shm_names(*cfg);
+  const std::string conf = std::string(REFLEX_SOURCE_DIR) + "/" + cfg->rtdb_conf;
+  ::setenv("AGENT", cfg->agent.c_str(), 1);
+  ::setenv("REFLEX_RTDB_NAME", names.rtdb.c_str(), 1);
+  ::setenv("REFLEX_RTDB_CONF", conf.c_str(), 1);
+  auto rc = rtdb::load_config(conf, rtdb::TypeRegistry::builtin());
+  ASSERT_TRUE(rc.has_value()) << rc.error().message;
+  const int ids[2] = {rc->item_index("BALL_FR"), rc->item_index("BALL_OM")};
+  ASSERT_GE(ids[0], 0);
+  ASSERT_GE(ids[1], 0);
+  // Open once reflex-vision is live — its region created (DB_init would otherwise create an
+  // empty one of its own) and the cameras released — so that the reads below all fall inside
+  // the run however long the start-up took (a bounded wait on a condition).
+  bool live = false;
+  for (int i = 0; i < 3000 && !live && ::waitpid(run.pid, nullptr, WNOHANG) == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    auto p = pipeline::PipelineShm::open(*cfg);
+    live = p && p->header().go.load() != 0 && shm::Region::inspect(names.rtdb).exists;
+  }
+  ASSERT_TRUE(live) << run.text("stderr.txt");
+  ASSERT_EQ(DB_init(), 0) << DB_error();
+  const int me = Whoami();
+  ASSERT_EQ(me, rc->agent_index(cfg->agent));
+  std::vector<nlohmann::json> sightings;
+  int samples = 0, reads = 0;
+  for (int i = 0; i < 34 && ::waitpid(run.pid, nullptr, WNOHANG) == 0; ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(230));  // the control loop's pace
+    for (int k = 0; k < 2; ++k) {
+      ReflexBall b{};
+      ++reads;
+      const int age = DB_get(me, ids[k], &b);
+      if (age < 0) continue;  // not written yet (start-up)
+      ++samples;
+      if (b.found)
+        sightings.push_back({{"item", k == 0 ? "BALL_FR" : "BALL_OM"}, {"frame_seq", b.frame_seq},
+                             {"ground_x", b.ground_x}, {"ground_y", b.ground_y}});
+    }
+  }
+  DB_free();
   ASSERT_EQ(run.wait(), 0) << run.text("stderr.txt");
   const auto s = run.summary();
   ASSERT_TRUE(s.contains("processes"));
-  // The supervisor read BALL_FR / BALL_OM from the RTDB every 500 ms while the pipeline ran
-  // (through the RTDB API, as control code does); compare each sighting with the truth of the
-  // frame it came from.
-  std::vector<nlohmann::json> sightings;
-  int samples = 0;
-  for (const auto& b : s["rtdb_ball_samples"]) {
-    ++samples;
-    if (b["found"].get<bool>()) sightings.push_back(b);
-  }
+  EXPECT_GE(samples * 10, reads * 5) << "DB_get from outside the pipeline failed in most reads";
   std::sort(sightings.begin(), sightings.end(),
             [](const auto& a, const auto& b) { return a["frame_seq"].template get<std::uint64_t>() < b["frame_seq"].template get<std::uint64_t>(); });
   int found = 0, close = 0;
@@ -63,6 +102,8 @@ TEST(VisionEndToEnd, TenSecondsOnTheSyntheticField) {
                    std::to_string(y) + ") truth (" + std::to_string(t.x_m) + ", " + std::to_string(t.y_m) + ")\n";
   }
   EXPECT_GE(samples, 30);
+  // The supervisor's own samples (same API, inside the pipeline) agree that the RTDB was fed.
+  EXPECT_GE(s["rtdb_ball_samples"].size(), 10u);
   EXPECT_GT(found, 3) << "the ball was (almost) never found in the RTDB";
   // Near the truth in most sightings.
   EXPECT_GE(close * 10, found * 7) << misses;
