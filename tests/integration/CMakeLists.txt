@@ -2,7 +2,7 @@
 # permitted) and check what it did through its JSON summary and its trace.
 # no-asan: reflex-vision mlockall()s its RT processes; under ASan that would try to lock the
 # sanitizer's shadow mappings (and ASan's slow-down turns the timing ratios into noise).
-foreach(t vision_e2e vision_restart vision_overload)
+foreach(t vision_e2e vision_restart vision_overload vision_signal)
   reflex_test(NAME integration_${t}_test SOURCES ${t}_test.cpp
               LIBS reflex_pipeline reflex_report reflex_sim LABELS "integration;no-asan" TIMEOUT 120)
   target_compile_definitions(integration_${t}_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"

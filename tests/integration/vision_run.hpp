@@ -49,7 +49,9 @@ struct VisionRun {
     return 0;
   }
 
-  void start(std::vector<std::string> extra) {
+  /// Start reflex-vision. ignore_sigint: exec it with SIGINT set to SIG_IGN, as a background job
+  /// of a non-interactive shell inherits it.
+  void start(std::vector<std::string> extra, bool ignore_sigint = false) {
     std::vector<std::string> args = {REFLEX_VISION_BIN, "--config", config, "--json", "--trace", trace};
     args.insert(args.end(), extra.begin(), extra.end());
     pid = ::fork();
@@ -58,7 +60,8 @@ struct VisionRun {
       const int err = ::open((dir + "/stderr.txt").c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
       ::dup2(out, 1);
       ::dup2(err, 2);
-      ::chdir(REFLEX_SOURCE_DIR);
+      if (ignore_sigint) std::signal(SIGINT, SIG_IGN);
+      if (::chdir(REFLEX_SOURCE_DIR) != 0) ::_exit(126);
       std::vector<char*> argv;
       for (auto& a : args) argv.push_back(a.data());
       argv.push_back(nullptr);
