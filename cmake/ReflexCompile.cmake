@@ -35,6 +35,9 @@ function(reflex_test)
   add_executable(${T_NAME} ${T_SOURCES})
   target_link_libraries(${T_NAME} PRIVATE ${T_LIBS} GTest::gtest GTest::gtest_main Threads::Threads)
   reflex_target(${T_NAME})
+  # Tests that replace operator new/delete with malloc/free (to count allocations) trip g++ 12's
+  # -Wmismatched-new-delete once inlining (as under ASan) pairs gtest's `new` with our free().
+  target_compile_options(${T_NAME} PRIVATE $<$<COMPILE_LANGUAGE:CXX>:-Wno-mismatched-new-delete>)
   add_test(NAME ${T_NAME} COMMAND ${T_NAME})
   set_tests_properties(${T_NAME} PROPERTIES TIMEOUT ${T_TIMEOUT} LABELS "${T_LABELS}")
   if("concurrency" IN_LIST T_LABELS)
