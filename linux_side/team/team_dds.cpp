@@ -4,13 +4,12 @@
 #include <cstring>
 
 namespace reflex::team {
-namespace {
-std::string_view bounded(const char* s, std::size_t cap) {
+
+std::string_view bounded(const char* s, std::size_t cap) noexcept {
   std::size_t n = 0;
   while (n < cap && s[n]) ++n;
   return {s, n};
 }
-}  // namespace
 
 std::string dds_error(const char* what, dds_return_t rc) {
   return std::string(what) + ": " + dds_strretcode(rc);

@@ -7,11 +7,6 @@
 
 namespace reflex::team {
 namespace {
-std::string_view bounded(const char* s, std::size_t cap) {
-  std::size_t n = 0;
-  while (n < cap && s[n]) ++n;
-  return {s, n};
-}
 const char* kRed = "\x1b[1;31m";
 const char* kYellow = "\x1b[33m";
 const char* kGreen = "\x1b[32m";
@@ -207,7 +202,15 @@ nlohmann::json TeamView::snapshot() const {
         }
         tasks.push_back(std::move(z));
       }
-      x["vision_health"] = {{"frame_seq", ag.health.frame_seq}, {"tasks", std::move(tasks)}};
+      json cams = json::array();  // the robot's cameras (state: off / streaming / lost / ended)
+      static const char* const kCamStates[] = {"off", "streaming", "lost", "ended"};
+      for (std::uint32_t c = 0; c < std::min<std::uint32_t>(ag.health.camera_count, REFLEX_MAX_VISION_CAMERAS); ++c) {
+        const auto& ch = ag.health.cameras[c];
+        cams.push_back({{"name", std::string(ch.name, strnlen(ch.name, sizeof ch.name))},
+                        {"state", ch.state < 4 ? kCamStates[ch.state] : "?"}, {"frames", ch.frames},
+                        {"dropped", ch.dropped}, {"lost", ch.lost}, {"source_errors", ch.source_errors}});
+      }
+      x["vision_health"] = {{"frame_seq", ag.health.frame_seq}, {"tasks", std::move(tasks)}, {"cameras", std::move(cams)}};
     }
     agents.push_back(std::move(x));
   }
@@ -289,6 +292,25 @@ std::string TeamView::render(bool color) const {
       cell("deadline_misses", t["deadline_misses"].get<unsigned>(), 6);
       std::snprintf(b, sizeof b, "%15.1f", t["max_interval_ms"].get<double>());
       o << (flagged(name, "max_interval", "task", task) ? paint(kRed, b) : std::string(b)) << "\n";
+    }
+  }
+  header = false;
+  for (const auto& a : j["agents"]) {
+    if (!a.contains("vision_health") || !a["vision_health"].contains("cameras")) continue;
+    for (const auto& c : a["vision_health"]["cameras"]) {
+      if (!header) {
+        o << "\n" << paint(kBold, "AGENT         CAMERA            STATE         FRAMES   DROPPED  LOST  ERRORS\n");
+        header = true;
+      }
+      const std::string st = c["state"];
+      std::snprintf(b, sizeof b, "%-12s  %-16s  ", a["name"].get<std::string>().c_str(), c["name"].get<std::string>().c_str());
+      o << b;
+      std::snprintf(b, sizeof b, "%-9s", st.c_str());
+      o << (st == "streaming" ? paint(kGreen, b) : paint(kRed, b));
+      std::snprintf(b, sizeof b, "  %10llu  %8llu  %4llu  %6llu\n", c["frames"].get<unsigned long long>(),
+                    c["dropped"].get<unsigned long long>(), c["lost"].get<unsigned long long>(),
+                    c["source_errors"].get<unsigned long long>());
+      o << b;
     }
   }
   if (validator_.counters().total_rejected()) o << "\nmonitor refused " << validator_.counters().total_rejected() << " samples; last: " << validator_.last_reject() << "\n";
