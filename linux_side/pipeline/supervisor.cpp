@@ -390,9 +390,12 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
     }
   };
   // Wake-ups: the 100 ms tick (collector, health, samples, status, frame budget), a child's
-  // exit (SIGCHLD), a restart's back-off, the end of --duration, SIGINT/SIGTERM.
+  // exit (SIGCHLD), a restart's back-off, the end of --duration, SIGINT/SIGTERM. Clock::resync()
+  // about once a second.
   constexpr auto kTick = std::chrono::milliseconds(100);
   auto next_tick = t0 + kTick;
+  auto last_resync = t0;
+  std::uint64_t resyncs = 0;
   const auto t_end = o.duration > Duration::zero()
                          ? t0 + std::chrono::duration_cast<std::chrono::steady_clock::duration>(o.duration)
                          : std::chrono::steady_clock::time_point::max();
@@ -424,6 +427,13 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
     if (now - last_sample >= std::chrono::milliseconds(500)) {
       sample_balls();
       last_sample = now;
+    }
+    // Keep the shared TSC conversion steered onto CLOCK_MONOTONIC (non-RT, rate-limited by the
+    // clock itself too): every process of the pipeline stamps with it.
+    if (now - last_resync >= std::chrono::seconds(1)) {
+      Clock::resync();
+      ++resyncs;
+      last_resync = now;
     }
     if (now - last_health >= kTick) {
       write_health();
@@ -523,6 +533,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
                  {"processes", procs},
                  {"cameras", cams},
                  {"restarts", restarts},
+                 {"clock_resyncs", resyncs},
                  {"rtdb", {{"region", db->region_name()}, {"agent", cfg.agent}, {"agent_id", db->self()}}},
                  {"rtdb_ball", balls},
                  {"rtdb_ball_samples", ball_samples},

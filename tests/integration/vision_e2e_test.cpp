@@ -104,6 +104,8 @@ TEST(VisionEndToEnd, TenSecondsOnTheSyntheticField) {
   EXPECT_GE(samples, 30);
   // The supervisor's own samples (same API, inside the pipeline) agree that the RTDB was fed.
   EXPECT_GE(s["rtdb_ball_samples"].size(), 10u);
+  // The supervisor steered the shared clock about once a second.
+  EXPECT_GE(s["clock_resyncs"].get<double>(), s["duration_s"].get<double>() - 3) << s["duration_s"];
   EXPECT_GT(found, 3) << "the ball was (almost) never found in the RTDB";
   // Near the truth in most sightings.
   EXPECT_GE(close * 10, found * 7) << misses;
