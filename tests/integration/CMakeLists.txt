@@ -9,3 +9,11 @@ foreach(t vision_e2e vision_restart vision_overload vision_signal)
                              REFLEX_VISION_BIN="$<TARGET_FILE:reflex-vision>")
   add_dependencies(integration_${t}_test reflex-vision)
 endforeach()
+
+# The camera module's hard path makes no heap call after init (malloc/new hooked in this binary;
+# no-asan: ASan must own malloc itself). It hosts the RT executive role in-process.
+if(NOT REFLEX_SANITIZE)
+  reflex_test(NAME pipeline_exec_noalloc_test SOURCES pipeline_exec_noalloc_test.cpp
+              LIBS reflex_pipeline reflex_pipeline_exec_host LABELS "unit;no-asan" TIMEOUT 120)
+  target_compile_definitions(pipeline_exec_noalloc_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
