@@ -14,6 +14,7 @@ cameras:
     fps: 20
     pool_slots: 0         # frame pool slots; 0 = readers + 2, the bound at which the writer never waits
     calibration: config/cameras/front.yaml   # OpenCV calibration file + pose (linux_side/geometry)
+    # controls: {exposure: 300, gain: 10, white_balance: 4500, brightness: 128}   # v4l2: set at start, read back
   omni:                   # looking at the floor, ~1 m around the robot
     source: synthetic
     width: 320
@@ -67,3 +68,8 @@ display:
 status_interval_ms: 1000
 trace:
   ring: 4096              # per-process trace ring (records), drained by the supervisor
+
+# gpio:                   # optional, config/gpio.yaml's format: obstacle alarm + activity pins of the hard tasks
+#   chip: gpiochip0
+#   obstacle_alarm: {line: 17, distance_m: 0.5, release_m: 0.55}
+#   activity: {Avoid_Fr: {line: 5}, Avoid_Om: {line: 6}}

@@ -9,6 +9,7 @@
 #include <cstdio>
 #include <thread>
 
+#include "linux_side/pipeline/capture_loop.hpp"
 #include "linux_side/pipeline/roles.hpp"
 #include "linux_side/pipeline/runtime.hpp"
 #include "linux_side/pipeline/sources.hpp"
@@ -96,17 +97,20 @@ int run_capture(const RoleArgs& a) {
     if (g_child_stop.load() || h.stop.load(std::memory_order_acquire)) return 0;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  rt::PeriodicTimer timer(h.start_time, cc.period(), rt::OverrunPolicy::skip);
+  // Paced sources: released by the timer; cameras (self-paced): the loop waits in next().
+  CapturePacer pacer(**src, h.start_time, cc.period());
+  publish_source_state(**src, cb);
   std::uint64_t published = 0;
   while (!g_child_stop.load(std::memory_order_relaxed) && !h.stop.load(std::memory_order_acquire)) {
     if (h.frame_budget && published >= h.frame_budget) break;
-    (void)timer.wait_next();
+    pacer.wait();
     auto slot = pool->try_acquire();
     if (!slot) {
       cb.acquire_failures.fetch_add(1, std::memory_order_relaxed);
       continue;
     }
-    auto meta = (*src)->next(slot->data, cc.period());
+    auto meta = (*src)->next(slot->data, pacer.next_timeout());
+    publish_source_state(**src, cb);
     if (!meta) {
       (void)pool->abandon(slot->index);
       cb.source_errors.fetch_add(1, std::memory_order_relaxed);
@@ -114,6 +118,7 @@ int run_capture(const RoleArgs& a) {
         std::fprintf(stderr, "capture %s: %s\n", a.camera.c_str(), meta.error().message.c_str());
         break;
       }
+      pacer.after_error(**src);
       continue;
     }
     FrameInfo info;

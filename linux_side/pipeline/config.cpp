@@ -6,6 +6,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include "linux_side/capture/v4l2_source.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
 #include <algorithm>
@@ -98,7 +99,7 @@ class Parser {
 
 void Parser::parse_camera(CameraConfig& c, const YAML::Node& n, const std::string& key) {
   expect_map(n, key);
-  check_keys(n, key, {"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration"});
+  check_keys(n, key, {"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration", "controls"});
   c.where = where(n);
   if (n["source"]) {
     c.source = choice<SourceKind>(n["source"], key + ".source",
@@ -112,6 +113,21 @@ void Parser::parse_camera(CameraConfig& c, const YAML::Node& n, const std::strin
   if (n["fps"]) c.fps = number(n["fps"], key + ".fps");
   if (n["pool_slots"]) c.pool_slots = integer(n["pool_slots"], key + ".pool_slots");
   if (n["calibration"]) c.calibration = str(n["calibration"], key + ".calibration");
+  if (const auto cn = n["controls"]) {  // {exposure: 300, gain: 10, ...}: V4L2 controls by name
+    expect_map(cn, key + ".controls");
+    c.controls.clear();
+    for (const auto& kv : cn) {
+      const auto name = kv.first.as<std::string>();
+      const auto k = key + ".controls." + name;
+      const auto known = capture::known_v4l2_controls();
+      if (std::none_of(known.begin(), known.end(), [&](const auto& kc) { return name == kc.name; })) {
+        std::string list;
+        for (const auto& kc : known) list += std::string(list.empty() ? "" : ", ") + kc.name;
+        error(kv.first, k, "unknown camera control (known: " + list + ")");
+      }
+      c.controls.push_back(CameraControl{name, integer(kv.second, k), where(kv.second)});
+    }
+  }
   if (c.width <= 0 || c.width > 1280 || c.width % 2 != 0)
     error(n["width"] ? n["width"] : n, key + ".width", std::to_string(c.width) + " must be even and in 2..1280");
   if (c.height <= 0 || c.height > 960)
@@ -163,7 +179,7 @@ void Parser::parse_process(ProcessConfig& p, const YAML::Node& n, const std::str
 void Parser::parse_root(RobotConfig& cfg, const YAML::Node& root) {
   if (!root.IsMap()) throw ConfigError{file_ + ": expected a mapping at the top level"};
   check_keys(root, "", {"base", "instance", "agent", "architecture", "cameras", "processes", "colours", "rtdb",
-                        "sim", "policy", "emulate", "display", "experiment", "status_interval_ms", "trace"});
+                        "sim", "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio"});
   if (root["instance"]) cfg.instance = str(root["instance"], "instance");
   if (root["agent"]) cfg.agent = str(root["agent"], "agent");
   if (root["architecture"]) {
@@ -262,6 +278,11 @@ void Parser::parse_root(RobotConfig& cfg, const YAML::Node& root) {
     check_keys(n, "experiment", {"frames", "output_dir"});
     if (n["frames"]) cfg.experiment.frames = u64(n["frames"], "experiment.frames");
     if (n["output_dir"]) cfg.experiment.output_dir = str(n["output_dir"], "experiment.output_dir");
+  }
+  if (const auto n = root["gpio"]) {  // config/gpio.yaml's format (linux_side/hw)
+    auto g = hw::parse_gpio_config(n, file_);
+    if (!g) throw ConfigError{g.error().message};
+    cfg.gpio = std::move(*g);
   }
   if (root["status_interval_ms"]) cfg.status_interval = ms(root["status_interval_ms"], "status_interval_ms");
   if (const auto n = root["trace"]) {
@@ -435,6 +456,12 @@ Result<void> validate(const RobotConfig& cfg) {
     return err(top, "policy", "CPU ids must be in 0..1023");
   if (cfg.display.enabled && !cfg.camera(cfg.display.camera))
     return err(top, "display.camera", "unknown camera '" + cfg.display.camera + "'");
+  for (const auto& [task, line] : cfg.gpio.activity) {
+    (void)line;
+    const int pi = cfg.process_index(task);
+    if (pi < 0 || cfg.processes[static_cast<std::size_t>(pi)].klass != TaskClass::hard)
+      return err(top, "gpio.activity." + task, "'" + task + "' is not a hard task of the process table (activity pins are driven by hard tasks)");
+  }
   if (cfg.trace_ring < 16 || (cfg.trace_ring & (cfg.trace_ring - 1)) != 0)
     return err(top, "trace.ring", "must be a power of two >= 16");
   return {};

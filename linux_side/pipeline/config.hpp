@@ -9,6 +9,7 @@
 #include <string_view>
 #include <vector>
 
+#include "linux_side/hw/gpio.hpp"
 #include "shared/clock.hpp"
 #include "shared/error.hpp"
 
@@ -36,6 +37,13 @@ const char* to_string(SoftScheduling) noexcept;
 const char* to_string(OverloadPolicy) noexcept;
 const char* to_string(Architecture) noexcept;
 
+/// A V4L2 camera control from `cameras.<name>.controls` (set at start, read back; see V4l2Source).
+struct CameraControl {
+  std::string name;                 // "exposure", "gain", "white_balance", "brightness", ...
+  std::int32_t value = 0;
+  Where where;
+};
+
 struct CameraConfig {
   std::string name;                 // "front", "omni"
   SourceKind source = SourceKind::synthetic;
@@ -46,6 +54,7 @@ struct CameraConfig {
   double fps = 20.0;
   int pool_slots = 0;               // 0: readers + 2 (the frame pool's never-wait bound)
   std::string calibration;          // OpenCV calibration file; empty: config/cameras/<name>.yaml
+  std::vector<CameraControl> controls;  // v4l2: camera controls, in file order
   Where where;
   /// Frame period as an exact Duration (rounded to ns).
   Duration period() const noexcept {
@@ -125,6 +134,7 @@ struct RobotConfig {
   Duration status_interval = std::chrono::seconds(1);
   std::string trace_file;           // empty: no trace file
   std::size_t trace_ring = 4096;    // records per process trace ring (power of two)
+  hw::GpioConfig gpio;              // `gpio:` (config/gpio.yaml's format); empty: no GPIO
 
   const CameraConfig* camera(std::string_view name) const noexcept;
   int camera_index(std::string_view name) const noexcept;

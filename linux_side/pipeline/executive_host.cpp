@@ -11,6 +11,7 @@
 #include <thread>
 
 #include "linux_side/pipeline/dispatcher.hpp"
+#include "linux_side/pipeline/hard_gpio.hpp"
 #include "linux_side/pipeline/roles.hpp"
 #include "linux_side/pipeline/runtime.hpp"
 #include "linux_side/pipeline/work.hpp"
@@ -36,6 +37,7 @@ struct CameraWork {
   OverloadPolicy policy = OverloadPolicy::skip;
   std::vector<std::pair<std::size_t, std::unique_ptr<TaskRunner>>> hard;  // runtime block + work
   std::vector<SpscRing<report::TraceRecord>> hard_trace;
+  std::vector<HardTaskGpio> hard_gpio;  // per hard task: activity pin, obstacle alarm (config `gpio:`)
   std::array<int, kMaxProcesses> soft_of_config{};  // config index -> position in `soft`, -1
   std::vector<SoftTarget> soft;
   std::uint64_t last_frame = 0;
@@ -45,6 +47,7 @@ struct CameraWork {
 
 struct Host {
   std::vector<std::unique_ptr<CameraWork>> cameras;
+  hw::GpioSet gpio;  // requested at init; empty without a `gpio:` section
 };
 Host* g_host = nullptr;
 
@@ -110,7 +113,10 @@ void camera_body(exec::TaskContext& ctx, const exec::Activation& act) {
   for (std::size_t k = 0; k < w.hard.size(); ++k) {
     auto& [bi, runner] = w.hard[k];
     const auto t0 = k == 0 ? start : Clock::now();
-    const auto res = runner->run(*f, k == 0 ? cpu0 : CostModel::thread_cpu());
+    const auto cpu = k == 0 ? cpu0 : CostModel::thread_cpu();
+    const auto res = run_hard_task(
+        w.hard_gpio[k], [&]() noexcept { return runner->run(*f, cpu); },
+        [&]() noexcept -> const vision::ObstacleScanResult& { return runner->last().obstacles; });
     const auto end = Clock::now();
     auto& b = shm.process(bi);
     report::TraceRecord r;
@@ -171,6 +177,24 @@ int run_executive(const RoleArgs& a) {
   }
   std::vector<std::unique_ptr<FramePool>> pools;
   Host host;
+  // GPIO (config `gpio:`): every line requested now, before any task starts (missing chip or
+  // busy line: this process fails, and with it the start-up).
+  if (!cfg.gpio.empty()) {
+    auto g = hw::GpioSet::open(cfg.gpio);
+    if (!g) {
+      std::fprintf(stderr, "executive: %s: %s\n", cfg.file.c_str(), g.error().message.c_str());
+      return 1;
+    }
+    host.gpio = std::move(*g);
+    std::size_t hard_tasks = 0;
+    for (const auto& r : table) hard_tasks += r.kind == RuntimeKind::hard;
+    if (host.gpio.alarm && hard_tasks > 2) {  // GpioSet sizes the alarm for Avoid_Fr + Avoid_Om
+      std::fprintf(stderr, "executive: %s: gpio.obstacle_alarm: %zu hard tasks, the alarm takes 2 reporters\n",
+                   cfg.file.c_str(), hard_tasks);
+      return 1;
+    }
+  }
+  unsigned alarm_reporter = 0;
   std::vector<std::unique_ptr<exec::ShmEventSource>> sources;
   exec::EventMap events;
   exec::ExecutiveConfig ec;
@@ -211,6 +235,7 @@ int run_executive(const RoleArgs& a) {
           return 1;
         }
         w->hard.emplace_back(i, std::move(*r));
+        w->hard_gpio.push_back(HardTaskGpio{host.gpio.pin(table[i].name), host.gpio.alarm.get(), alarm_reporter++});
         w->hard_trace.push_back(shm->trace_ring(i));
         prio = std::max(prio, table[i].priority);
         task_name += (task_name.empty() ? "" : "+") + table[i].name;

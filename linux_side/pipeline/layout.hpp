@@ -58,9 +58,13 @@ struct alignas(64) CameraBlock {
   std::atomic<std::uint64_t> acquire_failures;         // no free pool slot (must stay 0)
   std::atomic<std::uint64_t> last_frame;               // source sequence of the newest frame
   std::atomic<std::uint32_t> finished;                 // 1: the source ended / frame budget reached
-  std::uint8_t reserved2[64 - 36];
+  std::atomic<std::uint32_t> state;                    // REFLEX_CAMSTATE_* (reflex_items.h)
+  std::atomic<std::uint64_t> dropped;                  // frames the source lost (V4L2 sequence gaps)
+  std::atomic<std::uint64_t> lost;                     // times the camera was lost (unplugged) mid-stream
+  std::uint8_t reserved2[64 - 56];
 };
 static_assert(sizeof(CameraBlock) == 128);
+static_assert(offsetof(CameraBlock, state) == 100 && offsetof(CameraBlock, lost) == 112);
 
 struct alignas(64) ProcessBlock {
   // Static, written by the supervisor before any child starts.

@@ -151,6 +151,15 @@ int main(int argc, char** argv) {
     return run_role(role, ra);
   }
 
+  // GPIO lines (`gpio:`) are checked before anything starts: a missing chip or a busy line is a
+  // start-up error naming it (the RT executive requests them again for good).
+  if (!cfg->gpio.empty()) {
+    if (auto g = hw::GpioSet::open(cfg->gpio); !g) {
+      std::fprintf(stderr, "reflex-vision: %s: %s\n", cfg->file.c_str(), g.error().message.c_str());
+      return 1;
+    }
+  }
+
   RunOptions o;
   o.cfg = *cfg;
   o.self_exe = self_exe(argv[0]);

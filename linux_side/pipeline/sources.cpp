@@ -177,6 +177,16 @@ class VideoSource final : public capture::FrameSource {
 
 }  // namespace
 
+capture::V4l2Config v4l2_config(const CameraConfig& c) {
+  capture::V4l2Config v;
+  v.device = c.source_path;
+  v.format.width = c.width;
+  v.format.height = c.height;
+  v.format.fps = c.fps;
+  for (const auto& k : c.controls) v.controls.push_back(capture::V4l2ControlSetting{k.name, k.value});
+  return v;
+}
+
 Result<std::unique_ptr<capture::FrameSource>> make_source(const RobotConfig& cfg, int camera) {
   const auto& c = cfg.cameras[static_cast<std::size_t>(camera)];
   switch (c.source) {
@@ -200,12 +210,7 @@ Result<std::unique_ptr<capture::FrameSource>> make_source(const RobotConfig& cfg
       return std::unique_ptr<capture::FrameSource>(std::move(*s));
     }
     case SourceKind::v4l2: {
-      capture::V4l2Config v;
-      v.device = c.source_path;
-      v.format.width = c.width;
-      v.format.height = c.height;
-      v.format.fps = c.fps;
-      auto s = capture::V4l2Source::open(std::move(v));
+      auto s = capture::V4l2Source::open(v4l2_config(c));
       if (!s) return Unexpected<Error>{Error{s.error().code, "cameras." + c.name + ": " + s.error().message}};
       return std::unique_ptr<capture::FrameSource>(std::move(*s));
     }

@@ -10,6 +10,7 @@
 #include <string>
 
 #include "linux_side/capture/frame_source.hpp"
+#include "linux_side/capture/v4l2_source.hpp"
 #include "linux_side/pipeline/config.hpp"
 #include "shared/error.hpp"
 
@@ -17,6 +18,9 @@ namespace reflex::pipeline {
 
 /// [init-only] The source configured for camera `camera` of cfg.
 Result<std::unique_ptr<capture::FrameSource>> make_source(const RobotConfig& cfg, int camera);
+
+/// [init-only] What a `source: v4l2` camera asks of its driver: device, size, rate, controls.
+capture::V4l2Config v4l2_config(const CameraConfig& c);
 
 /// Writes a raw recording of one camera: DIR/<camera>.yuyv (frames back to back) and
 /// DIR/<camera>.index ("reflex-raw 1 W H FOURCC FPS" then "sequence capture_ns" per frame).

@@ -16,6 +16,7 @@
 #include <cstring>
 #include <thread>
 
+#include "linux_side/pipeline/capture_loop.hpp"
 #include "linux_side/pipeline/runtime.hpp"
 #include "linux_side/pipeline/work.hpp"
 #include "linux_side/report/analysis.hpp"
@@ -372,6 +373,13 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
       t.last_response_us = static_cast<std::uint32_t>(b.last_response_ns.load() / 1000);
       vh.frame_seq = std::max<std::uint64_t>(vh.frame_seq, b.last_frame.load());
     }
+    // The cameras: state (a camera whose capture process is gone shows OFF), frames, losses.
+    vh.camera_count = static_cast<std::uint32_t>(std::min<std::size_t>(cfg.cameras.size(), REFLEX_MAX_VISION_CAMERAS));
+    for (std::uint32_t c = 0; c < vh.camera_count; ++c) {
+      bool running = false;
+      for (const auto& k : kids) running |= k.role == "capture" && k.camera == static_cast<int>(c) && k.pid != 0;
+      fill_camera_health(shm->camera(c), cfg.cameras[c].name.c_str(), running, vh.cameras[c]);
+    }
     (void)db->put(health_item, vh);
   };
 
@@ -508,7 +516,9 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
                     {"acquire_failures", st.acquire_failures},
                     {"readers_registered_at_exit", registered},
                     {"readers_attached_at_exit", attached},
-                    {"readers_reclaimed", reclaimed[c]}});
+                    {"readers_reclaimed", reclaimed[c]},
+                    {"dropped", shm->camera(c).dropped.load()},
+                    {"lost", shm->camera(c).lost.load()}});
   }
   int restarts = 0;
   for (const auto& k : kids) restarts += k.restarts;

@@ -22,6 +22,7 @@ extern "C" {
 #define REFLEX_OBSTACLE_SECTORS 36
 #define REFLEX_MAX_VISION_TASKS 16
 #define REFLEX_TASK_NAME_LEN 16
+#define REFLEX_MAX_VISION_CAMERAS 4
 
 /* Distances are metres in the robot frame (x forward, y left), image coordinates pixels,
  * angles radians (counter-clockwise, 0 = forward). */
@@ -128,14 +129,34 @@ typedef struct ReflexTaskHealth {
 } ReflexTaskHealth;
 REFLEX_STATIC_ASSERT(sizeof(ReflexTaskHealth) == 40, "ReflexTaskHealth layout");
 
-/* VISION_HEALTH: one entry per vision task. */
+/* Camera states (ReflexCameraHealth.state). */
+#define REFLEX_CAMSTATE_OFF 0        /* no capture process runs it (not started, failed, exited) */
+#define REFLEX_CAMSTATE_STREAMING 1  /* frames flowing */
+#define REFLEX_CAMSTATE_LOST 2       /* unplugged / failed mid-stream: reopening with back-off */
+#define REFLEX_CAMSTATE_ENDED 3      /* the source ended (recording, video) or the frame budget */
+
+/* Health of one camera (its capture process). */
+typedef struct ReflexCameraHealth {
+  char name[REFLEX_TASK_NAME_LEN];  /* NUL-terminated, e.g. "front" */
+  uint32_t state;                   /* REFLEX_CAMSTATE_* */
+  uint32_t reserved;
+  uint64_t frames;                  /* frames published */
+  uint64_t dropped;                 /* frames lost by the source (V4L2 sequence gaps) */
+  uint64_t lost;                    /* times the camera was lost mid-stream (unplugged) */
+  uint64_t source_errors;           /* frames the source failed to deliver */
+} ReflexCameraHealth;
+REFLEX_STATIC_ASSERT(sizeof(ReflexCameraHealth) == 56, "ReflexCameraHealth layout");
+
+/* VISION_HEALTH: one entry per vision task, then one per camera (appended after tasks[]). */
 typedef struct ReflexVisionHealth {
   uint64_t frame_seq;             /* newest frame any task used */
   uint32_t task_count;            /* valid entries of tasks[] */
-  uint32_t reserved;
+  uint32_t camera_count;          /* valid entries of cameras[] (was reserved, always 0 before) */
   ReflexTaskHealth tasks[REFLEX_MAX_VISION_TASKS];
+  ReflexCameraHealth cameras[REFLEX_MAX_VISION_CAMERAS];
 } ReflexVisionHealth;
-REFLEX_STATIC_ASSERT(sizeof(ReflexVisionHealth) == 16 + 40 * REFLEX_MAX_VISION_TASKS, "ReflexVisionHealth layout");
+REFLEX_STATIC_ASSERT(sizeof(ReflexVisionHealth) == 16 + 40 * REFLEX_MAX_VISION_TASKS + 56 * REFLEX_MAX_VISION_CAMERAS,
+                     "ReflexVisionHealth layout");
 
 #ifdef __cplusplus
 }
