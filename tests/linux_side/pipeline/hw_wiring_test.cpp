@@ -16,21 +16,9 @@
 #include "linux_side/pipeline/hard_gpio.hpp"
 #include "linux_side/pipeline/sources.hpp"
 #include "linux_side/pipeline/work.hpp"
+#include "tests/support/alloc_counter.hpp"
 
-// Allocation counter for the no-allocation proof (malloc-backed, so it works under ASan too). g++
-// cannot see that every operator new of this binary is this malloc-backed one.
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-namespace {
-std::atomic<bool> g_counting{false};
-std::atomic<std::size_t> g_allocs{0};
-}  // namespace
-void* operator new(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) g_allocs.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept { std::free(p); }
-void operator delete(void* p, std::size_t) noexcept { std::free(p); }
+REFLEX_TEST_COUNT_ALLOCATIONS();  // the no-allocation proof below
 
 using namespace reflex;
 using namespace reflex::pipeline;
@@ -127,15 +115,16 @@ TEST(HardTaskGpio, AnActivationAllocatesNothing) {
   ASSERT_TRUE(set) << set.error().message;
   const HardTaskGpio om{set->pin("Avoid_Om"), set->alarm.get(), 1};
   auto near = scan_with(0.2f), far = scan_with(3.0f);
-  g_allocs = 0;
-  g_counting = true;
+  const auto before = reflex::test::allocations();
   for (int i = 0; i < 100; ++i) {
     const auto& s = i % 2 ? near : far;  // toggles the alarm every activation
     (void)run_hard_task(om, [&]() noexcept { return RunResult{}; },
                         [&]() noexcept -> const vision::ObstacleScanResult& { return s; });
   }
-  g_counting = false;
-  EXPECT_EQ(g_allocs.load(), 0u);
+  const auto after = reflex::test::allocations();
+  EXPECT_EQ(after - before, 0u);
+  std::vector<int> v(4);  // the counter moves for an allocation (so 0 above means something)
+  EXPECT_GT(reflex::test::allocations(), after);
   EXPECT_EQ(set->alarm->raises(), 50u);
 }
 
