@@ -69,6 +69,9 @@ status_interval_ms: 1000
 trace:
   ring: 4096              # per-process trace ring (records), drained by the supervisor
 
+# team: {name: blue, domain: 0, profile: config/dds/loopback.xml, period_ms: 100, lease_ms: 300}
+#                         # optional: the supervisor also runs reflex-bridge, sharing this robot's
+#                         # shared RTDB items with the team over Cyclone DDS (linux_side/team)
 # gpio:                   # optional, config/gpio.yaml's format: obstacle alarm + activity pins of the hard tasks
 #   chip: gpiochip0
 #   obstacle_alarm: {line: 17, distance_m: 0.5, release_m: 0.55}

@@ -25,5 +25,6 @@ reflex_target(reflex_pipeline_exec_host)
 
 find_package(CLI11 REQUIRED)
 add_executable(reflex-vision main.cpp)
-target_link_libraries(reflex-vision PRIVATE reflex_pipeline reflex_pipeline_exec_host CLI11::CLI11)
+target_link_libraries(reflex-vision PRIVATE reflex_pipeline reflex_pipeline_exec_host reflex_team CLI11::CLI11)
+add_dependencies(reflex-vision reflex-bridge)  # started by the supervisor when the config names a team
 reflex_target(reflex-vision)

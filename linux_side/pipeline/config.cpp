@@ -179,7 +179,7 @@ void Parser::parse_process(ProcessConfig& p, const YAML::Node& n, const std::str
 void Parser::parse_root(RobotConfig& cfg, const YAML::Node& root) {
   if (!root.IsMap()) throw ConfigError{file_ + ": expected a mapping at the top level"};
   check_keys(root, "", {"base", "instance", "agent", "architecture", "cameras", "processes", "colours", "rtdb",
-                        "sim", "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio"});
+                        "sim", "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio", "team"});
   if (root["instance"]) cfg.instance = str(root["instance"], "instance");
   if (root["agent"]) cfg.agent = str(root["agent"], "agent");
   if (root["architecture"]) {
@@ -283,6 +283,24 @@ void Parser::parse_root(RobotConfig& cfg, const YAML::Node& root) {
     auto g = hw::parse_gpio_config(n, file_);
     if (!g) throw ConfigError{g.error().message};
     cfg.gpio = std::move(*g);
+  }
+  if (const auto n = root["team"]) {  // the bridge's own section: its values are checked by it (main.cpp)
+    expect_map(n, "team");
+    check_keys(n, "team", {"name", "domain", "profile", "interface", "period_ms", "lease_ms"});
+    if (!n["name"]) error(n, "team.name", "missing (the team this robot plays in)");
+    cfg.team.enabled = true;
+    cfg.team.name = str(n["name"], "team.name");
+    auto ranged = [&](const char* key, int lo, int hi) {
+      const auto& v = n[key];
+      const int x = integer(v, std::string("team.") + key);
+      if (x < lo || x > hi) error(v, std::string("team.") + key, std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
+      return x;
+    };
+    if (n["domain"]) cfg.team.domain = ranged("domain", 0, 230);
+    if (n["period_ms"]) cfg.team.period_ms = ranged("period_ms", 10, 10000);
+    if (n["lease_ms"]) cfg.team.lease_ms = ranged("lease_ms", 10, 60000);
+    if (n["profile"]) cfg.team.profile = str(n["profile"], "team.profile");
+    if (n["interface"]) cfg.team.interface = str(n["interface"], "team.interface");
   }
   if (root["status_interval_ms"]) cfg.status_interval = ms(root["status_interval_ms"], "status_interval_ms");
   if (const auto n = root["trace"]) {

@@ -135,6 +135,13 @@ struct RobotConfig {
   std::string trace_file;           // empty: no trace file
   std::size_t trace_ring = 4096;    // records per process trace ring (power of two)
   hw::GpioConfig gpio;              // `gpio:` (config/gpio.yaml's format); empty: no GPIO
+  // `team: {name, domain, profile, interface, period_ms, lease_ms}`: when present the supervisor
+  // also runs reflex-bridge for this agent (it reads the same section; linux_side/team).
+  struct Team {
+    bool enabled = false;
+    std::string name, profile, interface;  // empty: the bridge's defaults / environment
+    int domain = -1, period_ms = 0, lease_ms = 0;  // -1 / 0: the bridge's defaults
+  } team;
 
   const CameraConfig* camera(std::string_view name) const noexcept;
   int camera_index(std::string_view name) const noexcept;

@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "linux_side/team/team_config.hpp"
 #include "linux_side/pipeline/roles.hpp"
 #include "linux_side/pipeline/supervisor.hpp"
 #include "linux_side/report/analysis.hpp"
@@ -157,6 +158,29 @@ int main(int argc, char** argv) {
     if (auto g = hw::GpioSet::open(cfg->gpio); !g) {
       std::fprintf(stderr, "reflex-vision: %s: %s\n", cfg->file.c_str(), g.error().message.c_str());
       return 1;
+    }
+  }
+
+  // `team:`: the bridge reads that section itself; check it here so a bad value stops us first.
+  if (cfg->team.enabled) {
+    team::TeamOverrides t;  // what the supervisor will pass reflex-bridge on its command line
+    t.agent = cfg->agent;
+    t.team = cfg->team.name;
+    t.profile = cfg->team.profile;
+    t.interface = cfg->team.interface;
+    if (cfg->team.domain >= 0) t.domain = cfg->team.domain;
+    if (cfg->team.period_ms > 0) t.period_ms = cfg->team.period_ms;
+    if (cfg->team.lease_ms > 0) t.lease_ms = cfg->team.lease_ms;
+    if (auto tc = team::resolve_team_config(t); !tc) {
+      std::fprintf(stderr, "reflex-vision: %s\n", tc.error().message.c_str());
+      return 2;
+    }
+    const std::string exe = self_exe(argv[0]);
+    const std::string bridge = exe.substr(0, exe.rfind('/') + 1) + "reflex-bridge";
+    if (::access(bridge.c_str(), X_OK) != 0) {
+      std::fprintf(stderr, "reflex-vision: %s: team.name is set but %s is missing (build or install reflex-bridge)\n",
+                   cfg->file.c_str(), bridge.c_str());
+      return 2;
     }
   }
 

@@ -102,7 +102,40 @@ struct Child {
   int status = 0;
 };
 
+/// The team bridge is its own program (Cyclone DDS allocates and runs its own threads: it never
+/// shares a process with RT code): exec'd from the directory reflex-vision runs from.
+std::string bridge_exe(const RunOptions& o) {
+  const auto slash = o.self_exe.rfind('/');
+  return (slash == std::string::npos ? std::string(".") : o.self_exe.substr(0, slash)) + "/reflex-bridge";
+}
+
+pid_t spawn_bridge(const RunOptions& o, const SignalWait& sig) {
+  const auto& cfg = o.cfg;
+  const auto& t = cfg.team;
+  std::vector<std::string> args{bridge_exe(o), "--agent", cfg.agent, "--team", t.name, "--quiet"};
+  if (t.domain >= 0) args.insert(args.end(), {"--domain", std::to_string(t.domain)});
+  if (t.period_ms > 0) args.insert(args.end(), {"--period-ms", std::to_string(t.period_ms)});
+  if (t.lease_ms > 0) args.insert(args.end(), {"--lease-ms", std::to_string(t.lease_ms)});
+  if (!t.profile.empty()) args.insert(args.end(), {"--profile", t.profile});
+  if (!t.interface.empty()) args.insert(args.end(), {"--interface", t.interface});
+  if (!cfg.rtdb_conf.empty()) args.insert(args.end(), {"--rtdb-conf", cfg.rtdb_conf});
+  if (const auto name = shm_names(cfg).rtdb; !name.empty()) args.insert(args.end(), {"--rtdb-name", name});
+  std::vector<char*> argv;
+  for (auto& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::fflush(nullptr);
+  const pid_t pid = ::fork();
+  if (pid == 0) {
+    sig.restore_in_child();
+    ::execv(argv[0], argv.data());
+    std::fprintf(stderr, "reflex-vision: exec %s: %s\n", argv[0], std::strerror(errno));
+    ::_exit(127);
+  }
+  return pid;
+}
+
 pid_t spawn(const RunOptions& o, const Child& c, const SignalWait& sig, const VisionAssets* assets) {
+  if (c.role == "bridge") return spawn_bridge(o, sig);
   if (o.run_role) {
     // Fork only: the child runs the role with the supervisor's config and assets.
     std::fflush(nullptr);  // nothing buffered is written twice
@@ -236,6 +269,7 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
   }
   if (o.display || cfg.display.enabled)
     kids.push_back(Child{"display", "--camera", cfg.display.camera, -1, cfg.camera_index(cfg.display.camera), true});
+  if (cfg.team.enabled) kids.push_back(Child{"bridge", "", "", -1, -1, true});  // restarted if it dies
   for (std::size_t c = 0; c < cfg.cameras.size(); ++c)
     kids.push_back(Child{"capture", "--camera", cfg.cameras[c].name, -1, static_cast<int>(c), false});
   for (auto& k : kids) {

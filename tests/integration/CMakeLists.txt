@@ -10,6 +10,13 @@ foreach(t vision_e2e vision_restart vision_overload vision_signal)
   add_dependencies(integration_${t}_test reflex-vision)
 endforeach()
 
+# `team:` in the robot config: the supervisor runs reflex-bridge; reflex-monitor sees the robot.
+reflex_test(NAME integration_vision_team_test SOURCES vision_team_test.cpp
+            LIBS reflex_pipeline reflex_report reflex_sim LABELS "integration;no-asan" TIMEOUT 120)
+target_compile_definitions(integration_vision_team_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           REFLEX_VISION_BIN="$<TARGET_FILE:reflex-vision>" REFLEX_MONITOR_BIN="$<TARGET_FILE:reflex-monitor>")
+add_dependencies(integration_vision_team_test reflex-vision reflex-bridge reflex-monitor)
+
 # The camera module's hard path makes no heap call after init (malloc/new hooked in this binary;
 # no-asan: ASan must own malloc itself). It hosts the RT executive role in-process.
 if(NOT REFLEX_SANITIZE)
