@@ -24,13 +24,8 @@
 #include "linux_side/pipeline/work.hpp"
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "shared/frame_pool.hpp"
+#include "tests/support/malloc_hook.hpp"
 
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-}
 
 namespace {
 thread_local bool t_ours = false;  // the test's own threads (initial-exec TLS: no allocation)
@@ -41,20 +36,7 @@ inline void note() {
 }
 }  // namespace
 
-extern "C" void* malloc(std::size_t n) { note(); return __libc_malloc(n); }
-extern "C" void* calloc(std::size_t n, std::size_t m) { note(); return __libc_calloc(n, m); }
-extern "C" void* realloc(void* p, std::size_t n) { note(); return __libc_realloc(p, n); }
-extern "C" void free(void* p) { if (p) note(); __libc_free(p); }
-void* operator new(std::size_t n) {
-  note();
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { if (p) note(); __libc_free(p); }
-void operator delete[](void* p) noexcept { operator delete(p); }
-void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+REFLEX_TEST_HOOK_MALLOC(note, note)
 
 using namespace reflex;
 using namespace reflex::pipeline;

@@ -12,13 +12,7 @@
 #include <thread>
 
 #include "rt/executive/executive.hpp"
-
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-}
+#include "tests/support/malloc_hook.hpp"
 
 namespace {
 thread_local bool t_rt = false;                 // initial-exec TLS in the executable: no allocation
@@ -27,20 +21,7 @@ inline void note_alloc() { if (t_rt) g_rt_allocs.fetch_add(1, std::memory_order_
 inline void note_free() { if (t_rt) g_rt_frees.fetch_add(1, std::memory_order_relaxed); }
 }  // namespace
 
-extern "C" void* malloc(std::size_t n) { note_alloc(); return __libc_malloc(n); }
-extern "C" void* calloc(std::size_t n, std::size_t m) { note_alloc(); return __libc_calloc(n, m); }
-extern "C" void* realloc(void* p, std::size_t n) { note_alloc(); return __libc_realloc(p, n); }
-extern "C" void free(void* p) { if (p) note_free(); __libc_free(p); }
-void* operator new(std::size_t n) {
-  note_alloc();
-  if (void* p = __libc_malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) { return operator new(n); }
-void operator delete(void* p) noexcept { if (p) note_free(); __libc_free(p); }
-void operator delete[](void* p) noexcept { operator delete(p); }
-void operator delete(void* p, std::size_t) noexcept { operator delete(p); }
-void operator delete[](void* p, std::size_t) noexcept { operator delete(p); }
+REFLEX_TEST_HOOK_MALLOC(note_alloc, note_free)
 
 using namespace reflex;
 using namespace reflex::exec;
