@@ -13,6 +13,7 @@
 #include <cstring>
 #include <fstream>
 #include <mutex>
+#include <new>
 #include <stdexcept>
 #include <thread>
 
@@ -54,7 +55,11 @@ constexpr const char* kName = "/reflex.clock";
 constexpr std::int64_t kSlewHorizonNs = 1'000'000'000;  // remove a measured offset over 1 s
 constexpr double kMaxSlew = 200e-6;                      // never change the rate by more than 200 ppm
 
-shm::Region* g_region = nullptr;  // kept mapped for the process lifetime (leaked on purpose)
+// The shared region stays mapped for the whole process lifetime (RT threads may read Clock until
+// the very end), so it lives in static storage that is never destroyed — not on the heap, where
+// it would be a leak, and not a static object, whose destructor would unmap it under them.
+alignas(shm::Region) unsigned char g_region_storage[sizeof(shm::Region)];
+void keep_mapped(shm::Region&& r) { new (g_region_storage) shm::Region(std::move(r)); }
 SeqCellRaw* g_params = nullptr;   // in g_region, or in g_local_params when sharing failed
 alignas(64) unsigned char g_local_params[SeqCellRaw::bytes_for(sizeof(Params))];
 SharedCalibration* g_shared = nullptr;
@@ -146,7 +151,7 @@ ClockCalibration load_or_calibrate() {
     if (r) {
       auto* s = static_cast<SharedCalibration*>(r->payload());
       if (valid(s)) {
-        g_region = new shm::Region(std::move(*r));
+        keep_mapped(std::move(*r));
         g_shared = s;
         g_params = reinterpret_cast<SeqCellRaw*>(s->params);
         return s->first;
@@ -167,7 +172,7 @@ ClockCalibration load_or_calibrate() {
       g_params = SeqCellRaw::init(s->params, sizeof(Params));
       const Params p = params_from(c);
       g_params->write(&p, sizeof p);
-      g_region = new shm::Region(std::move(*w));
+      keep_mapped(std::move(*w));
       g_shared = s;
       return c;
     }
