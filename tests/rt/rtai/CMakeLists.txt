@@ -5,6 +5,9 @@ reflex_test(NAME rtai_periodic_test SOURCES periodic_test.cpp LIBS ${RTAI_TEST_L
 reflex_test(NAME rtai_sem_mbx_msg_test SOURCES sem_mbx_msg_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
 reflex_test(NAME rtai_process_test SOURCES process_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
 reflex_test(NAME rtai_priority_test SOURCES priority_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
+# Pins two SCHED_FIFO tasks to one CPU and checks their order: another test running beside it
+# (ctest -j) on that CPU delays the low task and scrambles the trace, so it runs alone.
+set_tests_properties(rtai_priority_test PROPERTIES RUN_SERIAL TRUE)
 
 # The RTAI-style example, built as C against the shared library, and the test that runs it.
 add_executable(rtai_example rtai_example.c)
