@@ -8,6 +8,7 @@
 #include <cstdint>
 
 #include "linux_side/pipeline/config.hpp"
+#include "rt/dispatch/release_rule.hpp"
 
 namespace reflex::pipeline {
 
@@ -33,7 +34,7 @@ DispatchTable make_dispatch_table(const RobotConfig& cfg) noexcept;
 /// [rt-safe] Process p runs on frame `frame` (0 = the first frame of its camera) iff
 /// frame >= offset and (frame - offset) is a multiple of the period, i.e. frame mod period == offset.
 constexpr bool activates(const DispatchEntry& e, std::uint64_t frame) noexcept {
-  return frame % e.period_frames == e.offset_frames;
+  return dispatch::is_released(frame, e.period_frames, e.offset_frames);
 }
 
 /// [rt-safe] Which processes of `camera` frame `frame` activates. Pure.
