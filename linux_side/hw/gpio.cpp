@@ -1,116 +1,83 @@
 // Obstacle alarm, activity pins, frame trigger and the `gpio:` config section.
 #include "linux_side/hw/gpio.hpp"
 
-#include <yaml-cpp/yaml.h>
 
 #include <cmath>
 
 namespace reflex::hw {
 namespace {
 
-std::string where(const YAML::Node& n, const std::string& file, const std::string& key) {
-  const auto m = n.Mark();
-  return file + ":" + std::to_string(m.line + 1) + ": " + key;
+LineSpec read_line(const config::Node& n, const std::string& default_chip,
+                   std::initializer_list<std::string_view> allowed) {
+  n.expect_map("{chip: ..., line: N}");
+  n.allow_keys(allowed);
+  LineSpec s;
+  s.chip = n["chip"] ? n["chip"].str() : default_chip;
+  if (s.chip.empty()) n["chip"].fail("missing (and no gpio.chip default)");
+  s.line = static_cast<unsigned>(n.need("line").integer(0, 1023));
+  if (auto a = n["active_low"]) s.active_low = a.boolean();
+  return s;
 }
 
-Result<LineSpec> parse_line(const YAML::Node& n, const std::string& file, const std::string& key,
-                            const std::string& default_chip) {
-  if (!n.IsMap()) return fail(Errc::parse, where(n, file, key) + ": expected {chip: ..., line: N}");
-  LineSpec s;
-  try {
-    s.chip = n["chip"] ? n["chip"].as<std::string>() : default_chip;
-    if (s.chip.empty()) return fail(Errc::parse, where(n, file, key + ".chip") + ": missing (and no gpio.chip default)");
-    if (!n["line"]) return fail(Errc::parse, where(n, file, key + ".line") + ": missing (the line offset on the chip)");
-    const long v = n["line"].as<long>();
-    if (v < 0 || v > 1023) return fail(Errc::parse, where(n["line"], file, key + ".line") + ": " + std::to_string(v) + " out of range 0..1023");
-    s.line = static_cast<unsigned>(v);
-    s.active_low = n["active_low"] ? n["active_low"].as<bool>() : false;
-  } catch (const YAML::Exception& e) {
-    return fail(Errc::parse, where(n, file, key) + ": " + e.msg);
+GpioConfig read_gpio(const config::Node& g) {
+  GpioConfig cfg;
+  if (!g) return cfg;
+  g.expect_map();
+  g.allow_keys({"chip", "obstacle_alarm", "activity", "frame_trigger"});
+  const std::string chip = g["chip"] ? g["chip"].str() : "";
+  if (const auto a = g["obstacle_alarm"]) {
+    GpioConfig::Alarm al;
+    al.line = read_line(a, chip, {"chip", "line", "active_low", "distance_m", "release_m"});
+    if (auto d = a["distance_m"]) al.distance_m = static_cast<float>(d.number());
+    al.release_m = a["release_m"] ? static_cast<float>(a["release_m"].number()) : al.distance_m * 1.1f;
+    if (!(al.distance_m > 0.f)) (a["distance_m"] ? a["distance_m"] : a).fail("must be > 0 (metres)");
+    if (al.release_m < al.distance_m) (a["release_m"] ? a["release_m"] : a).fail("must be >= distance_m");
+    cfg.obstacle_alarm = al;
   }
-  return s;
+  if (const auto act = g["activity"]) {
+    act.expect_map("task: {chip, line}");
+    for (const auto& [k, v] : act.entries()) cfg.activity[k.str()] = read_line(v, chip, {"chip", "line", "active_low"});
+  }
+  if (const auto tr = g["frame_trigger"]) {
+    tr.expect_map("camera: {chip, line, edge}");
+    for (const auto& [k, v] : tr.entries()) {
+      GpioConfig::Trigger t;
+      t.line = read_line(v, chip, {"chip", "line", "active_low", "edge"});
+      if (auto e = v["edge"]) t.edge = e.choice<Edge>({{"rising", Edge::rising}, {"falling", Edge::falling}, {"both", Edge::both}});
+      cfg.frame_trigger[k.str()] = t;
+    }
+  }
+  // One line, one role: two roles on the same pin would fight over it.
+  std::map<std::pair<std::string, unsigned>, std::string> used;
+  auto claim = [&](const LineSpec& s, const std::string& role) {
+    auto [it, fresh] = used.emplace(std::make_pair(s.chip, s.line), role);
+    if (!fresh) g[role].fail("line " + s.chip + ":" + std::to_string(s.line) + " is already gpio." + it->second);
+  };
+  if (cfg.obstacle_alarm) claim(cfg.obstacle_alarm->line, "obstacle_alarm");
+  for (const auto& [t, s] : cfg.activity) claim(s, "activity." + t);
+  for (const auto& [c, t] : cfg.frame_trigger) claim(t.line, "frame_trigger." + c);
+  return cfg;
 }
 
 }  // namespace
 
-Result<GpioConfig> parse_gpio_config(const YAML::Node& g, const std::string& file) {
+Result<GpioConfig> parse_gpio_config(const config::Node& g) {
   GpioConfig cfg;
-  if (!g || g.IsNull()) return cfg;
-  if (!g.IsMap()) return fail(Errc::parse, where(g, file, "gpio") + ": expected a map");
-  for (const auto& kv : g) {
-    const auto k = kv.first.as<std::string>();
-    if (k != "chip" && k != "obstacle_alarm" && k != "activity" && k != "frame_trigger")
-      return fail(Errc::parse, where(kv.first, file, "gpio." + k) + ": unknown key (chip, obstacle_alarm, activity, frame_trigger)");
-  }
-  const std::string chip = g["chip"] ? g["chip"].as<std::string>() : "";
-  try {
-    if (const auto a = g["obstacle_alarm"]) {
-      auto l = parse_line(a, file, "gpio.obstacle_alarm", chip);
-      if (!l) return Unexpected<Error>{l.error()};
-      GpioConfig::Alarm al;
-      al.line = *l;
-      if (a["distance_m"]) al.distance_m = a["distance_m"].as<float>();
-      al.release_m = a["release_m"] ? a["release_m"].as<float>() : al.distance_m * 1.1f;
-      if (!(al.distance_m > 0.f))
-        return fail(Errc::parse, where(a, file, "gpio.obstacle_alarm.distance_m") + ": must be > 0 (metres)");
-      if (al.release_m < al.distance_m)
-        return fail(Errc::parse, where(a, file, "gpio.obstacle_alarm.release_m") + ": must be >= distance_m");
-      cfg.obstacle_alarm = al;
-    }
-    if (const auto act = g["activity"]) {
-      if (!act.IsMap()) return fail(Errc::parse, where(act, file, "gpio.activity") + ": expected task: {chip, line}");
-      for (const auto& kv : act) {
-        const auto task = kv.first.as<std::string>();
-        auto l = parse_line(kv.second, file, "gpio.activity." + task, chip);
-        if (!l) return Unexpected<Error>{l.error()};
-        cfg.activity[task] = *l;
-      }
-    }
-    if (const auto tr = g["frame_trigger"]) {
-      if (!tr.IsMap()) return fail(Errc::parse, where(tr, file, "gpio.frame_trigger") + ": expected camera: {chip, line, edge}");
-      for (const auto& kv : tr) {
-        const auto cam = kv.first.as<std::string>();
-        auto l = parse_line(kv.second, file, "gpio.frame_trigger." + cam, chip);
-        if (!l) return Unexpected<Error>{l.error()};
-        GpioConfig::Trigger t;
-        t.line = *l;
-        const auto e = kv.second["edge"] ? kv.second["edge"].as<std::string>() : "rising";
-        if (e == "rising") t.edge = Edge::rising;
-        else if (e == "falling") t.edge = Edge::falling;
-        else if (e == "both") t.edge = Edge::both;
-        else return fail(Errc::parse, where(kv.second["edge"], file, "gpio.frame_trigger." + cam + ".edge") + ": '" + e + "' is not rising, falling or both");
-        cfg.frame_trigger[cam] = t;
-      }
-    }
-  } catch (const YAML::Exception& e) {
-    return fail(Errc::parse, file + ":" + std::to_string(e.mark.line + 1) + ": gpio: " + e.msg);
-  }
-  // One line, one role: two roles on the same pin would fight over it.
-  std::map<std::pair<std::string, unsigned>, std::string> used;
-  auto claim = [&](const LineSpec& s, const std::string& role) -> Result<void> {
-    auto [it, fresh] = used.emplace(std::make_pair(s.chip, s.line), role);
-    if (!fresh) return fail(Errc::parse, file + ": gpio." + role + ": line " + s.chip + ":" + std::to_string(s.line) + " is already gpio." + it->second);
-    return {};
-  };
-  if (cfg.obstacle_alarm)
-    if (auto r = claim(cfg.obstacle_alarm->line, "obstacle_alarm"); !r) return Unexpected<Error>{r.error()};
-  for (const auto& [t, s] : cfg.activity)
-    if (auto r = claim(s, "activity." + t); !r) return Unexpected<Error>{r.error()};
-  for (const auto& [c, t] : cfg.frame_trigger)
-    if (auto r = claim(t.line, "frame_trigger." + c); !r) return Unexpected<Error>{r.error()};
+  auto r = config::guard(g.file(), [&] { cfg = read_gpio(g); });
+  if (!r) return Unexpected<Error>{r.error()};
   return cfg;
 }
 
 Result<GpioConfig> load_gpio_config(const std::string& file) {
-  YAML::Node root;
-  try {
-    root = YAML::LoadFile(file);
-  } catch (const YAML::BadFile&) {
-    return fail(Errc::not_found, file + ": cannot read");
-  } catch (const YAML::Exception& e) {
-    return fail(Errc::parse, file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  return parse_gpio_config(root["gpio"], file);
+  auto doc = config::Document::load_file(file);
+  if (!doc) return Unexpected<Error>{doc.error()};
+  GpioConfig cfg;
+  auto r = config::guard(file, [&] {
+    doc->root().allow_keys({"gpio"});
+    cfg = read_gpio(doc->root()["gpio"]);
+  });
+  if (!r) return Unexpected<Error>{r.error()};
+  return cfg;
 }
 
 // --- ObstacleAlarm ---

@@ -13,14 +13,12 @@
 #include <string>
 #include <vector>
 
+#include "linux_side/config/yaml_reader.hpp"
 #include "linux_side/hw/gpio_backend.hpp"
 #include "rt/executive/event_source.hpp"
 #include "shared/clock.hpp"
 #include "shared/error.hpp"
 
-namespace YAML {
-class Node;
-}
 
 namespace reflex::hw {
 
@@ -46,9 +44,9 @@ struct GpioConfig {
   bool empty() const { return !obstacle_alarm && activity.empty() && frame_trigger.empty(); }
 };
 
-/// [init-only] The `gpio:` section of a config (node may be undefined: no GPIO). Errors name
+/// [init-only] The `gpio:` section of a config (node may be absent: no GPIO). Errors name
 /// file:line: key, e.g. "config/robot.yaml:52: gpio.obstacle_alarm.line: missing".
-Result<GpioConfig> parse_gpio_config(const YAML::Node& gpio, const std::string& file);
+Result<GpioConfig> parse_gpio_config(const config::Node& gpio);
 /// [init-only] The `gpio:` section of a YAML file (none: an empty config).
 Result<GpioConfig> load_gpio_config(const std::string& file);
 

@@ -3,7 +3,7 @@
 find_package(yaml-cpp REQUIRED)
 
 add_library(reflex_pipeline_core STATIC config.cpp dispatcher.cpp)
-target_link_libraries(reflex_pipeline_core PUBLIC reflex_shared reflex_dispatch reflex_vision yaml-cpp)
+target_link_libraries(reflex_pipeline_core PUBLIC reflex_shared reflex_config reflex_dispatch reflex_vision)
 target_link_libraries(reflex_pipeline_core PUBLIC reflex_hw reflex_capture_v4l2)  # gpio:, cameras.*.controls
 reflex_target(reflex_pipeline_core)
 

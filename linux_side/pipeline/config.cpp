@@ -1,12 +1,12 @@
-// Robot config loading with yaml-cpp. Parsing fills a RobotConfig key by key (only keys present
-// in the file, so an overlay parses into an existing config with the same code); every value
-// keeps the file and line it came from, so validation errors after merging still point at the
-// line to fix. Internally a ConfigError exception unwinds to the boundary, which returns Result.
+// Robot config loading through the one YAML reader (linux_side/config). Parsing fills a
+// RobotConfig key by key (only keys present in the file, so an overlay parses into an existing
+// config with the same code); every value keeps the file and line it came from, so validation
+// errors after merging still point at the line to fix. `base:` chains are followed with cycle
+// and depth checks.
 #include "linux_side/pipeline/config.hpp"
 
-#include <yaml-cpp/yaml.h>
-
 #include "linux_side/capture/v4l2_source.hpp"
+#include "linux_side/config/yaml_reader.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
 #include <algorithm>
@@ -20,328 +20,205 @@ namespace reflex::pipeline {
 
 namespace {
 
-struct ConfigError {
-  std::string message;
-};
+using config::Node;
 
-class Parser {
- public:
-  explicit Parser(std::string file) : file_(std::move(file)) {}
+Where where(const Node& n) { return Where{n.file(), n.where().line}; }
 
-  [[noreturn]] void error(const YAML::Node& n, const std::string& key, const std::string& what) const {
-    throw ConfigError{where(n).str() + ": " + key + ": " + what};
-  }
-  Where where(const YAML::Node& n) const {
-    const auto m = n.Mark();
-    return Where{file_, m.line >= 0 ? m.line + 1 : 0};
-  }
-
-  void expect_map(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsMap()) error(n, key, "expected a mapping (key: value lines)");
-  }
-  void check_keys(const YAML::Node& n, const std::string& key, std::initializer_list<const char*> allowed) const {
-    for (const auto& kv : n) {
-      const auto k = kv.first.as<std::string>();
-      if (std::find_if(allowed.begin(), allowed.end(), [&](const char* a) { return k == a; }) == allowed.end()) {
-        std::string list;
-        for (const char* a : allowed) list += std::string(list.empty() ? "" : ", ") + a;
-        error(kv.first, key.empty() ? k : key + "." + k, "unknown key (expected one of: " + list + ")");
-      }
-    }
-  }
-
-  template <class T>
-  T scalar(const YAML::Node& n, const std::string& key, const char* type) const {
-    if (!n.IsScalar()) error(n, key, std::string("expected ") + type);
-    try {
-      return n.as<T>();
-    } catch (const YAML::Exception&) {
-      error(n, key, "'" + n.Scalar() + "' is not " + type);
-    }
-  }
-  std::string str(const YAML::Node& n, const std::string& key) const { return scalar<std::string>(n, key, "a string"); }
-  int integer(const YAML::Node& n, const std::string& key) const { return scalar<int>(n, key, "an integer"); }
-  double number(const YAML::Node& n, const std::string& key) const { return scalar<double>(n, key, "a number"); }
-  bool boolean(const YAML::Node& n, const std::string& key) const { return scalar<bool>(n, key, "true or false"); }
-  std::uint64_t u64(const YAML::Node& n, const std::string& key) const {
-    if (n.IsScalar() && !n.Scalar().empty() && n.Scalar()[0] == '-') error(n, key, "must not be negative");
-    return scalar<std::uint64_t>(n, key, "a non-negative integer");
-  }
-  Duration ms(const YAML::Node& n, const std::string& key) const {
-    const double v = number(n, key);
-    if (!std::isfinite(v) || v < 0) error(n, key, "must be a non-negative number of milliseconds");
-    return Duration(static_cast<std::int64_t>(std::llround(v * 1e6)));
-  }
-  std::vector<int> int_list(const YAML::Node& n, const std::string& key) const {
-    if (!n.IsSequence()) error(n, key, "expected a list, e.g. [1]");
-    std::vector<int> out;
-    for (std::size_t i = 0; i < n.size(); ++i) out.push_back(integer(n[i], key + "[" + std::to_string(i) + "]"));
-    return out;
-  }
-  template <class E>
-  E choice(const YAML::Node& n, const std::string& key, std::initializer_list<std::pair<const char*, E>> opts) const {
-    const auto s = str(n, key);
-    std::string list;
-    for (const auto& [name, v] : opts) {
-      if (s == name) return v;
-      list += std::string(list.empty() ? "" : ", ") + name;
-    }
-    error(n, key, "'" + s + "' is not one of: " + list);
-  }
-
-  void parse_root(RobotConfig& cfg, const YAML::Node& root);
-
- private:
-  void parse_camera(CameraConfig& c, const YAML::Node& n, const std::string& key);
-  void parse_process(ProcessConfig& p, const YAML::Node& n, const std::string& key);
-  std::string file_;
-};
-
-void Parser::parse_camera(CameraConfig& c, const YAML::Node& n, const std::string& key) {
-  expect_map(n, key);
-  check_keys(n, key, {"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration", "controls"});
+void parse_camera(CameraConfig& c, const Node& n) {
+  n.expect_map();
+  n.allow_keys({"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration", "controls"});
   c.where = where(n);
-  if (n["source"]) {
-    c.source = choice<SourceKind>(n["source"], key + ".source",
-                                  {{"synthetic", SourceKind::synthetic}, {"raw", SourceKind::raw},
-                                   {"video", SourceKind::video}, {"v4l2", SourceKind::v4l2}});
-  }
-  if (n["path"]) c.source_path = str(n["path"], key + ".path");
-  if (n["loop"]) c.loop = boolean(n["loop"], key + ".loop");
-  if (n["width"]) c.width = integer(n["width"], key + ".width");
-  if (n["height"]) c.height = integer(n["height"], key + ".height");
-  if (n["fps"]) c.fps = number(n["fps"], key + ".fps");
-  if (n["pool_slots"]) c.pool_slots = integer(n["pool_slots"], key + ".pool_slots");
-  if (n["calibration"]) c.calibration = str(n["calibration"], key + ".calibration");
+  if (auto v = n["source"])
+    c.source = v.choice<SourceKind>({{"synthetic", SourceKind::synthetic}, {"raw", SourceKind::raw},
+                                     {"video", SourceKind::video}, {"v4l2", SourceKind::v4l2}});
+  if (auto v = n["path"]) c.source_path = v.str();
+  if (auto v = n["loop"]) c.loop = v.boolean();
+  if (auto v = n["width"]) c.width = v.integer();
+  if (auto v = n["height"]) c.height = v.integer();
+  if (auto v = n["fps"]) c.fps = v.number();
+  if (auto v = n["pool_slots"]) c.pool_slots = v.integer();
+  if (auto v = n["calibration"]) c.calibration = v.str();
   if (const auto cn = n["controls"]) {  // {exposure: 300, gain: 10, ...}: V4L2 controls by name
-    expect_map(cn, key + ".controls");
+    cn.expect_map();
     c.controls.clear();
-    for (const auto& kv : cn) {
-      const auto name = kv.first.as<std::string>();
-      const auto k = key + ".controls." + name;
-      const auto known = capture::known_v4l2_controls();
+    const auto known = capture::known_v4l2_controls();
+    for (const auto& [k, v] : cn.entries()) {
+      const auto name = k.str();
       if (std::none_of(known.begin(), known.end(), [&](const auto& kc) { return name == kc.name; })) {
         std::string list;
         for (const auto& kc : known) list += std::string(list.empty() ? "" : ", ") + kc.name;
-        error(kv.first, k, "unknown camera control (known: " + list + ")");
+        k.fail("unknown camera control (known: " + list + ")");
       }
-      c.controls.push_back(CameraControl{name, integer(kv.second, k), where(kv.second)});
+      c.controls.push_back(CameraControl{name, v.integer(), where(v)});
     }
   }
+  const auto at = [&](const char* k) { return n[k] ? n[k] : n; };
   if (c.width <= 0 || c.width > 1280 || c.width % 2 != 0)
-    error(n["width"] ? n["width"] : n, key + ".width", std::to_string(c.width) + " must be even and in 2..1280");
-  if (c.height <= 0 || c.height > 960)
-    error(n["height"] ? n["height"] : n, key + ".height", std::to_string(c.height) + " must be in 1..960");
-  if (!(c.fps > 0 && c.fps <= 120)) error(n["fps"] ? n["fps"] : n, key + ".fps", "must be in (0, 120]");
+    at("width").fail(std::to_string(c.width) + " must be even and in 2..1280");
+  if (c.height <= 0 || c.height > 960) at("height").fail(std::to_string(c.height) + " must be in 1..960");
+  if (!(c.fps > 0 && c.fps <= 120)) at("fps").fail("must be in (0, 120]");
   if (c.source != SourceKind::synthetic && c.source_path.empty())
-    error(n, key + ".path", std::string("source '") + to_string(c.source) + "' needs a path");
-  if (c.pool_slots < 0 || c.pool_slots > 64)
-    error(n["pool_slots"], key + ".pool_slots", "must be 0 (automatic) .. 64");
+    n["path"].fail(std::string("source '") + to_string(c.source) + "' needs a path");
+  if (c.pool_slots < 0 || c.pool_slots > 64) at("pool_slots").fail("must be 0 (automatic) .. 64");
 }
 
-void Parser::parse_process(ProcessConfig& p, const YAML::Node& n, const std::string& key) {
-  expect_map(n, key);
-  check_keys(n, key, {"name", "camera", "tracker", "period_ms", "offset_ms", "priority", "class", "cost_scale",
-                      "extra_work_ms"});
-  p.where = where(n);
-  auto need = [&](const char* k) -> YAML::Node {
-    if (!n[k]) error(n, key + "." + k, "missing");
-    return n[k];
-  };
-  p.name = str(need("name"), key + ".name");
-  p.where_name = where(n["name"]);
-  const std::string pk = "processes." + p.name;
-  p.camera = str(need("camera"), pk + ".camera");
+void parse_process(ProcessConfig& p, const Node& entry) {
+  entry.expect_map();
+  entry.allow_keys({"name", "camera", "tracker", "period_ms", "offset_ms", "priority", "class", "cost_scale", "extra_work_ms"});
+  p.where = where(entry);
+  p.name = entry.need("name").str();
+  p.where_name = where(entry["name"]);
+  const Node n = entry.named("processes." + p.name);
+  p.camera = n.need("camera").str();
   p.where_camera = where(n["camera"]);
-  p.tracker = str(need("tracker"), pk + ".tracker");
+  p.tracker = n.need("tracker").str();
   p.where_tracker = where(n["tracker"]);
-  p.period = ms(need("period_ms"), pk + ".period_ms");
+  p.period = n.need("period_ms").ms();
   p.where_period = where(n["period_ms"]);
-  if (n["offset_ms"]) {
-    p.offset = ms(n["offset_ms"], pk + ".offset_ms");
-    p.where_offset = where(n["offset_ms"]);
-  } else {
-    p.where_offset = p.where;
+  p.offset = Duration::zero();
+  p.where_offset = p.where;
+  if (auto v = n["offset_ms"]) {
+    p.offset = v.ms();
+    p.where_offset = where(v);
   }
-  p.priority = integer(need("priority"), pk + ".priority");
+  p.priority = n.need("priority").integer();
   p.where_priority = where(n["priority"]);
   p.klass = is_hard_tracker(p.tracker) ? TaskClass::hard : TaskClass::soft;
-  if (n["class"]) {
-    p.klass = choice<TaskClass>(n["class"], pk + ".class", {{"hard", TaskClass::hard}, {"soft", TaskClass::soft}});
-  }
-  if (n["cost_scale"]) {
-    p.cost_scale = number(n["cost_scale"], pk + ".cost_scale");
-    if (!(p.cost_scale >= 0)) error(n["cost_scale"], pk + ".cost_scale", "must be >= 0");
-  }
-  if (n["extra_work_ms"]) p.extra_work = ms(n["extra_work_ms"], pk + ".extra_work_ms");
+  if (auto v = n["class"]) p.klass = v.choice<TaskClass>({{"hard", TaskClass::hard}, {"soft", TaskClass::soft}});
+  if (auto v = n["cost_scale"]) p.cost_scale = v.number(0, 1e6);
+  if (auto v = n["extra_work_ms"]) p.extra_work = v.ms();
 }
 
-void Parser::parse_root(RobotConfig& cfg, const YAML::Node& root) {
-  if (!root.IsMap()) throw ConfigError{file_ + ": expected a mapping at the top level"};
-  check_keys(root, "", {"base", "instance", "agent", "architecture", "cameras", "processes", "colours", "rtdb",
-                        "sim", "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio", "team"});
-  if (root["instance"]) cfg.instance = str(root["instance"], "instance");
-  if (root["agent"]) cfg.agent = str(root["agent"], "agent");
-  if (root["architecture"]) {
-    cfg.architecture = choice<Architecture>(root["architecture"], "architecture",
-                                            {{"modular", Architecture::modular}, {"monolithic", Architecture::monolithic}});
+void parse_policy(PolicyConfig& p, const Node& n) {
+  n.expect_map();
+  n.allow_keys({"soft_scheduling", "overload", "restart_soft", "restart_backoff_ms", "max_restarts", "rt_cpus",
+                "soft_cpus", "lock_memory", "strict_rt", "watchdog_ms"});
+  if (auto v = n["soft_scheduling"])
+    p.soft_scheduling = v.choice<SoftScheduling>({{"normal", SoftScheduling::normal}, {"fifo", SoftScheduling::fifo}});
+  if (auto v = n["overload"])
+    p.overload = v.choice<OverloadPolicy>({{"skip", OverloadPolicy::skip}, {"coalesce", OverloadPolicy::coalesce}});
+  if (auto v = n["restart_soft"]) p.restart_soft = v.boolean();
+  if (auto v = n["restart_backoff_ms"]) p.restart_backoff = v.ms();
+  if (auto v = n["max_restarts"]) p.max_restarts = v.integer(0, 1000000);
+  for (const char* k : {"rt_cpus", "soft_cpus"}) {
+    const auto v = n[k];
+    if (!v) continue;
+    auto& list = std::string(k) == "rt_cpus" ? p.rt_cpus : p.soft_cpus;
+    list.clear();
+    for (const auto& e : v.elements()) list.push_back(e.integer(0, 1023));
   }
-  if (root["colours"]) cfg.colours = str(root["colours"], "colours");
+  if (auto v = n["lock_memory"]) p.lock_memory = v.boolean();
+  if (auto v = n["strict_rt"]) p.strict_rt = v.boolean();
+  if (auto v = n["watchdog_ms"]) p.watchdog = v.ms();
+}
+
+void parse_emulation(EmulationConfig& e, const Node& n) {
+  n.expect_map();
+  n.allow_keys({"enabled", "ns_per_pixel", "per_activation_ms", "per_frame_grab_ms", "jitter", "seed"});
+  if (auto v = n["enabled"]) e.enabled = v.boolean();
+  if (auto v = n["ns_per_pixel"]) e.ns_per_pixel = v.number(0, 1e6);
+  if (auto v = n["per_activation_ms"]) e.per_activation = v.ms();
+  if (auto v = n["per_frame_grab_ms"]) e.per_frame_grab = v.ms();
+  if (auto v = n["jitter"]) e.jitter = v.number(0, 1);
+  if (auto v = n["seed"]) e.seed = v.u64();
+}
+
+void parse_team(RobotConfig::Team& t, const Node& n) {
+  n.expect_map();
+  n.allow_keys({"name", "domain", "profile", "interface", "period_ms", "lease_ms"});
+  t.enabled = true;
+  t.name = n.need("name").str();
+  if (t.name.empty() || t.name.size() > 31) n["name"].fail("'" + t.name + "' must have 1..31 characters");
+  if (auto v = n["domain"]) t.domain = v.integer(0, 230);
+  if (auto v = n["period_ms"]) t.period_ms = v.integer(10, 10000);
+  if (auto v = n["lease_ms"]) t.lease_ms = v.integer(10, 60000);
+  if (auto v = n["profile"]) t.profile = v.str();
+  if (auto v = n["interface"]) t.interface = v.str();
+}
+
+void parse_sections(RobotConfig& cfg, const Node& root) {
   if (const auto n = root["rtdb"]) {
-    expect_map(n, "rtdb");
-    check_keys(n, "rtdb", {"conf"});
-    if (n["conf"]) cfg.rtdb_conf = str(n["conf"], "rtdb.conf");
+    n.expect_map();
+    n.allow_keys({"conf"});
+    if (auto v = n["conf"]) cfg.rtdb_conf = v.str();
   }
+  if (const auto n = root["sim"]) {
+    n.expect_map();
+    n.allow_keys({"config", "seed"});
+    if (auto v = n["seed"]) cfg.sim.seed = v.u64();
+    if (auto v = n["config"]) cfg.sim.config = v.str();
+  }
+  if (const auto n = root["display"]) {
+    n.expect_map();
+    n.allow_keys({"enabled", "snapshot_dir", "snapshot_every_ms", "camera"});
+    if (auto v = n["enabled"]) cfg.display.enabled = v.boolean();
+    if (auto v = n["snapshot_dir"]) cfg.display.snapshot_dir = v.str();
+    if (auto v = n["snapshot_every_ms"]) cfg.display.snapshot_every = v.ms();
+    if (auto v = n["camera"]) cfg.display.camera = v.str();
+  }
+  if (const auto n = root["experiment"]) {
+    n.expect_map();
+    n.allow_keys({"frames", "output_dir"});
+    if (auto v = n["frames"]) cfg.experiment.frames = v.u64();
+    if (auto v = n["output_dir"]) cfg.experiment.output_dir = v.str();
+  }
+  if (const auto n = root["trace"]) {
+    n.expect_map();
+    n.allow_keys({"file", "ring"});
+    if (auto v = n["file"]) cfg.trace_file = v.str();
+    if (auto v = n["ring"]) {
+      const auto r = v.u64();
+      if (r < 16 || r > (1u << 20) || (r & (r - 1)) != 0) v.fail("must be a power of two in 16..1048576");
+      cfg.trace_ring = static_cast<std::size_t>(r);
+    }
+  }
+}
+
+void parse_root(RobotConfig& cfg, const Node& root) {
+  root.expect_map("the robot config's sections");
+  root.allow_keys({"base", "instance", "agent", "architecture", "cameras", "processes", "colours", "rtdb", "sim",
+                   "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio", "team"});
+  if (auto v = root["instance"]) cfg.instance = v.str();
+  if (auto v = root["agent"]) cfg.agent = v.str();
+  if (auto v = root["architecture"])
+    cfg.architecture = v.choice<Architecture>({{"modular", Architecture::modular}, {"monolithic", Architecture::monolithic}});
+  if (auto v = root["colours"]) cfg.colours = v.str();
   if (const auto n = root["cameras"]) {
-    expect_map(n, "cameras");
-    for (const auto& kv : n) {
-      const auto name = kv.first.as<std::string>();
+    n.expect_map("camera name: settings");
+    for (const auto& [k, v] : n.entries()) {
+      const auto name = k.str();
       auto it = std::find_if(cfg.cameras.begin(), cfg.cameras.end(), [&](const auto& c) { return c.name == name; });
       if (it == cfg.cameras.end()) {
         cfg.cameras.push_back(CameraConfig{});
         it = cfg.cameras.end() - 1;
         it->name = name;
       }
-      parse_camera(*it, kv.second, "cameras." + name);
+      parse_camera(*it, v);
     }
   }
   if (const auto n = root["processes"]) {
-    if (!n.IsSequence()) error(n, "processes", "expected a list of processes");
+    n.expect_seq("a list of processes");
     cfg.processes.clear();
-    for (std::size_t i = 0; i < n.size(); ++i) {
+    for (const auto& e : n.elements()) {
       ProcessConfig p;
-      parse_process(p, n[i], "processes[" + std::to_string(i) + "]");
+      parse_process(p, e);
       cfg.processes.push_back(std::move(p));
     }
   }
-  if (const auto n = root["sim"]) {
-    expect_map(n, "sim");
-    check_keys(n, "sim", {"config", "seed"});
-    if (n["seed"]) cfg.sim.seed = u64(n["seed"], "sim.seed");
-    if (n["config"]) cfg.sim.config = str(n["config"], "sim.config");
-  }
-  if (const auto n = root["policy"]) {
-    expect_map(n, "policy");
-    check_keys(n, "policy", {"soft_scheduling", "overload", "restart_soft", "restart_backoff_ms", "max_restarts",
-                             "rt_cpus", "soft_cpus", "lock_memory", "strict_rt", "watchdog_ms"});
-    auto& p = cfg.policy;
-    if (n["soft_scheduling"]) {
-      p.soft_scheduling = choice<SoftScheduling>(n["soft_scheduling"], "policy.soft_scheduling",
-                                                 {{"normal", SoftScheduling::normal}, {"fifo", SoftScheduling::fifo}});
-    }
-    if (n["overload"]) {
-      p.overload = choice<OverloadPolicy>(n["overload"], "policy.overload",
-                                          {{"skip", OverloadPolicy::skip}, {"coalesce", OverloadPolicy::coalesce}});
-    }
-    if (n["restart_soft"]) p.restart_soft = boolean(n["restart_soft"], "policy.restart_soft");
-    if (n["restart_backoff_ms"]) p.restart_backoff = ms(n["restart_backoff_ms"], "policy.restart_backoff_ms");
-    if (n["max_restarts"]) p.max_restarts = integer(n["max_restarts"], "policy.max_restarts");
-    if (n["rt_cpus"]) p.rt_cpus = int_list(n["rt_cpus"], "policy.rt_cpus");
-    if (n["soft_cpus"]) p.soft_cpus = int_list(n["soft_cpus"], "policy.soft_cpus");
-    if (n["lock_memory"]) p.lock_memory = boolean(n["lock_memory"], "policy.lock_memory");
-    if (n["strict_rt"]) p.strict_rt = boolean(n["strict_rt"], "policy.strict_rt");
-    if (n["watchdog_ms"]) p.watchdog = ms(n["watchdog_ms"], "policy.watchdog_ms");
-    for (const char* k : {"rt_cpus", "soft_cpus"}) {
-      if (!n[k]) continue;
-      const auto& v = std::string(k) == "rt_cpus" ? p.rt_cpus : p.soft_cpus;
-      for (std::size_t i = 0; i < v.size(); ++i)
-        if (v[i] < 0 || v[i] >= 1024) error(n[k][i], std::string("policy.") + k, "CPU id out of range");
-    }
-  }
-  if (const auto n = root["emulate"]) {
-    expect_map(n, "emulate");
-    check_keys(n, "emulate", {"enabled", "ns_per_pixel", "per_activation_ms", "per_frame_grab_ms", "jitter", "seed"});
-    auto& e = cfg.emulate;
-    if (n["enabled"]) e.enabled = boolean(n["enabled"], "emulate.enabled");
-    if (n["ns_per_pixel"]) {
-      e.ns_per_pixel = number(n["ns_per_pixel"], "emulate.ns_per_pixel");
-      if (!(e.ns_per_pixel >= 0 && e.ns_per_pixel < 1e6)) error(n["ns_per_pixel"], "emulate.ns_per_pixel", "must be in 0..1e6");
-    }
-    if (n["per_activation_ms"]) e.per_activation = ms(n["per_activation_ms"], "emulate.per_activation_ms");
-    if (n["per_frame_grab_ms"]) e.per_frame_grab = ms(n["per_frame_grab_ms"], "emulate.per_frame_grab_ms");
-    if (n["jitter"]) {
-      e.jitter = number(n["jitter"], "emulate.jitter");
-      if (!(e.jitter >= 0 && e.jitter <= 1)) error(n["jitter"], "emulate.jitter", "must be in 0..1");
-    }
-    if (n["seed"]) e.seed = u64(n["seed"], "emulate.seed");
-  }
-  if (const auto n = root["display"]) {
-    expect_map(n, "display");
-    check_keys(n, "display", {"enabled", "snapshot_dir", "snapshot_every_ms", "camera"});
-    if (n["enabled"]) cfg.display.enabled = boolean(n["enabled"], "display.enabled");
-    if (n["snapshot_dir"]) cfg.display.snapshot_dir = str(n["snapshot_dir"], "display.snapshot_dir");
-    if (n["snapshot_every_ms"]) cfg.display.snapshot_every = ms(n["snapshot_every_ms"], "display.snapshot_every_ms");
-    if (n["camera"]) cfg.display.camera = str(n["camera"], "display.camera");
-  }
-  if (const auto n = root["experiment"]) {
-    expect_map(n, "experiment");
-    check_keys(n, "experiment", {"frames", "output_dir"});
-    if (n["frames"]) cfg.experiment.frames = u64(n["frames"], "experiment.frames");
-    if (n["output_dir"]) cfg.experiment.output_dir = str(n["output_dir"], "experiment.output_dir");
-  }
+  if (const auto n = root["policy"]) parse_policy(cfg.policy, n);
+  if (const auto n = root["emulate"]) parse_emulation(cfg.emulate, n);
   if (const auto n = root["gpio"]) {  // config/gpio.yaml's format (linux_side/hw)
-    auto g = hw::parse_gpio_config(n, file_);
-    if (!g) throw ConfigError{g.error().message};
+    auto g = hw::parse_gpio_config(n);
+    if (!g) throw config::ConfigError{g.error().code, g.error().message};
     cfg.gpio = std::move(*g);
   }
-  if (const auto n = root["team"]) {  // the bridge's own section: its values are checked by it (main.cpp)
-    expect_map(n, "team");
-    check_keys(n, "team", {"name", "domain", "profile", "interface", "period_ms", "lease_ms"});
-    if (!n["name"]) error(n, "team.name", "missing (the team this robot plays in)");
-    cfg.team.enabled = true;
-    cfg.team.name = str(n["name"], "team.name");
-    auto ranged = [&](const char* key, int lo, int hi) {
-      const auto& v = n[key];
-      const int x = integer(v, std::string("team.") + key);
-      if (x < lo || x > hi) error(v, std::string("team.") + key, std::to_string(x) + " is outside " + std::to_string(lo) + ".." + std::to_string(hi));
-      return x;
-    };
-    if (n["domain"]) cfg.team.domain = ranged("domain", 0, 230);
-    if (n["period_ms"]) cfg.team.period_ms = ranged("period_ms", 10, 10000);
-    if (n["lease_ms"]) cfg.team.lease_ms = ranged("lease_ms", 10, 60000);
-    if (n["profile"]) cfg.team.profile = str(n["profile"], "team.profile");
-    if (n["interface"]) cfg.team.interface = str(n["interface"], "team.interface");
-  }
-  if (root["status_interval_ms"]) cfg.status_interval = ms(root["status_interval_ms"], "status_interval_ms");
-  if (const auto n = root["trace"]) {
-    expect_map(n, "trace");
-    check_keys(n, "trace", {"file", "ring"});
-    if (n["file"]) cfg.trace_file = str(n["file"], "trace.file");
-    if (n["ring"]) {
-      const auto r = u64(n["ring"], "trace.ring");
-      if (r < 16 || r > (1u << 20) || (r & (r - 1)) != 0) error(n["ring"], "trace.ring", "must be a power of two in 16..1048576");
-      cfg.trace_ring = static_cast<std::size_t>(r);
-    }
-  }
+  if (const auto n = root["team"]) parse_team(cfg.team, n);  // also read by reflex-bridge through load_config
+  if (auto v = root["status_interval_ms"]) cfg.status_interval = v.ms();
+  parse_sections(cfg, root);
 }
 
-Result<YAML::Node> load_yaml(const std::string& text, const std::string& file) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::ParserException& e) {
-    return fail(Errc::parse, file + ":" + std::to_string(e.mark.line + 1) + ": YAML syntax error: " + e.msg);
-  }
-}
-
-Result<std::string> read_file(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) return fail(Errc::not_found, path + ": cannot open the config file (check --config)");
-  std::stringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
-Result<void> parse_text_into(RobotConfig& cfg, const std::string& text, const std::string& file) {
-  auto root = load_yaml(text, file);
-  if (!root) return Unexpected<Error>{root.error()};
-  try {
-    Parser(file).parse_root(cfg, *root);
-  } catch (const ConfigError& e) {
-    return fail(Errc::invalid_argument, e.message);
-  } catch (const YAML::Exception& e) {
-    return fail(Errc::parse, file + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-  }
-  return {};
+Result<void> parse_into(RobotConfig& cfg, const config::Document& doc) {
+  return config::guard(doc.file(), [&] { parse_root(cfg, doc.root()); });
 }
 
 /// Nothing but the struct's defaults: cameras and the process table come from the file
@@ -485,36 +362,73 @@ Result<void> validate(const RobotConfig& cfg) {
   return {};
 }
 
-Result<RobotConfig> parse_config(const std::string& text, const std::string& file) {
+namespace {
+
+/// Overlays nest at most this deep (`base:` of a `base:` ...).
+constexpr int kMaxBaseDepth = 8;
+
+Result<RobotConfig> load_chain(const config::Document& doc, std::vector<std::string>& chain);
+
+/// The config a document's `base:` names (path relative to the document's folder), loaded with
+/// its own bases; a cycle or a chain deeper than kMaxBaseDepth is an error naming the chain.
+Result<RobotConfig> load_base(const config::Document& doc, std::vector<std::string>& chain) {
+  const auto b = doc.root()["base"];
   RobotConfig cfg = defaults();
-  cfg.file = file;
-  // A `base:` key names a config this one overlays (path relative to this file's folder).
-  auto root = load_yaml(text, file);
-  if (!root) return Unexpected<Error>{root.error()};
-  if (root->IsMap() && (*root)["base"]) {
-    const auto& b = (*root)["base"];
-    if (!b.IsScalar())
-      return fail(Errc::invalid_argument, file + ":" + std::to_string(b.Mark().line + 1) + ": base: expected a path");
-    const auto base_path = (std::filesystem::path(file).parent_path() / b.Scalar()).lexically_normal().string();
-    auto base = load_config(base_path);
-    if (!base) return fail(base.error().code, base.error().message + " (base of " + file + ")");
-    return apply_overlay(std::move(*base), file);
-  }
-  if (auto r = parse_text_into(cfg, text, file); !r) return Unexpected<Error>{r.error()};
-  if (auto r = validate(cfg); !r) return Unexpected<Error>{r.error()};
+  if (!b) return cfg;
+  std::string base_path;
+  auto r = config::guard(doc.file(), [&] { base_path = b.str(); });
+  if (!r) return Unexpected<Error>{r.error()};
+  base_path = (std::filesystem::path(doc.file()).parent_path() / base_path).lexically_normal().string();
+  std::error_code ec;
+  const auto canon = std::filesystem::weakly_canonical(base_path, ec).string();
+  std::string names;
+  for (const auto& c : chain) names += c + " -> ";
+  if (std::find(chain.begin(), chain.end(), canon) != chain.end())
+    return fail(Errc::invalid_argument, b.where().str() + ": base: " + names + canon + ": the bases form a cycle");
+  if (chain.size() >= kMaxBaseDepth)
+    return fail(Errc::invalid_argument, b.where().str() + ": base: more than " + std::to_string(kMaxBaseDepth) +
+                                            " nested bases (" + names + canon + ")");
+  auto bdoc = config::Document::load_file(base_path);
+  if (!bdoc) return fail(bdoc.error().code, bdoc.error().message + " (base of " + doc.file() + ")");
+  chain.push_back(canon);
+  return load_chain(*bdoc, chain);
+}
+
+Result<RobotConfig> load_chain(const config::Document& doc, std::vector<std::string>& chain) {
+  auto cfg = load_base(doc, chain);
+  if (!cfg) return cfg;
+  if (auto r = parse_into(*cfg, doc); !r) return Unexpected<Error>{r.error()};
+  cfg->file = doc.file();
   return cfg;
 }
 
+Result<RobotConfig> load_document(const config::Document& doc) {
+  std::error_code ec;
+  std::vector<std::string> chain{std::filesystem::weakly_canonical(doc.file(), ec).string()};
+  auto cfg = load_chain(doc, chain);
+  if (!cfg) return cfg;
+  if (auto r = validate(*cfg); !r) return Unexpected<Error>{r.error()};
+  return cfg;
+}
+
+}  // namespace
+
+Result<RobotConfig> parse_config(const std::string& text, const std::string& file) {
+  auto doc = config::Document::parse(text, file);
+  if (!doc) return Unexpected<Error>{doc.error()};
+  return load_document(*doc);
+}
+
 Result<RobotConfig> load_config(const std::string& path) {
-  auto text = read_file(path);
-  if (!text) return Unexpected<Error>{text.error()};
-  return parse_config(*text, path);
+  auto doc = config::Document::load_file(path);
+  if (!doc) return fail(doc.error().code, doc.error().message + (doc.error().code == Errc::not_found ? " (check --config)" : ""));
+  return load_document(*doc);
 }
 
 Result<RobotConfig> apply_overlay(RobotConfig base, const std::string& path) {
-  auto text = read_file(path);
-  if (!text) return Unexpected<Error>{text.error()};
-  if (auto r = parse_text_into(base, *text, path); !r) return Unexpected<Error>{r.error()};
+  auto doc = config::Document::load_file(path);
+  if (!doc) return Unexpected<Error>{doc.error()};
+  if (auto r = parse_into(base, *doc); !r) return Unexpected<Error>{r.error()};
   if (auto r = validate(base); !r) return Unexpected<Error>{r.error()};
   return base;
 }

@@ -2,7 +2,6 @@
 // its fix, which knob to turn and why it matters to a 50 ms hard task on a robot.
 #include "linux_side/rtcheck/rtcheck.hpp"
 
-#include <yaml-cpp/yaml.h>
 
 #include <algorithm>
 #include <fstream>
@@ -11,6 +10,7 @@
 #include <sstream>
 
 #include "linux_side/hw/gpio.hpp"
+#include "linux_side/pipeline/config.hpp"
 
 namespace reflex::rtcheck {
 namespace fs = std::filesystem;
@@ -478,57 +478,40 @@ const char* to_string(Verdict v) noexcept {
   return "?";
 }
 
+namespace {
+
+std::vector<std::string> chips_of(const hw::GpioConfig& g) {
+  std::set<std::string> chips;
+  if (g.obstacle_alarm) chips.insert(g.obstacle_alarm->line.chip);
+  for (const auto& [t, l] : g.activity) chips.insert(l.chip);
+  for (const auto& [cam, t] : g.frame_trigger) chips.insert(t.line.chip);
+  return {chips.begin(), chips.end()};
+}
+
+}  // namespace
+
 Result<Needs> load_needs(const std::string& robot_yaml, const std::string& gpio_yaml) {
   Needs n;
   if (!robot_yaml.empty()) {
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(robot_yaml);
-    } catch (const YAML::BadFile&) {
-      return fail(Errc::not_found, robot_yaml + ": cannot read (--config)");
-    } catch (const YAML::Exception& e) {
-      return fail(Errc::parse, robot_yaml + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
+    // The robot's config through the pipeline's own reader: rtcheck checks what reflex-vision runs.
+    auto cfg = pipeline::load_config(robot_yaml);
+    if (!cfg) return Unexpected<Error>{cfg.error()};
     n.config_file = robot_yaml;
-    try {
-      if (const auto cams = root["cameras"]; cams && cams.IsMap())
-        for (const auto& kv : cams) {
-          Needs::Camera c;
-          c.name = kv.first.as<std::string>();
-          c.source = kv.second["source"] ? kv.second["source"].as<std::string>() : "synthetic";
-          c.path = kv.second["path"] ? kv.second["path"].as<std::string>() : "";
-          n.cameras.push_back(c);
-        }
-      if (const auto p = root["policy"]; p && p["rt_cpus"])
-        for (const auto& c : p["rt_cpus"]) n.rt_cpus.push_back(c.as<int>());
-      if (const auto procs = root["processes"]; procs && procs.IsSequence()) {
-        n.max_priority = 0;
-        for (const auto& pr : procs)
-          if (pr["priority"]) n.max_priority = std::max(n.max_priority, pr["priority"].as<int>());
-      }
-    } catch (const YAML::Exception& e) {
-      return fail(Errc::parse, robot_yaml + ":" + std::to_string(e.mark.line + 1) + ": " + e.msg);
-    }
-    if (root["gpio"] && gpio_yaml.empty()) {
-      auto g = hw::parse_gpio_config(root["gpio"], robot_yaml);
-      if (!g) return Unexpected<Error>{g.error()};
+    for (const auto& c : cfg->cameras)
+      n.cameras.push_back(Needs::Camera{c.name, pipeline::to_string(c.source), c.source_path});
+    n.rt_cpus = cfg->policy.rt_cpus;
+    n.max_priority = 0;
+    for (const auto& p : cfg->processes) n.max_priority = std::max(n.max_priority, p.priority);
+    if (!cfg->gpio.empty() && gpio_yaml.empty()) {
       n.gpio_file = robot_yaml;
-      std::set<std::string> chips;
-      if (g->obstacle_alarm) chips.insert(g->obstacle_alarm->line.chip);
-      for (const auto& [t, l] : g->activity) chips.insert(l.chip);
-      for (const auto& [cam, t] : g->frame_trigger) chips.insert(t.line.chip);
-      n.gpio_chips.assign(chips.begin(), chips.end());
+      n.gpio_chips = chips_of(cfg->gpio);
     }
   }
   if (!gpio_yaml.empty()) {
     auto g = hw::load_gpio_config(gpio_yaml);
     if (!g) return Unexpected<Error>{g.error()};
     n.gpio_file = gpio_yaml;
-    std::set<std::string> chips;
-    if (g->obstacle_alarm) chips.insert(g->obstacle_alarm->line.chip);
-    for (const auto& [t, l] : g->activity) chips.insert(l.chip);
-    for (const auto& [cam, t] : g->frame_trigger) chips.insert(t.line.chip);
-    n.gpio_chips.assign(chips.begin(), chips.end());
+    n.gpio_chips = chips_of(*g);
   }
   return n;
 }

@@ -4,7 +4,6 @@
 find_package(CycloneDDS REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(yaml-cpp REQUIRED)
 
 idlc_generate(TARGET reflex_team_idl FILES ${CMAKE_CURRENT_SOURCE_DIR}/idl/reflex_team.idl WARNINGS no-implicit-extensibility)
 
@@ -16,7 +15,7 @@ add_library(reflex_team STATIC
   bridge.cpp)
 target_include_directories(reflex_team PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(reflex_team PUBLIC reflex_shared reflex_team_idl CycloneDDS::ddsc nlohmann_json::nlohmann_json
-                                   PRIVATE yaml-cpp)
+                                   PRIVATE reflex_pipeline_core)
 target_compile_definitions(reflex_team PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 reflex_target(reflex_team)
 
@@ -29,7 +28,7 @@ add_executable(reflex-bridge bridge_main.cpp)
 target_link_libraries(reflex-bridge PRIVATE reflex_team_rtdb CLI11::CLI11)
 reflex_target(reflex-bridge)
 add_executable(reflex-monitor monitor_main.cpp)
-target_link_libraries(reflex-monitor PRIVATE reflex_team_rtdb CLI11::CLI11 yaml-cpp)
+target_link_libraries(reflex-monitor PRIVATE reflex_team_rtdb reflex_pipeline_core CLI11::CLI11)
 reflex_target(reflex-monitor)
 install(TARGETS reflex-bridge reflex-monitor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY ${PROJECT_SOURCE_DIR}/config/dds DESTINATION ${CMAKE_INSTALL_DATADIR}/reflex)

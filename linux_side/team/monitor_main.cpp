@@ -3,13 +3,13 @@
 // out-of-bound values highlighted (ANSI colours when stdout is a terminal).
 //   reflex-monitor [--team T] [--domain N] [--profile FILE] [--interval-ms 500] [--json] [--once]
 #include <CLI/CLI.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <csignal>
 #include <cstdio>
 #include <iostream>
 #include <unistd.h>
 
+#include "linux_side/pipeline/config.hpp"
 #include "linux_side/team/rtdb_store.hpp"
 #include "linux_side/team/team_cli.hpp"
 #include "linux_side/team/team_view.hpp"
@@ -64,15 +64,12 @@ int main(int argc, char** argv) {
   // Task periods for the max-interval bound: the robot config's process table, when given.
   std::string robot = !o.robot_config.empty() ? o.robot_config : (std::getenv("REFLEX_ROBOT_CONFIG") ? std::getenv("REFLEX_ROBOT_CONFIG") : "");
   if (!robot.empty()) {
-    try {
-      const auto root = YAML::LoadFile(robot);
-      if (const auto procs = root["processes"])
-        for (const auto& p : procs)
-          if (p["name"] && p["period_ms"]) bounds.task_period[p["name"].as<std::string>()] = std::chrono::milliseconds(p["period_ms"].as<int>());
-    } catch (const YAML::Exception& ex) {
-      std::fprintf(stderr, "reflex-monitor: %s:%d: %s\n", robot.c_str(), ex.mark.line + 1, ex.msg.c_str());
+    auto rcfg = reflex::pipeline::load_config(robot);
+    if (!rcfg) {
+      std::fprintf(stderr, "reflex-monitor: %s\n", rcfg.error().message.c_str());
       return 1;
     }
+    for (const auto& p : rcfg->processes) bounds.task_period[p.name] = p.period;
   }
   auto view = TeamView::create(*cfg, schema_from_config(*rc, cfg->team), bounds);
   if (!view) {

@@ -1,8 +1,9 @@
 // TeamConfig resolution and profile loading; see team_config.hpp.
 #include "linux_side/team/team_config.hpp"
 
+#include "linux_side/pipeline/config.hpp"
+
 #include <unistd.h>
-#include <yaml-cpp/yaml.h>
 
 #include <cstdlib>
 #include <filesystem>
@@ -57,34 +58,17 @@ Result<TeamConfig> resolve_team_config(const TeamOverrides& cli) {
   // 1. Robot config (lowest precedence of the explicit sources).
   std::string robot = !cli.robot_config.empty() ? cli.robot_config : (env("REFLEX_ROBOT_CONFIG") ? env("REFLEX_ROBOT_CONFIG") : "");
   if (!robot.empty()) {
-    YAML::Node root;
-    try {
-      root = YAML::LoadFile(robot);
-    } catch (const YAML::Exception& ex) {
-      return fail(Errc::parse, robot + ":" + std::to_string(ex.mark.line + 1) + ": " + ex.msg);
-    }
-    auto where = [&](const YAML::Node& n, const std::string& key) {
-      return robot + ":" + std::to_string(n.Mark().line + 1) + ": " + key;
-    };
-    try {
-      if (root["agent"]) cfg.agent = root["agent"].as<std::string>();
-      if (const auto t = root["team"]) {
-        if (!t.IsMap()) return fail(Errc::parse, where(t, "team") + ": expected a map {name, domain, profile, interface, period_ms, lease_ms}");
-        for (const auto& kv : t) {
-          const auto key = kv.first.as<std::string>();
-          const auto& v = kv.second;
-          if (key == "name") cfg.team = v.as<std::string>();
-          else if (key == "domain") cfg.domain = v.as<int>();
-          else if (key == "profile") cfg.profile = v.as<std::string>();
-          else if (key == "interface") cfg.interface = v.as<std::string>();
-          else if (key == "period_ms") cfg.period = std::chrono::milliseconds(v.as<int>());
-          else if (key == "lease_ms") cfg.lease = std::chrono::milliseconds(v.as<int>());
-          else return fail(Errc::parse, where(kv.first, "team." + key) + ": unknown key (name, domain, profile, interface, period_ms, lease_ms)");
-        }
-      }
-    } catch (const YAML::Exception& ex) {
-      return fail(Errc::parse, robot + ":" + std::to_string(ex.mark.line + 1) + ": team: " + ex.msg);
-    }
+    // The robot config through the pipeline's own reader: one meaning of `team:` everywhere.
+    auto rc = pipeline::load_config(robot);
+    if (!rc) return Unexpected<Error>{rc.error()};
+    cfg.agent = rc->agent;
+    const auto& t = rc->team;
+    if (t.enabled) cfg.team = t.name;
+    if (t.domain >= 0) cfg.domain = t.domain;
+    if (!t.profile.empty()) cfg.profile = t.profile;
+    if (!t.interface.empty()) cfg.interface = t.interface;
+    if (t.period_ms > 0) cfg.period = std::chrono::milliseconds(t.period_ms);
+    if (t.lease_ms > 0) cfg.lease = std::chrono::milliseconds(t.lease_ms);
   }
   // 2. Environment.
   if (env("AGENT")) cfg.agent = env("AGENT");

@@ -2,7 +2,7 @@
 # stats reader tool (reflex-exec-stats). Modules register with REFLEX_RT_MODULE; the built-in
 # ones live in an OBJECT library so that the linker keeps their registrations.
 add_library(reflex_executive STATIC executive.cpp module.cpp config.cpp stats_reader.cpp)
-target_link_libraries(reflex_executive PUBLIC reflex_rt reflex_rt_hygiene reflex_shared yaml-cpp)
+target_link_libraries(reflex_executive PUBLIC reflex_rt reflex_rt_hygiene reflex_shared PRIVATE reflex_config)
 reflex_target(reflex_executive)
 
 add_library(reflex_executive_builtin_modules OBJECT builtin_modules.cpp)

@@ -24,7 +24,11 @@ namespace {
 
 constexpr float kNone = std::numeric_limits<float>::infinity();
 
-Result<GpioConfig> parse(const std::string& text) { return parse_gpio_config(YAML::Load(text)["gpio"], "robot.yaml"); }
+Result<GpioConfig> parse(const std::string& text) {
+  auto doc = reflex::config::Document::parse(text, "robot.yaml");
+  if (!doc) return reflex::Unexpected<reflex::Error>{doc.error()};
+  return parse_gpio_config(doc->root()["gpio"]);
+}
 
 GpioConfig demo_config() {
   auto c = parse(R"(
@@ -52,7 +56,7 @@ TEST(GpioConfig, ParsesEveryRoleWithTheDefaultChip) {
   EXPECT_EQ(c.activity.size(), 2u);
   EXPECT_EQ(c.activity.at("Avoid_Om").line, 6u);
   EXPECT_EQ(c.frame_trigger.at("front").edge, Edge::rising);
-  auto none = parse_gpio_config(YAML::Node(), "robot.yaml");
+  auto none = parse(R"(other: 1)");
   ASSERT_TRUE(none);
   EXPECT_TRUE(none->empty());
 }

@@ -4,6 +4,9 @@
 
 #include <gtest/gtest.h>
 
+#include <unistd.h>
+
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -88,7 +91,7 @@ TEST(Config, MalformedConfigsNameFileLineAndKey) {
       {"soft above hard", replace(b, "priority: 40", "priority: 50"),
        "robot.yaml:7: processes.Ball_Om.priority: 50 must be below every hard task's priority (Avoid_Fr: 45)"},
       {"missing key", replace(b, ", period_ms: 50, priority: 40", ", priority: 40"),
-       "robot.yaml:7: processes[1].period_ms: missing"},
+       "robot.yaml:7: processes.Ball_Om.period_ms: missing"},
       {"not a number", replace(b, "period_ms: 200", "period_ms: fast"),
        "robot.yaml:8: processes.BGoal.period_ms: 'fast' is not a number"},
       {"unknown key", replace(b, "instance: t", "instance: t\npolicyy: {}"), "robot.yaml:2: policyy: unknown key"},
@@ -137,4 +140,35 @@ TEST(Config, OverlayErrorsNameTheOverlayFile) {
   ASSERT_TRUE(ok.has_value()) << ok.error().message;
   EXPECT_EQ(ok->policy.overload, OverloadPolicy::coalesce);
   EXPECT_EQ(ok->processes.size(), 3u);
+}
+
+TEST(Config, BaseCyclesDepthDuplicatesAndSizeAreErrors) {
+  const std::string dir = ::testing::TempDir() + "/cfg-cycle-" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  std::ofstream(dir + "/self.yaml") << "base: self.yaml\n";
+  auto r = load_config(dir + "/self.yaml");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().message.find("self.yaml:1: base: "), std::string::npos) << r.error().message;
+  EXPECT_NE(r.error().message.find("the bases form a cycle"), std::string::npos) << r.error().message;
+  std::ofstream(dir + "/a.yaml") << "base: b.yaml\n";
+  std::ofstream(dir + "/b.yaml") << "agent: robot2\nbase: a.yaml\n";
+  r = load_config(dir + "/a.yaml");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().message.find("the bases form a cycle"), std::string::npos) << r.error().message;
+  for (int i = 0; i < 12; ++i) std::ofstream(dir + "/d" + std::to_string(i) + ".yaml") << "base: d" << i + 1 << ".yaml\n";
+  std::ofstream(dir + "/d12.yaml") << kBase;
+  r = load_config(dir + "/d0.yaml");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().message.find("nested bases"), std::string::npos) << r.error().message;
+
+  EXPECT_EQ(error_of(std::string(kBase) + "agent: a\nagent: b\n"), "robot.yaml:10: agent: duplicate key (first at line 9)");
+  {
+    std::ofstream big(dir + "/big.yaml");
+    big << kBase;
+    for (int i = 0; i < 40000; ++i) big << "# padding padding padding padding padding padding\n";
+  }
+  r = load_config(dir + "/big.yaml");
+  ASSERT_FALSE(r.has_value());
+  EXPECT_NE(r.error().message.find("a config file is at most"), std::string::npos) << r.error().message;
+  std::filesystem::remove_all(dir);
 }

@@ -216,8 +216,7 @@ TEST(RtCheckTool, TableJsonAndExitCode) {
   robot_ready(t);
   t.put("/proc/sys/kernel/sched_rt_runtime_us", "950000");  // one warning
   t.put("/robot.yaml",
-        "cameras:\n  front: {source: synthetic}\npolicy:\n  rt_cpus: [3]\nprocesses:\n"
-        "  - {name: Avoid_Fr, priority: 45}\n");
+        "base: " REFLEX_SOURCE_DIR "/config/robot.yaml\npolicy:\n  rt_cpus: [3]\n");
   const std::string bin = REFLEX_RTCHECK_BIN;
   const std::string args = " --root " + t.root.string() + " --config " + (t.root / "robot.yaml").string();
   auto run = [](const std::string& cmd, std::string& out) {

@@ -11,6 +11,8 @@ using namespace std::chrono_literals;
 using namespace reflex::team;
 
 namespace {
+// A robot config is a whole robot config: these overlay the shipped one.
+const std::string kBase = "base: " REFLEX_SOURCE_DIR "/config/robot.yaml\n";
 std::string write_file(const std::string& name, const std::string& text) {
   const std::string p = testing::TempDir() + name;
   std::ofstream(p) << text;
@@ -29,7 +31,7 @@ struct CleanEnv {
 
 TEST(TeamConfig, RobotConfigThenEnvironmentThenCommandLine) {
   CleanEnv env;
-  const auto robot = write_file("robot_team.yaml", "agent: robot3\nteam:\n  name: blue\n  domain: 7\n  interface: wlan1\n  period_ms: 50\n  lease_ms: 200\n");
+  const auto robot = write_file("robot_team.yaml", "agent: robot3\nteam:\n  name: blue\n  domain: 7\n  interface: wlan1\n  period_ms: 50\n  lease_ms: 200\n" + kBase);
   TeamOverrides o;
   o.robot_config = robot;
   o.profile = "x.xml";
@@ -60,7 +62,7 @@ TEST(TeamConfig, ErrorsNameWhatToFix) {
   CleanEnv env;
   TeamOverrides o;
   o.profile = "x.xml";
-  o.robot_config = write_file("robot_bad.yaml", "agent: robot1\nteam:\n  name: blue\n  colour: red\n");
+  o.robot_config = write_file("robot_bad.yaml", "agent: robot1\nteam:\n  name: blue\n  colour: red\n" + kBase);
   auto c = resolve_team_config(o);
   ASSERT_FALSE(c.has_value());
   EXPECT_NE(c.error().message.find("robot_bad.yaml:4: team.colour: unknown key"), std::string::npos) << c.error().message;
