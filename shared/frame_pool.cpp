@@ -229,6 +229,7 @@ Expected<std::uint64_t, PoolError> FramePool::publish(std::uint32_t i, const Fra
   const std::uint64_t seq = hdr_->published.load(std::memory_order_relaxed) + 1;  // we are its only writer
   s.info = info;
   s.info.sequence = seq;
+  s.info.arrival_time = Clock::now();  // "frame N ready": the pool owns the arrival stamp
   if (s.info.bytes_used > cfg_.frame_bytes) s.info.bytes_used = static_cast<std::uint32_t>(cfg_.frame_bytes);
   s.sequence.store(seq, std::memory_order_relaxed);
   // Release pairs with the reader's acquire CAS in attach_newest(): data, info and sequence are

@@ -45,7 +45,7 @@
 namespace reflex {
 
 inline constexpr std::string_view kFramePoolKind = "reflex.frame_pool";
-inline constexpr std::uint32_t kFramePoolLayoutVersion = 1;
+inline constexpr std::uint32_t kFramePoolLayoutVersion = 2;
 /// Readers are bits of the 64-bit slot state word (bit 63 is WRITING).
 inline constexpr std::uint32_t kFramePoolMaxReaders = REFLEX_MAX_READERS;
 static_assert(kFramePoolMaxReaders >= 1 && kFramePoolMaxReaders <= 63);
@@ -66,10 +66,12 @@ struct FramePoolConfig {
 struct FrameInfo {
   std::uint64_t sequence = 0;         // pool sequence: 1, 2, 3, ... in publish order (set by publish)
   std::uint64_t source_sequence = 0;  // the source's own counter (V4L2 sequence)
-  TimePoint capture_time{};           // when the frame was captured, reflex::Clock
+  TimePoint capture_time{};           // when the camera captured it (V4L2: the driver's buffer stamp;
+                                      // synthetic / recordings: the frame's paced release), reflex::Clock
   std::uint32_t bytes_used = 0;       // valid bytes in the slot's data
   std::uint32_t dropped_before = 0;   // frames the source lost just before this one
-  std::uint8_t reserved[32]{};
+  TimePoint arrival_time{};           // when it was published in the pool ("frame N ready"; set by publish)
+  std::uint8_t reserved[24]{};
 };
 static_assert(sizeof(FrameInfo) == 64);
 

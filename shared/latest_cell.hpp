@@ -120,6 +120,13 @@ struct alignas(64) SeqCellRaw {
 
   /// [rt-safe] Number of completed writes so far.
   std::uint64_t version() const noexcept { return seq.load(std::memory_order_acquire) / 2; }
+
+  /// [init-only] A new writer taking over from a dead one (killed mid-write leaves seq odd and
+  /// every reader retrying): make seq even again. Only when no other writer can exist.
+  void repair() noexcept {
+    const std::uint64_t s = seq.load(std::memory_order_relaxed);
+    if (s & 1u) seq.store(s + 1, std::memory_order_release);
+  }
 };
 static_assert(sizeof(SeqCellRaw) == 64);
 
@@ -133,6 +140,8 @@ class LatestCell {
   /// [init-only] mem: 64-byte aligned, bytes() long.
   static LatestCell create(void* mem) noexcept { return LatestCell(SeqCellRaw::init(mem, sizeof(T))); }
   static LatestCell attach(void* mem) noexcept { return LatestCell(static_cast<SeqCellRaw*>(mem)); }
+  /// [init-only] Does the cell in `mem` (read from shared memory: not trusted) hold a T?
+  static bool fits(const void* mem) noexcept { return static_cast<const SeqCellRaw*>(mem)->words * 8 >= sizeof(T); }
 
   /// [rt-safe] Single writer.
   void write(const T& v) noexcept { raw_->write(&v, sizeof(T)); }
@@ -145,6 +154,8 @@ class LatestCell {
   /// [rt-safe] One attempt, never spins.
   bool try_read(T& out) const noexcept { return raw_->try_read(&out, sizeof(T)); }
   std::uint64_t version() const noexcept { return raw_->version(); }
+  /// [init-only] See SeqCellRaw::repair.
+  void repair() noexcept { raw_->repair(); }
 
  private:
   explicit LatestCell(SeqCellRaw* r) noexcept : raw_(r) {}

@@ -12,7 +12,7 @@
 
 #include "linux_side/capture/frame_source.hpp"
 #include "linux_side/capture/v4l2_source.hpp"
-#include "linux_side/pipeline/layout.hpp"
+#include "shared/pipeline_layout.hpp"
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "rt/periodic.hpp"
 
@@ -27,9 +27,11 @@ class CapturePacer {
   /// return at once (self-paced: the source's next() waits for the frame itself).
   void wait() noexcept {
     if (self_paced_) return;
-    (void)timer_.wait_next();
+    last_release_ = timer_.wait_next().release;
     ++timer_waits_;
   }
+  /// The release of the frame wait() just waited for (paced sources): the frame's capture time.
+  TimePoint last_release() const noexcept { return last_release_; }
   /// How long next() may block: two periods for a camera (a late frame is still taken), none
   /// for a paced source (its frame is ready when its release is).
   Duration next_timeout() const noexcept { return self_paced_ ? 2 * period_ : period_; }
@@ -47,6 +49,7 @@ class CapturePacer {
   bool self_paced_;
   Duration period_;
   rt::PeriodicTimer timer_;
+  TimePoint last_release_{};
   std::uint64_t timer_waits_ = 0;
 };
 

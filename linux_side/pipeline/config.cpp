@@ -91,8 +91,8 @@ void parse_process(ProcessConfig& p, const Node& entry) {
 
 void parse_policy(PolicyConfig& p, const Node& n) {
   n.expect_map();
-  n.allow_keys({"soft_scheduling", "overload", "restart_soft", "restart_backoff_ms", "max_restarts", "rt_cpus",
-                "soft_cpus", "lock_memory", "strict_rt", "watchdog_ms"});
+  n.allow_keys({"soft_scheduling", "overload", "restart_soft", "restart_backoff_ms", "max_restarts", "restart_window_ms",
+                "rt_cpus", "soft_cpus", "lock_memory", "strict_rt", "watchdog_ms"});
   if (auto v = n["soft_scheduling"])
     p.soft_scheduling = v.choice<SoftScheduling>({{"normal", SoftScheduling::normal}, {"fifo", SoftScheduling::fifo}});
   if (auto v = n["overload"])
@@ -100,6 +100,10 @@ void parse_policy(PolicyConfig& p, const Node& n) {
   if (auto v = n["restart_soft"]) p.restart_soft = v.boolean();
   if (auto v = n["restart_backoff_ms"]) p.restart_backoff = v.ms();
   if (auto v = n["max_restarts"]) p.max_restarts = v.integer(0, 1000000);
+  if (auto v = n["restart_window_ms"]) {
+    p.restart_window = v.ms();
+    if (p.restart_window < std::chrono::milliseconds(100)) v.fail("must be at least 100 ms");
+  }
   for (const char* k : {"rt_cpus", "soft_cpus"}) {
     const auto v = n[k];
     if (!v) continue;
@@ -164,8 +168,13 @@ void parse_sections(RobotConfig& cfg, const Node& root) {
   }
   if (const auto n = root["trace"]) {
     n.expect_map();
-    n.allow_keys({"file", "ring"});
+    n.allow_keys({"file", "ring", "memory_records"});
     if (auto v = n["file"]) cfg.trace_file = v.str();
+    if (auto v = n["memory_records"]) {
+      const auto m = v.u64();
+      if (m < 1024 || m > (1u << 24)) v.fail("must be in 1024..16777216");
+      cfg.trace_memory = static_cast<std::size_t>(m);
+    }
     if (auto v = n["ring"]) {
       const auto r = v.u64();
       if (r < 16 || r > (1u << 20) || (r & (r - 1)) != 0) v.fail("must be a power of two in 16..1048576");
@@ -267,7 +276,10 @@ std::vector<std::string> known_trackers() {
   return k;
 }
 
-bool is_hard_tracker(std::string_view kind) noexcept { return kind.rfind("obstacles", 0) == 0; }
+bool is_hard_tracker(std::string_view kind) noexcept {
+  const auto* d = vision::find_tracker(kind);
+  return d && d->bounded;
+}
 
 Result<void> validate(const RobotConfig& cfg) {
   const auto err = [](const Where& w, const std::string& key, const std::string& what) {

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "linux_side/hw/gpio.hpp"
+#include "rt/dispatch/dispatcher.hpp"
 #include "shared/clock.hpp"
 #include "shared/error.hpp"
 
@@ -25,10 +26,8 @@ struct Where {
 enum class SourceKind : std::uint8_t { synthetic, raw, video, v4l2 };
 enum class TaskClass : std::uint8_t { hard, soft };
 enum class SoftScheduling : std::uint8_t { normal, fifo };
-/// What happens to an activation that finds its soft process still busy (paper: the process is
-/// not re-activated until it finished). skip: counted as skipped, dropped. coalesce: kept as the
-/// one pending activation; the process runs it on the newest frame as soon as it is free.
-enum class OverloadPolicy : std::uint8_t { skip, coalesce };
+/// What happens to a release that finds its soft process still busy: the dispatcher's own policy.
+using dispatch::OverloadPolicy;
 enum class Architecture : std::uint8_t { modular, monolithic };
 
 const char* to_string(SourceKind) noexcept;
@@ -92,7 +91,8 @@ struct PolicyConfig {
   OverloadPolicy overload = OverloadPolicy::skip;
   bool restart_soft = true;
   Duration restart_backoff = std::chrono::milliseconds(200);
-  int max_restarts = 20;
+  int max_restarts = 20;            // crashes of one soft process tolerated per restart_window...
+  Duration restart_window = std::chrono::seconds(60);  // ...beyond them it is given up on, the rest runs on
   std::vector<int> rt_cpus;         // CPUs for the RT executive (and FIFO soft processes); empty: any
   std::vector<int> soft_cpus;       // CPUs for the soft processes; empty: any
   bool lock_memory = true;
@@ -134,6 +134,7 @@ struct RobotConfig {
   Duration status_interval = std::chrono::seconds(1);
   std::string trace_file;           // empty: no trace file
   std::size_t trace_ring = 4096;    // records per process trace ring (power of two)
+  std::size_t trace_memory = 1u << 18;  // activation records the supervisor keeps in memory (the file gets all)
   hw::GpioConfig gpio;              // `gpio:` (config/gpio.yaml's format); empty: no GPIO
   // `team: {name, domain, profile, interface, period_ms, lease_ms}`: when present the supervisor
   // also runs reflex-bridge for this agent (it reads the same section; linux_side/team).

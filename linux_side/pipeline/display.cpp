@@ -12,11 +12,8 @@
 #include <filesystem>
 #include <thread>
 
-#include "linux_side/pipeline/roles.hpp"
-#include "linux_side/pipeline/runtime.hpp"
-#include "linux_side/pipeline/work.hpp"
+#include "linux_side/pipeline/role.hpp"
 #include "linux_side/rtdb/include/reflex_items.h"
-#include "shared/frame_pool.hpp"
 
 namespace reflex::pipeline {
 
@@ -28,22 +25,11 @@ int run_display(const RoleArgs& a) {
     return 2;
   }
   const auto& cc = cfg.cameras[static_cast<std::size_t>(cam)];
-  auto shm = PipelineShm::open(cfg);
-  if (!shm) {
-    std::fprintf(stderr, "display: %s\n", shm.error().message.c_str());
-    return 1;
-  }
-  auto pool = FramePool::open(shm_names(cfg).pools[static_cast<std::size_t>(cam)]);
-  auto reader = pool ? pool->register_reader() : Result<ReaderId>(Unexpected<Error>{pool.error()});
-  if (!reader) {
-    std::fprintf(stderr, "display: %s\n", reader.error().message.c_str());
-    return 1;
-  }
-  auto db = open_rtdb(cfg, false);
-  if (!db) {
-    std::fprintf(stderr, "display: %s\n", db.error().message.c_str());
-    return 1;
-  }
+  auto ctx = RoleContext::open(a, "display", RoleNeeds{cam, false, true, false});
+  if (!ctx) return role_failed("display", ctx.error());
+  auto* pool = &(*ctx)->pool();
+  const auto reader = (*ctx)->reader();
+  auto* db = &(*ctx)->db();
   const bool window = std::getenv("DISPLAY") != nullptr;
   if (!window) {
     std::error_code ec;
@@ -52,19 +38,19 @@ int run_display(const RoleArgs& a) {
   const bool front = cc.name != "omni";
   const int ball_item = db->item_id(front ? "BALL_FR" : "BALL_OM");
   const int obst_item = db->item_id(front ? "OBSTACLES_FR" : "OBSTACLES_OM");
-  auto& h = shm->header();
+  auto& h = (*ctx)->shm().header();
   std::uint64_t shots = 0;
   const auto every = window ? std::chrono::milliseconds(100) : cfg.display.snapshot_every;
   while (!g_child_stop.load() && !h.stop.load(std::memory_order_acquire)) {
     std::this_thread::sleep_for(every);
-    auto f = pool->attach_newest(*reader);
+    auto f = pool->attach_newest(reader);
     if (!f) continue;
     cv::Mat yuyv(static_cast<int>(f->height), static_cast<int>(f->width), CV_8UC2, const_cast<std::uint8_t*>(f->data),
                  f->stride);
     cv::Mat bgr;
     cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
     const auto seq = f->info.source_sequence;
-    (void)pool->detach(*reader);
+    (void)pool->detach(reader);
     if (ball_item >= 0) {
       if (auto b = db->get<ReflexBall>(db->self(), ball_item); b && b->value.found) {
         cv::circle(bgr, {int(b->value.image_x), int(b->value.image_y)}, std::max(3, int(b->value.radius_px) + 2),
@@ -95,7 +81,6 @@ int run_display(const RoleArgs& a) {
       cv::imwrite(cfg.display.snapshot_dir + name, bgr);
     }
   }
-  (void)pool->unregister_reader(*reader);
   return 0;
 }
 

@@ -12,10 +12,12 @@
 #include <fstream>
 #include <iostream>
 
-#include "linux_side/team/team_config.hpp"
-#include "linux_side/pipeline/roles.hpp"
+#include "linux_side/pipeline/role.hpp"
+#include "linux_side/pipeline/summary.hpp"
 #include "linux_side/pipeline/supervisor.hpp"
 #include "linux_side/report/analysis.hpp"
+#include "linux_side/team/team_config.hpp"
+#include "rt/tasks/camera_task.hpp"
 
 using namespace reflex;
 using namespace reflex::pipeline;
@@ -49,12 +51,7 @@ int run_experiment(RunOptions o, const std::string& overlay_file) {
   for (auto arch : {Architecture::monolithic, Architecture::modular}) {
     cfg.architecture = arch;
     o.trace_file = dir + "/" + to_string(arch) + ".trace";
-    // Children re-load the config: tell them the architecture of this run.
-    auto args = o.child_args;
-    args.push_back("--architecture");
-    args.push_back(to_string(arch));
     RunOptions run = o;
-    run.child_args = args;
     std::fprintf(stderr, "== experiment %s: %s, %llu frames per camera ==\n", overlay_file.c_str(), to_string(arch),
                  static_cast<unsigned long long>(cfg.experiment.frames));
     auto r = run_supervisor(run);
@@ -85,7 +82,7 @@ int run_experiment(RunOptions o, const std::string& overlay_file) {
 
 int run_role(const std::string& role, const RoleArgs& ra) {
   if (role == "capture") return run_capture(ra);
-  if (role == "executive") return run_executive(ra);
+  if (role == "executive") return tasks::run_executive_role(ra);
   if (role == "soft") return run_soft(ra);
   if (role == "monolithic") return run_monolithic(ra);
   if (role == "display") return run_display(ra);
@@ -187,11 +184,7 @@ int main(int argc, char** argv) {
   RunOptions o;
   o.cfg = *cfg;
   o.self_exe = self_exe(argv[0]);
-  o.child_args = {"--config", config};
   o.run_role = &run_role;
-  if (!overlay.empty()) o.child_args.insert(o.child_args.end(), {"--experiment", overlay});
-  if (!architecture.empty() && experiment.empty()) o.child_args.insert(o.child_args.end(), {"--architecture", architecture});
-  if (!instance.empty()) o.child_args.insert(o.child_args.end(), {"--instance", instance});
   o.duration = std::chrono::duration_cast<Duration>(std::chrono::duration<double>(duration));
   o.frame_budget = frames;
   o.record_dir = record;

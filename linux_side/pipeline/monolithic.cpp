@@ -5,13 +5,64 @@
 // lost. Same sources, trackers, cost model and RTDB items as the modular architecture.
 #include <cstdio>
 
-#include "linux_side/pipeline/roles.hpp"
-#include "linux_side/pipeline/runtime.hpp"
-#include "linux_side/pipeline/work.hpp"
+#include "linux_side/pipeline/role.hpp"
+#include "linux_side/vision/tracker_registry.hpp"
 #include "rt/sched.hpp"
-#include "shared/frame_pool.hpp"
+#include "rt/tasks/task_runner.hpp"
 
 namespace reflex::pipeline {
+
+namespace {
+
+struct MonolithicLoop {
+  RoleContext& ctx;
+  const RuntimeProcess& rp;
+  std::size_t block;
+  std::vector<std::unique_ptr<tasks::TaskRunner>> runners;
+  std::vector<bool> is_ball;  // which runners' "found" the record reports (the ball)
+  ActivationLog log;
+  std::uint64_t last_seq = 0, last_frame = 0, index = 0;
+  bool have_last = false;
+
+  /// [rt-safe] One iteration: every tracker of the camera in turn on the newest frame.
+  void iterate() noexcept {
+    const auto& cfg = ctx.cfg;
+    const auto start = Clock::now();
+    const auto cpu0 = tasks::CostModel::thread_cpu();
+    auto f = ctx.pool().attach_newest(ctx.reader(), last_seq + 1);
+    if (!f) return;
+    last_seq = f->sequence;
+    const auto n = f->info.source_sequence;
+    auto& b = ctx.shm().process(block);
+    b.busy.store(1, std::memory_order_relaxed);
+    if (cfg.emulate.enabled) tasks::CostModel::spin_cpu_until(cpu0, cfg.emulate.per_frame_grab);
+    ActivationRecord r;
+    for (std::size_t k = 0; k < runners.size(); ++k) {
+      const auto res = runners[k]->run(*f, tasks::CostModel::thread_cpu());
+      r.payload.pixels += res.pixels;
+      if (is_ball[k]) r.payload.found = res.found;
+    }
+    (void)ctx.pool().detach(ctx.reader());
+    r.release = f->info.arrival_time;
+    r.start = start;
+    r.end = Clock::now();
+    r.deadline = r.release + rp.period;
+    r.frame_capture = f->info.capture_time;
+    r.frame_arrival = f->info.arrival_time;
+    r.frame_seq = n;
+    r.index = index++;
+    r.kind = static_cast<std::uint8_t>(ActivationKind::event);
+    r.frames_skipped = have_last && n > last_frame + 1 ? static_cast<std::uint32_t>(n - last_frame - 1) : 0;
+    r.process = static_cast<std::uint16_t>(block);
+    r.flags = kActMonolithic;
+    last_frame = n;
+    have_last = true;
+    b.busy.store(0, std::memory_order_relaxed);
+    log.record(r);
+  }
+};
+
+}  // namespace
 
 int run_monolithic(const RoleArgs& a) {
   const auto& cfg = a.cfg;
@@ -25,40 +76,16 @@ int run_monolithic(const RoleArgs& a) {
     return 2;
   }
   const auto& rp = table[bi];
-  auto shm = PipelineShm::open(cfg);
-  if (!shm) {
-    std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), shm.error().message.c_str());
-    return 1;
-  }
-  auto pool = FramePool::open(shm_names(cfg).pools[static_cast<std::size_t>(cam)]);
-  if (!pool) {
-    std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), pool.error().message.c_str());
-    return 1;
-  }
-  auto reader = pool->register_reader();
-  if (!reader) {
-    std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), reader.error().message.c_str());
-    return 1;
-  }
-  auto db = open_rtdb(cfg, false);
-  if (!db) {
-    std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), db.error().message.c_str());
-    return 1;
-  }
-  std::unique_ptr<VisionAssets> own_assets;
-  auto assets = role_assets(a, own_assets);
-  if (!assets) {
-    std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), assets.error().message.c_str());
-    return 1;
-  }
-  std::vector<std::unique_ptr<TaskRunner>> runners;
+  auto ctx = RoleContext::open(a, rp.name, RoleNeeds{cam, false, true, true});
+  if (!ctx) return role_failed(rp.name, ctx.error());
+  auto& c = **ctx;
+  MonolithicLoop loop{c, rp, bi, {}, {}, c.shm().take_over_log(bi)};
   for (int ci : rp.members) {
-    auto r = TaskRunner::create(cfg, ci, **assets, &*db);
-    if (!r) {
-      std::fprintf(stderr, "%s: %s\n", rp.name.c_str(), r.error().message.c_str());
-      return 1;
-    }
-    runners.push_back(std::move(*r));
+    auto r = tasks::TaskRunner::create(cfg, ci, c.assets(), &c.db());
+    if (!r) return role_failed(rp.name, r.error());
+    loop.runners.push_back(std::move(*r));
+    const auto* d = vision::find_tracker(cfg.processes[static_cast<std::size_t>(ci)].tracker);
+    loop.is_ball.push_back(d && d->output == vision::TrackerOutput::ball);
   }
   rt::RtSetup rs;
   rs.priority = cfg.policy.soft_scheduling == SoftScheduling::fifo ? rp.priority : 0;
@@ -66,59 +93,11 @@ int run_monolithic(const RoleArgs& a) {
   rs.lock_memory = cfg.policy.lock_memory && rs.priority > 0;
   auto st = rt::apply(rs);
   if (st) for (const auto& w : st->warnings) std::fprintf(stderr, "%s: best-effort: %s\n", rp.name.c_str(), w.c_str());
-
-  auto& h = shm->header();
-  auto& b = shm->process(bi);
-  auto trace = shm->trace_ring(bi);
-  b.ready.store(1, std::memory_order_release);
-  std::uint64_t last_seq = 0, last_frame = 0;
-  bool have_last = false;
-  while (!g_child_stop.load(std::memory_order_relaxed) && !h.stop.load(std::memory_order_acquire)) {
-    if (pool->wait_newer(last_seq, Clock::now() + std::chrono::milliseconds(200)) == WaitResult::timed_out) continue;
-    const auto start = Clock::now();
-    const auto cpu0 = CostModel::thread_cpu();
-    auto f = pool->attach_newest(*reader, last_seq + 1);
-    if (!f) continue;
-    last_seq = f->sequence;
-    const auto n = f->info.source_sequence;
-    b.busy.store(1, std::memory_order_relaxed);
-    if (cfg.emulate.enabled) CostModel::spin_cpu_until(cpu0, cfg.emulate.per_frame_grab);
-    std::uint32_t pixels = 0;
-    bool found = false;
-    for (std::size_t k = 0; k < runners.size(); ++k) {
-      const auto res = runners[k]->run(*f, CostModel::thread_cpu());
-      pixels += res.pixels;
-      if (cfg.processes[static_cast<std::size_t>(rp.members[k])].tracker.rfind("ball", 0) == 0) found = res.found;
-    }
-    (void)pool->detach(*reader);
-    report::TraceRecord r;
-    r.release = f->info.capture_time;
-    r.start = start;
-    r.end = Clock::now();
-    r.capture = f->info.capture_time;
-    r.frame_seq = n;
-    r.frames_skipped = have_last && n > last_frame + 1 ? static_cast<std::uint32_t>(n - last_frame - 1) : 0;
-    r.pixels = pixels;
-    r.process = static_cast<std::uint16_t>(bi);
-    r.flags = report::kTraceMonolithic;
-    r.found = found;
-    last_frame = n;
-    have_last = true;
-    b.busy.store(0, std::memory_order_relaxed);
-    b.activations.fetch_add(1, std::memory_order_relaxed);
-    b.skipped_frames.fetch_add(r.frames_skipped, std::memory_order_relaxed);
-    b.last_frame.store(n, std::memory_order_relaxed);
-    const auto resp = r.end - r.release;
-    b.last_response_ns.store(resp.count(), std::memory_order_relaxed);
-    if (resp > rp.period) b.deadline_misses.fetch_add(1, std::memory_order_relaxed);
-    const auto last = b.last_start_ns.load(std::memory_order_relaxed);
-    const auto now_ns = start.time_since_epoch().count();
-    if (last != 0 && now_ns - last > b.max_interval_ns.load(std::memory_order_relaxed))
-      b.max_interval_ns.store(now_ns - last, std::memory_order_relaxed);
-    b.last_start_ns.store(now_ns, std::memory_order_relaxed);
-    if (!trace.try_push(r)) b.trace_dropped.fetch_add(1, std::memory_order_relaxed);
+  c.shm().process(bi).ready.store(1, std::memory_order_release);
+  while (!c.stopping()) {
+    if (c.pool().wait_newer(loop.last_seq, Clock::now() + std::chrono::milliseconds(200)) == WaitResult::timed_out) continue;
+    loop.iterate();
   }
-  (void)pool->unregister_reader(*reader);
   return 0;
 }
 

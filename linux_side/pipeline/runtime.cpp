@@ -1,11 +1,13 @@
-// Runtime table, shm names and the pipeline region (see runtime.hpp).
+// Runtime table, shm names, the pipeline region and the camera dispatchers (see runtime.hpp).
 #include "linux_side/pipeline/runtime.hpp"
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstring>
 
 #include "shared/frame_pool.hpp"
+#include "shared/layout.hpp"
 
 namespace reflex::pipeline {
 
@@ -61,6 +63,17 @@ std::uint32_t pool_readers(const RobotConfig& cfg, int camera) {
   return std::min<std::uint32_t>(users + 3, kFramePoolMaxReaders);
 }
 
+FramePeriod frames_of(const RobotConfig& cfg, const ProcessConfig& p) {
+  const int cam = std::max(0, cfg.camera_index(p.camera));
+  const double cms = to_ms(cfg.cameras[static_cast<std::size_t>(cam)].period());
+  const auto pf = std::llround(to_ms(p.period) / cms);
+  const auto of = std::llround(to_ms(p.offset) / cms);
+  FramePeriod f;
+  f.period = static_cast<std::uint32_t>(pf < 1 ? 1 : pf);
+  f.phase = static_cast<std::uint32_t>(of < 0 ? 0 : of) % f.period;
+  return f;
+}
+
 PipelineShm::PipelineShm(shm::Region r) noexcept
     : region_(std::move(r)), hdr_(static_cast<PipelineHeader*>(region_.payload())) {}
 
@@ -79,6 +92,7 @@ Result<PipelineShm> PipelineShm::create(const RobotConfig& cfg, const std::vecto
   h.camera_count = static_cast<std::uint32_t>(cfg.cameras.size());
   h.process_count = static_cast<std::uint32_t>(table.size());
   h.architecture = static_cast<std::uint8_t>(cfg.architecture);
+  h.log_capacity = cfg.trace_ring;
   for (std::size_t c = 0; c < cfg.cameras.size(); ++c) {
     copy_name(h.cameras[c].name, cfg.cameras[c].name);
     h.cameras[c].period = cfg.cameras[c].period();
@@ -94,18 +108,41 @@ Result<PipelineShm> PipelineShm::create(const RobotConfig& cfg, const std::vecto
     b.period = r.period;
     b.offset = r.offset;
     b.kind = static_cast<std::uint8_t>(r.kind);
-    b.wake.init();
+    b.dispatch.wake.init();
     if (r.kind == RuntimeKind::soft) {
-      b.activation_ring_offset = off;
-      (void)SpscRing<ActivationRecord>::create(base + off, activation_ring_bytes(), kActivationRingCapacity);
+      b.release_ring_offset = off;
+      (void)SpscRing<Release>::create(base + off, release_ring_bytes(), kReleaseRingCapacity);
     }
-    off += activation_ring_bytes();
-    b.trace_ring_offset = off;
-    b.trace_ring_bytes = trace_ring_bytes(cfg.trace_ring);
-    (void)SpscRing<report::TraceRecord>::create(base + off, b.trace_ring_bytes, cfg.trace_ring);
-    off += b.trace_ring_bytes;
+    off += release_ring_bytes();
+    b.log_offset = off;
+    b.log_bytes = ActivationLog::bytes_for(cfg.trace_ring);
+    (void)ActivationLog::create(base + off, b.log_bytes, cfg.trace_ring);
+    off += b.log_bytes;
   }
   return s;
+}
+
+Result<void> PipelineShm::check() const {
+  // Everything below is read from shared memory: checked before any of it is used.
+  const auto& h = *hdr_;
+  const std::size_t size = region_.payload_size();
+  const auto bad = [&](const std::string& what) {
+    return fail(Errc::size_mismatch, "pipeline region " + region_.name() + ": " + what + " (a corrupt or foreign region)");
+  };
+  if (h.camera_count > kMaxRuntimeCameras || h.process_count > kMaxRuntimeProcesses) return bad("camera/process count out of range");
+  for (std::uint32_t i = 0; i < h.process_count; ++i) {
+    const auto& b = h.processes[i];
+    const auto within = [&](std::uint64_t o, std::uint64_t n) { return o % 64 == 0 && o >= sizeof(PipelineHeader) && n <= size && o <= size - n; };
+    if (b.kind > static_cast<std::uint8_t>(RuntimeKind::monolithic)) return bad("process " + std::to_string(i) + ": unknown kind");
+    if (b.camera < 0 || static_cast<std::uint32_t>(b.camera) >= h.camera_count) return bad("process " + std::to_string(i) + ": camera out of range");
+    if (!within(b.log_offset, b.log_bytes) || !ActivationLog::attach(static_cast<std::byte*>(region_.payload()) + b.log_offset, b.log_bytes))
+      return bad("process " + std::to_string(i) + ": activation log outside the region or corrupt");
+    if (b.kind == static_cast<std::uint8_t>(RuntimeKind::soft) &&
+        (!within(b.release_ring_offset, release_ring_bytes()) ||
+         !SpscRing<Release>::attach(static_cast<std::byte*>(region_.payload()) + b.release_ring_offset, release_ring_bytes())))
+      return bad("process " + std::to_string(i) + ": release ring outside the region or corrupt");
+  }
+  return {};
 }
 
 Result<PipelineShm> PipelineShm::open(const RobotConfig& cfg) {
@@ -113,18 +150,45 @@ Result<PipelineShm> PipelineShm::open(const RobotConfig& cfg) {
   const auto bytes = pipeline_payload_bytes(runtime_table(cfg).size(), cfg.trace_ring);
   auto region = shm::Region::open(names.pipeline, kPipelineKind, kPipelineLayoutVersion, bytes);
   if (!region) return Unexpected<Error>{region.error()};
-  return PipelineShm(std::move(*region));
+  PipelineShm s(std::move(*region));
+  if (auto c = s.check(); !c) return Unexpected<Error>{c.error()};
+  return s;
 }
 
-SpscRing<ActivationRecord> PipelineShm::activation_ring(std::size_t i) const noexcept {
+SpscRing<Release> PipelineShm::release_ring(std::size_t i) const noexcept {
   auto* base = static_cast<std::byte*>(region_.payload());
-  return *SpscRing<ActivationRecord>::attach(base + hdr_->processes[i].activation_ring_offset, activation_ring_bytes());
+  return *SpscRing<Release>::attach(base + hdr_->processes[i].release_ring_offset, release_ring_bytes());
 }
 
-SpscRing<report::TraceRecord> PipelineShm::trace_ring(std::size_t i) const noexcept {
-  auto* base = static_cast<std::byte*>(region_.payload());
+ActivationLog PipelineShm::log(std::size_t i) const noexcept {
   const auto& b = hdr_->processes[i];
-  return *SpscRing<report::TraceRecord>::attach(base + b.trace_ring_offset, b.trace_ring_bytes);
+  return *ActivationLog::attach(static_cast<std::byte*>(region_.payload()) + b.log_offset, b.log_bytes);
+}
+
+ActivationLog PipelineShm::take_over_log(std::size_t i) const noexcept {
+  const auto& b = hdr_->processes[i];
+  return *ActivationLog::take_over(static_cast<std::byte*>(region_.payload()) + b.log_offset, b.log_bytes);
+}
+
+Result<std::unique_ptr<CameraDispatch>> make_camera_dispatch(const RobotConfig& cfg, const std::vector<RuntimeProcess>& table,
+                                                              const PipelineShm& shm, int camera) {
+  auto d = std::make_unique<CameraDispatch>();
+  d->dispatcher = dispatch::Dispatcher(cfg.policy.overload);
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    if (table[i].camera != camera || table[i].kind != RuntimeKind::soft) continue;
+    const auto fp = frames_of(cfg, cfg.processes[static_cast<std::size_t>(table[i].members.front())]);
+    d->rings.push_back(std::make_unique<SpscRing<Release>>(shm.release_ring(i)));
+    dispatch::Target t;
+    t.period = fp.period;
+    t.phase = fp.phase;
+    t.slot = &shm.process(i).dispatch;
+    t.ring = d->rings.back().get();
+    if (!d->dispatcher.add(t))
+      return fail(Errc::invalid_argument, "camera " + cfg.cameras[static_cast<std::size_t>(camera)].name + ": more than " +
+                                              std::to_string(dispatch::Dispatcher::kMaxTargets) + " soft processes");
+    d->processes.push_back(i);
+  }
+  return d;
 }
 
 }  // namespace reflex::pipeline

@@ -1,14 +1,18 @@
 // The running pipeline as every process of it sees it: which runtime processes exist for the
-// configured architecture, the names of the shm regions, and a typed view of the pipeline region
-// (layout.hpp). The supervisor creates; every child opens. [init-only] unless tagged otherwise.
+// configured architecture, the names of the shm regions, a typed view of the pipeline region
+// (shared/pipeline_layout.hpp) and the camera dispatchers built from the process table. The
+// supervisor creates; every child opens. [init-only] unless tagged otherwise.
 #pragma once
 
+#include <memory>
 #include <string>
 #include <vector>
 
 #include "linux_side/pipeline/config.hpp"
-#include "linux_side/pipeline/layout.hpp"
+#include "rt/dispatch/dispatcher.hpp"
+#include "shared/activation.hpp"
 #include "shared/error.hpp"
+#include "shared/pipeline_layout.hpp"
 #include "shared/shm_region.hpp"
 #include "shared/spsc_ring.hpp"
 
@@ -26,8 +30,8 @@ struct RuntimeProcess {
   std::vector<int> members;         // config process indices it runs (modular: itself)
 };
 
-/// [init-only] The runtime table for cfg.architecture. Monolithic: "Frontvision" / "Omnivision"
-/// (camera name capitalised + "vision"), each running all of its camera's trackers in table order.
+/// The runtime table for cfg.architecture. Monolithic: "Frontvision" / "Omnivision" (camera name
+/// capitalised + "vision"), each running all of its camera's trackers in table order.
 std::vector<RuntimeProcess> runtime_table(const RobotConfig& cfg);
 
 struct ShmNames {
@@ -42,34 +46,48 @@ ShmNames shm_names(const RobotConfig& cfg);
 /// a restarted process whose dead predecessor is not reclaimed yet.
 std::uint32_t pool_readers(const RobotConfig& cfg, int camera);
 
+/// A process's period and offset in frames of its camera (the config validator guarantees whole
+/// frames; the dispatcher and the trackers count in frames).
+struct FramePeriod {
+  std::uint32_t period = 1, phase = 0;
+};
+FramePeriod frames_of(const RobotConfig& cfg, const ProcessConfig& p);
+
 class PipelineShm {
  public:
-  /// [init-only] Supervisor: create and fill the static part.
+  /// Supervisor: create and fill the static part.
   static Result<PipelineShm> create(const RobotConfig& cfg, const std::vector<RuntimeProcess>& table);
-  /// [init-only] Children: open the running instance's region.
+  /// Children: open the running instance's region; every offset in it is checked.
   static Result<PipelineShm> open(const RobotConfig& cfg);
 
   PipelineHeader& header() const noexcept { return *hdr_; }
   CameraBlock& camera(std::size_t i) const noexcept { return hdr_->cameras[i]; }
   ProcessBlock& process(std::size_t i) const noexcept { return hdr_->processes[i]; }
   std::size_t process_count() const noexcept { return hdr_->process_count; }
-  /// [init-only] A handle on process i's rings (each handle used by one side only).
-  SpscRing<ActivationRecord> activation_ring(std::size_t i) const noexcept;
-  SpscRing<report::TraceRecord> trace_ring(std::size_t i) const noexcept;
+  /// A handle on process i's release ring (each handle used by one side only; soft processes).
+  SpscRing<Release> release_ring(std::size_t i) const noexcept;
+  /// Process i's activation log: to read its stats or collect its trace (attach), or to record
+  /// into it as its one writer (take_over: a restarted process continues its predecessor's counts).
+  ActivationLog log(std::size_t i) const noexcept;
+  ActivationLog take_over_log(std::size_t i) const noexcept;
   const shm::Region& region() const noexcept { return region_; }
 
  private:
   explicit PipelineShm(shm::Region r) noexcept;
+  Result<void> check() const;
   shm::Region region_;
   PipelineHeader* hdr_ = nullptr;
 };
 
-/// [rt-safe] Copy a name into a fixed char field, NUL-terminated.
-template <std::size_t N>
-void copy_name(char (&dst)[N], const std::string& s) noexcept {
-  std::size_t i = 0;
-  for (; i + 1 < N && i < s.size(); ++i) dst[i] = s[i];
-  for (; i < N; ++i) dst[i] = '\0';
-}
+/// The dispatcher of one camera: its soft processes as targets. Owns the ring handles it
+/// pushes into; hand it to the camera's hard-task module.
+struct CameraDispatch {
+  dispatch::Dispatcher dispatcher;
+  std::vector<std::unique_ptr<SpscRing<Release>>> rings;  // stable addresses for the targets
+  std::vector<std::size_t> processes;                     // runtime process index per target
+};
+/// Build camera `camera`'s dispatcher from the table (modular architecture).
+Result<std::unique_ptr<CameraDispatch>> make_camera_dispatch(const RobotConfig& cfg, const std::vector<RuntimeProcess>& table,
+                                                              const PipelineShm& shm, int camera);
 
 }  // namespace reflex::pipeline

@@ -1,11 +1,10 @@
-// The supervisor of reflex-vision: validates nothing itself (the config is already loaded),
-// refuses to start over a running instance, creates the shared memory (pipeline control region,
-// one frame pool per camera, the RTDB), starts every process of the architecture as a child
-// (fork + exec of this binary with --role), releases the cameras on a common start time,
-// collects the trace rings, writes the vision-health RTDB item, prints a live status line,
-// restarts soft processes that die (reclaiming their frame attachments), stops everything on
-// SIGINT/SIGTERM, --duration or the frame budget, prints the per-process table and removes its
-// shm. [non-rt] throughout: it is the one process that may allocate and log freely.
+// The supervisor of reflex-vision: refuses to start over a running instance, creates the shared
+// memory (pipeline control region, one frame pool per camera, the RTDB), forks every process of
+// the architecture (children.hpp), releases the cameras on a common start time, collects the
+// activation records (collector.hpp), writes VISION_HEALTH and the live status line (health.hpp),
+// restarts soft processes that die, stops everything on SIGINT/SIGTERM/SIGHUP, --duration or
+// the frame budget, prints the per-process table and removes its shm. [non-rt] throughout: it is
+// the one process that may allocate and log freely.
 #pragma once
 
 #include <nlohmann/json.hpp>
@@ -14,7 +13,7 @@
 #include <vector>
 
 #include "linux_side/pipeline/config.hpp"
-#include "linux_side/pipeline/roles.hpp"
+#include "linux_side/pipeline/role.hpp"
 #include "linux_side/report/trace.hpp"
 #include "shared/error.hpp"
 
@@ -25,10 +24,8 @@ using RoleMain = int (*)(const std::string& role, const RoleArgs& args);
 
 struct RunOptions {
   RobotConfig cfg;
-  std::string self_exe;                 // this binary (children are exec'd from it)
-  std::vector<std::string> child_args;  // how a child re-loads the same config (--config ..., overrides)
-  RoleMain run_role = nullptr;          // set: children are forked and run the role directly, with the
-                                        // supervisor's config and assets (no exec); null: fork+exec self_exe
+  std::string self_exe;                 // this binary (reflex-bridge is exec'd from beside it)
+  RoleMain run_role = nullptr;          // a forked child runs its role with the supervisor's config and assets
   Duration duration{};                  // 0: until SIGINT/SIGTERM (or the frame budget)
   std::uint64_t frame_budget = 0;       // capture stops after this many frames per camera (0: none)
   std::string record_dir;               // capture processes also write raw recordings here

@@ -47,7 +47,7 @@ Report analyse(const Trace& t) {
   Report rep;
   rep.architecture = t.architecture;
   rep.note = t.note;
-  std::vector<std::vector<const TraceRecord*>> per(t.processes.size());
+  std::vector<std::vector<const ActivationRecord*>> per(t.processes.size());
   TimePoint first = TimePoint::max(), last = TimePoint::min();
   for (const auto& r : t.records) {
     if (r.process >= per.size()) continue;
@@ -82,8 +82,9 @@ Report analyse(const Trace& t) {
       }
       p.skipped_frames += r.frames_skipped;
       p.skipped_activations += r.skipped_activations;
-      if (response > tp.period) ++p.deadline_misses;
-      p.found += r.found != 0;
+      // The record's own deadline where it has one (version-2 traces), else the implicit one.
+      if (r.deadline != TimePoint{} ? (r.flags & kActDeadlineMiss) != 0 : response > tp.period) ++p.deadline_misses;
+      p.found += r.payload.found != 0;
     }
     p.response = summarise(resp);
     p.execution = summarise(exec);
@@ -167,8 +168,9 @@ nlohmann::json perfetto_json(const Trace& t) {
                             {"release_to_start_us", std::chrono::duration<double, std::micro>(r.start - r.release).count()},
                             {"frames_skipped", r.frames_skipped},
                             {"skipped_activations", r.skipped_activations},
-                            {"pixels", r.pixels},
-                            {"found", r.found != 0},
+                            {"pixels", r.payload.pixels},
+                            {"found", r.payload.found != 0},
+                            {"frame_capture_to_release_us", r.frame_capture == TimePoint{} ? 0.0 : std::chrono::duration<double, std::micro>(r.release - r.frame_capture).count()},
                             {"flags", r.flags}}}});
     ev.push_back({{"ph", "i"}, {"s", "t"}, {"name", "release"}, {"pid", pid}, {"tid", tid}, {"ts", us(r.release)}});
   }

@@ -22,17 +22,57 @@ std::string trace_header(const Trace& t) {
   for (const auto& p : t.processes)
     o << "process " << p.name << " " << p.camera << " " << p.tracker << " " << p.period.count() << " "
       << p.offset.count() << " " << p.priority << " " << (p.hard ? "hard" : "soft") << "\n";
-  o << "# a process release_ns start_ns end_ns capture_ns frame_seq frames_skipped skipped_activations pixels flags found\n";
+  o << "# a process release_ns start_ns end_ns deadline_ns capture_ns arrival_ns frame_seq frames_skipped "
+       "skipped_activations pixels flags found kind\n";
   return o.str();
 }
 
-std::string trace_line(const TraceRecord& r) {
-  char buf[256];
-  std::snprintf(buf, sizeof buf, "a %u %lld %lld %lld %lld %" PRIu64 " %u %u %u %u %u\n", unsigned{r.process},
-                ns(r.release), ns(r.start), ns(r.end), ns(r.capture), r.frame_seq, r.frames_skipped,
-                r.skipped_activations, r.pixels, unsigned{r.flags}, unsigned{r.found});
+std::string trace_line(const ActivationRecord& r) {
+  char buf[320];
+  std::snprintf(buf, sizeof buf, "a %u %lld %lld %lld %lld %lld %lld %" PRIu64 " %u %u %u %u %u %u\n", unsigned{r.process},
+                ns(r.release), ns(r.start), ns(r.end), ns(r.deadline), ns(r.frame_capture), ns(r.frame_arrival), r.frame_seq,
+                r.frames_skipped, r.skipped_activations, r.payload.pixels, unsigned{r.flags}, unsigned{r.payload.found},
+                unsigned{r.kind});
   return buf;
 }
+
+namespace {
+
+/// One activation line of a version-`version` file.
+Result<ActivationRecord> parse_activation(std::istringstream& ls, int version) {
+  ActivationRecord r;
+  unsigned proc = 0, skipped = 0, sk_act = 0, pixels = 0, flags = 0, found = 0, kind = 0;
+  long long rel = 0, st = 0, en = 0, dl = 0, cap = 0, arr = 0;
+  std::uint64_t seq = 0;
+  if (version == 1) {
+    if (!(ls >> proc >> rel >> st >> en >> cap >> seq >> skipped >> sk_act >> pixels >> flags >> found))
+      return fail(Errc::parse, "activation line needs 11 fields: process release start end capture frame_seq "
+                               "frames_skipped skipped_activations pixels flags found");
+    arr = cap;  // version 1 had one stamp: the frame's arrival in the pool
+  } else if (!(ls >> proc >> rel >> st >> en >> dl >> cap >> arr >> seq >> skipped >> sk_act >> pixels >> flags >> found >> kind)) {
+    return fail(Errc::parse, "activation line needs 14 fields: process release start end deadline capture arrival "
+                             "frame_seq frames_skipped skipped_activations pixels flags found kind");
+  }
+  if (en < st) return fail(Errc::parse, "end before start");
+  r.process = static_cast<std::uint16_t>(proc);
+  r.release = tp(rel);
+  r.start = tp(st);
+  r.end = tp(en);
+  r.deadline = tp(dl);
+  r.frame_capture = tp(cap);
+  r.frame_arrival = tp(arr);
+  r.frame_seq = seq;
+  r.frames_skipped = skipped;
+  r.skipped_activations = sk_act;
+  r.payload.pixels = pixels;
+  r.flags = static_cast<std::uint16_t>(flags);
+  r.payload.found = static_cast<std::uint8_t>(found);
+  r.kind = static_cast<std::uint8_t>(kind);
+  if (proc > 0xffff) return fail(Errc::parse, "process index out of range");
+  return r;
+}
+
+}  // namespace
 
 Result<void> write_trace(const Trace& t, const std::string& path) {
   std::FILE* f = std::fopen(path.c_str(), "w");
@@ -53,6 +93,7 @@ Result<Trace> parse_trace(const std::string& text, const std::string& file) {
   std::string line;
   int n = 0;
   bool magic = false;
+  int version = 0;
   const auto bad = [&](const std::string& what) {
     return fail(Errc::parse, file + ":" + std::to_string(n) + ": " + what);
   };
@@ -60,39 +101,23 @@ Result<Trace> parse_trace(const std::string& text, const std::string& file) {
     ++n;
     if (line.empty()) continue;
     if (line.rfind("# reflex-trace ", 0) == 0) {
-      if (std::stoi(line.substr(15)) != kTraceFormatVersion)
-        return bad("trace format version " + line.substr(15) + ", this reflex-report reads " +
-                   std::to_string(kTraceFormatVersion));
+      const std::string v = line.substr(15);
+      version = v == "1" ? 1 : v == "2" ? 2 : 0;
+      if (version == 0)
+        return bad("trace format version " + v + ", this reflex-report reads 1 and " + std::to_string(kTraceFormatVersion));
       magic = true;
       continue;
     }
     if (line[0] == '#') continue;
-    if (!magic) return bad("not a reflex trace (the first line must be '# reflex-trace 1')");
+    if (!magic) return bad("not a reflex trace (the first line must be '# reflex-trace " + std::to_string(kTraceFormatVersion) + "')");
     std::istringstream ls(line);
     std::string kind;
     ls >> kind;
     if (kind == "a") {
-      TraceRecord r;
-      unsigned proc = 0, skipped = 0, sk_act = 0, pixels = 0, flags = 0, found = 0;
-      long long rel = 0, st = 0, en = 0, cap = 0;
-      std::uint64_t seq = 0;
-      if (!(ls >> proc >> rel >> st >> en >> cap >> seq >> skipped >> sk_act >> pixels >> flags >> found))
-        return bad("activation line needs 11 fields: process release start end capture frame_seq frames_skipped "
-                   "skipped_activations pixels flags found");
-      if (proc >= t.processes.size()) return bad("activation of undeclared process " + std::to_string(proc));
-      if (en < st) return bad("end before start");
-      r.process = static_cast<std::uint16_t>(proc);
-      r.release = tp(rel);
-      r.start = tp(st);
-      r.end = tp(en);
-      r.capture = tp(cap);
-      r.frame_seq = seq;
-      r.frames_skipped = skipped;
-      r.skipped_activations = sk_act;
-      r.pixels = pixels;
-      r.flags = static_cast<std::uint8_t>(flags);
-      r.found = static_cast<std::uint8_t>(found);
-      t.records.push_back(r);
+      auto r = parse_activation(ls, version);
+      if (!r) return bad(r.error().message);
+      if (r->process >= t.processes.size()) return bad("activation of undeclared process " + std::to_string(r->process));
+      t.records.push_back(*r);
     } else if (kind == "architecture") {
       ls >> t.architecture;
     } else if (kind == "note") {

@@ -11,9 +11,24 @@
 namespace reflex::vision {
 
 namespace {
-constexpr std::array<std::string_view, 10> kKinds = {"ball_front", "ball_omni",   "blue_goal",  "yellow_goal",
-                                                     "blue_post",  "yellow_post", "lines_omni", "kgoal_omni",
-                                                     "obstacles_front", "obstacles_omni"};
+using O = TrackerOutput;
+constexpr std::array<TrackerDescriptor, 10> kTrackers = {{
+    {"ball_front", O::ball, "BALL_FR", false},
+    {"ball_omni", O::ball, "BALL_OM", false},
+    {"blue_goal", O::goal, "GOAL_BLUE", false},
+    {"yellow_goal", O::goal, "GOAL_YELLOW", false},
+    {"blue_post", O::goal, "POST_BLUE", false},
+    {"yellow_post", O::goal, "POST_YELLOW", false},
+    {"lines_omni", O::lines, "FIELD_LINES", false},
+    {"kgoal_omni", O::lines, "GOAL_LINES", false},
+    {"obstacles_front", O::obstacles, "OBSTACLES_FR", true},
+    {"obstacles_omni", O::obstacles, "OBSTACLES_OM", true},
+}};
+constexpr auto kKinds = [] {
+  std::array<std::string_view, kTrackers.size()> k{};
+  for (std::size_t i = 0; i < k.size(); ++i) k[i] = kTrackers[i].kind;
+  return k;
+}();
 template <class T>
 Result<std::unique_ptr<Tracker>> up(Result<std::unique_ptr<T>> r) {
   if (!r) return Unexpected<Error>{r.error()};
@@ -21,7 +36,14 @@ Result<std::unique_ptr<Tracker>> up(Result<std::unique_ptr<T>> r) {
 }
 }  // namespace
 
+std::span<const TrackerDescriptor> tracker_descriptors() noexcept { return kTrackers; }
 std::span<const std::string_view> tracker_kinds() noexcept { return kKinds; }
+
+const TrackerDescriptor* find_tracker(std::string_view kind) noexcept {
+  for (const auto& d : kTrackers)
+    if (d.kind == kind) return &d;
+  return nullptr;
+}
 
 Result<std::unique_ptr<Tracker>> make_tracker(std::string_view kind, const TrackerSetup& s) {
   if (!s.table) return fail(Errc::invalid_argument, "make_tracker(" + std::string(kind) + "): no colour table given");

@@ -1,8 +1,10 @@
-// Registry of tracker kinds by name, so the pipeline instantiates trackers from the process table:
-// ball_front, ball_omni, blue_goal, yellow_goal, blue_post, yellow_post, lines_omni, kgoal_omni,
-// obstacles_front, obstacles_omni. Creation is [init-only]; the trackers' track() is [rt-safe].
+// The one table of tracker kinds: for each kind the process table may name (ball_front, ...,
+// obstacles_omni) what it produces, the RTDB item it writes and whether its run time is bounded
+// (only those may be hard tasks) — every part of reflex asks here instead of matching names.
+// Creation is [init-only]; the trackers' track() is [rt-safe].
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -19,6 +21,20 @@ struct TrackerSetup {
   const ImageToGround* geometry = nullptr;   // borrowed, optional (no ground positions without it)
 };
 
+/// What a tracker kind produces (and so the type of its RTDB item).
+enum class TrackerOutput : std::uint8_t { ball, goal, lines, obstacles };
+
+struct TrackerDescriptor {
+  std::string_view kind;   // the process table's `tracker:`
+  TrackerOutput output;
+  std::string_view item;   // the RTDB item it writes (config/rtdb.conf)
+  bool bounded;            // constant-cost scan: may be a hard task (the others search, unbounded)
+};
+
+/// Every registered kind, in a fixed order.
+std::span<const TrackerDescriptor> tracker_descriptors() noexcept;
+/// The descriptor of `kind`, nullptr if unknown.
+const TrackerDescriptor* find_tracker(std::string_view kind) noexcept;
 /// Every registered kind name.
 std::span<const std::string_view> tracker_kinds() noexcept;
 /// [init-only] A tracker of the named kind; the error lists the known kinds.

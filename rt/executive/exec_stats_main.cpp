@@ -39,10 +39,11 @@ int main(int argc, char** argv) {
   }
   for (;;) {
     std::vector<std::string> names;
-    std::vector<TaskStats> st;
+    std::vector<ActivationStats> st;
     for (std::size_t i = 0; i < rd->task_count(); ++i) {
-      names.push_back(rd->info(i).name);
-      st.push_back(rd->read(i));
+      names.push_back(rd->info(i).name + (rd->info(i).hosted ? " (hosted)" : ""));
+      st.emplace_back();
+      (void)rd->read(i, st.back());
     }
     if (json) {
       nlohmann::json j;
@@ -58,18 +59,19 @@ int main(int argc, char** argv) {
                          {"release", in.event ? "event" : "periodic"},
                          {"period_ns", in.period.count()}, {"best_effort", in.best_effort},
                          {"activations", st[i].activations}, {"overruns", st[i].overruns},
-                         {"misses", st[i].misses},    {"watchdog", st[i].watchdog},
-                         {"trace_dropped", st[i].trace_dropped}, {"last_user_value", st[i].last_user_value},
+                         {"misses", st[i].deadline_misses}, {"watchdog", st[i].watchdog},
+                         {"hosted", in.hosted},
+                         {"trace_dropped", st[i].trace_dropped}, {"last_frame", st[i].last_frame},
                          {"response", stats_json(st[i].response)}, {"latency", stats_json(st[i].latency)},
-                         {"inter_activation", stats_json(st[i].inter_activation)}};
+                         {"inter_activation", stats_json(st[i].interval)}};
         if (trace) {
           t["trace"] = nlohmann::json::array();
-          TraceRecord r;
+          ActivationRecord r;
           for (std::size_t k = 0; k < trace && rd->try_pop_trace(i, r); ++k)
             t["trace"].push_back({{"index", r.index}, {"kind", r.kind}, {"flags", r.flags},
                                   {"release_ns", r.release.time_since_epoch().count()},
                                   {"start_ns", r.start.time_since_epoch().count()},
-                                  {"end_ns", r.end.time_since_epoch().count()}, {"user_value", r.user_value}});
+                                  {"end_ns", r.end.time_since_epoch().count()}, {"frame_seq", r.frame_seq}});
         }
         j["tasks"].push_back(t);
       }
@@ -79,12 +81,12 @@ int main(int argc, char** argv) {
                   rd->best_effort() ? " [BEST-EFFORT: not every task got SCHED_FIFO/mlockall/its CPU]" : "");
       std::fputs(format_stats_table(names, st).c_str(), stdout);
       for (std::size_t i = 0; i < names.size() && trace; ++i) {
-        TraceRecord r;
+        ActivationRecord r;
         for (std::size_t k = 0; k < trace && rd->try_pop_trace(i, r); ++k)
-          std::printf("  %-14s #%llu release=%.6fs start+%.1fus end+%.1fus user=%llu flags=%u\n", names[i].c_str(),
+          std::printf("  %-14s #%llu release=%.6fs start+%.1fus end+%.1fus frame=%llu flags=%u\n", names[i].c_str(),
                       static_cast<unsigned long long>(r.index), static_cast<double>(r.release.time_since_epoch().count()) / 1e9,
                       to_us(r.start - r.release), to_us(r.end - r.release),
-                      static_cast<unsigned long long>(r.user_value), r.flags);
+                      static_cast<unsigned long long>(r.frame_seq), r.flags);
       }
       std::fflush(stdout);
     }

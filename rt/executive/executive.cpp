@@ -14,17 +14,12 @@
 #include <sstream>
 #include <thread>
 
+#include "shared/layout.hpp"
 #include "shared/shm_region.hpp"
 
 namespace reflex::exec {
 
 namespace {
-
-template <std::size_t N>
-void copy_name(char (&dst)[N], const std::string& s) {
-  std::memset(dst, 0, N);
-  std::memcpy(dst, s.data(), std::min(s.size(), N - 1));
-}
 
 std::string join(const std::vector<std::string>& v) {
   std::string s;
@@ -42,12 +37,10 @@ struct Task {
   TaskContext ctx;
   bool inited = false;
   std::uint16_t slot = 0;
-  std::optional<SpscRing<TraceRecord>> producer;  // used by the task thread only
-  std::optional<SpscRing<TraceRecord>> consumer;  // used by try_pop_trace only
-  std::optional<LatestCell<TaskStats>> cell;
-  TimePoint last_start{};
+  std::optional<ActivationLog> log;                // written by the task thread only
+  std::optional<ActivationLog> reader;             // stats readers and try_pop_trace
+  std::uint16_t process = 0;                       // ActivationRecord::process
   std::uint64_t event_base = 0;                    // event counter when the thread became ready
-  TaskStats stats;                                 // thread-local working copy, published to cell
   std::thread thread;
   std::optional<Error> thread_error;               // set by the thread before it counts down `ready`
   bool best_effort = false;
@@ -69,7 +62,7 @@ struct Executive::Impl {
   void thread_main(Task& t);
   void run_periodic(Task& t);
   void run_event(Task& t);
-  void finish(Task& t, const Activation& a, TimePoint end, bool overrun, std::uint64_t missed) noexcept;
+  void activate(Task& t, const Activation& a, bool overrun) noexcept;
 };
 
 Executive::Executive(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
@@ -90,6 +83,8 @@ Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const 
     return fail(Errc::invalid_argument, src + ": executive.rt_cpu: CPU " + std::to_string(cfg.rt_cpu) +
                                             " does not exist (" + std::to_string(ncpu) + " online)");
 
+  // The one clock every record is stamped with: calibrated now, not lazily in a task thread.
+  Clock::init();
   // Process-wide hygiene first: mlockall(MCL_FUTURE) then covers everything allocated below.
   rt::HygieneOptions ho;
   ho.setup.priority = 0;  // each task thread sets its own priority
@@ -135,8 +130,10 @@ Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const 
     impl->tasks.push_back(std::move(t));
   }
 
-  // The shm region: header, then per task a stats cell and a trace ring.
-  const std::size_t payload = exec_payload_bytes(cfg.tasks.size(), cap);
+  // The shm region: header, then per task its activation log (unless the host gave one).
+  std::size_t own_logs = 0;
+  for (const auto& tc : cfg.tasks) own_logs += !tc.log;
+  const std::size_t payload = align64(sizeof(ExecHeader)) + own_logs * ActivationLog::bytes_for(cap);
   (void)shm::Region::unlink(cfg.shm_name);
   auto region = shm::Region::create(cfg.shm_name, kExecKind, kExecLayoutVersion, payload);
   if (!region) return Unexpected<Error>{region.error()};
@@ -159,17 +156,19 @@ Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const 
     s.period = t->cfg.period;
     s.deadline = t->cfg.deadline;
     s.watchdog = t->cfg.watchdog;
-    s.stats_offset = off;
-    t->cell.emplace(LatestCell<TaskStats>::create(base + off));
-    t->cell->write(TaskStats{});
-    off += stats_cell_bytes();
-    s.trace_offset = off;
-    s.trace_bytes = trace_ring_bytes(cap);
-    auto ring = SpscRing<TraceRecord>::create(base + off, s.trace_bytes, cap);
-    if (!ring) return fail(Errc::invalid_argument, "trace ring layout: internal error");
-    t->producer.emplace(*ring);
-    t->consumer.emplace(*SpscRing<TraceRecord>::attach(base + off, s.trace_bytes));
-    off += s.trace_bytes;
+    t->process = static_cast<std::uint16_t>(t->cfg.record_process >= 0 ? t->cfg.record_process : t->slot);
+    if (t->cfg.log) {  // the host's log: it collects and reads it
+      t->log = t->cfg.log;
+      t->reader = t->cfg.log;
+      continue;
+    }
+    s.log_offset = off;
+    s.log_bytes = ActivationLog::bytes_for(cap);
+    auto log = ActivationLog::create(base + off, s.log_bytes, cap);
+    if (!log) return fail(Errc::invalid_argument, "activation log layout: internal error");
+    t->log.emplace(*log);
+    t->reader.emplace(*log);
+    off += s.log_bytes;
   }
 
   // Module init entries, as insmod ran them: may allocate, may fail.
@@ -180,6 +179,7 @@ Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const 
     t->ctx.period = t->cfg.period;
     t->ctx.priority = t->cfg.priority;
     t->ctx.params = &t->cfg.params;
+    t->ctx.host = t->cfg.host;
     t->ctx.scratch = std::span<std::byte>(t->scratch);
     if (t->mod->init) {
       const int rc = t->mod->init(t->ctx);
@@ -271,34 +271,24 @@ void Executive::Impl::thread_main(Task& t) {
   if (cfg.hooks.leave) cfg.hooks.leave(t.cfg.name.c_str());
 }
 
-void Executive::Impl::finish(Task& t, const Activation& a, TimePoint end, bool overrun, std::uint64_t missed) noexcept {
-  auto& s = t.stats;
-  const bool watchdog = a.kind == ActivationKind::watchdog;
-  const bool miss = watchdog || (t.cfg.deadline > Duration::zero() && end - a.release > t.cfg.deadline);
-  if (s.activations > 0) s.inter_activation.add(a.start - t.last_start);
-  t.last_start = a.start;
-  ++s.activations;
-  if (overrun) ++s.overruns;
-  if (miss) ++s.misses;
-  if (watchdog) ++s.watchdog;
-  s.response.add(end - a.release);
-  s.latency.add(a.start - a.release);
-  s.last_user_value = t.ctx.user_value;
-  s.last_end = end;
-  TraceRecord r{};
+void Executive::Impl::activate(Task& t, const Activation& a, bool overrun) noexcept {
+  ActivationRecord r{};
   r.release = a.release;
   r.start = a.start;
-  r.end = end;
   r.index = a.index;
-  r.user_value = t.ctx.user_value;
-  r.event_seq = a.event_seq;
-  r.missed = static_cast<std::uint32_t>(std::min<std::uint64_t>(missed, UINT32_MAX));
   r.kind = static_cast<std::uint8_t>(a.kind);
-  r.flags = static_cast<std::uint8_t>((overrun ? kTraceOverrun : 0) | (miss ? kTraceDeadlineMiss : 0) |
-                                      (watchdog ? kTraceWatchdog : 0));
-  r.task = t.slot;
-  if (!t.producer->try_push(r)) ++s.trace_dropped;
-  t.cell->write(s);
+  r.event_seq = a.event_seq;
+  r.skipped_activations = static_cast<std::uint32_t>(std::min<std::uint64_t>(a.missed, UINT32_MAX));
+  r.process = t.process;
+  if (overrun) r.flags = static_cast<std::uint16_t>(r.flags | kActOverrun);
+  if (a.kind == ActivationKind::watchdog) r.flags = static_cast<std::uint16_t>(r.flags | kActWatchdog);
+  t.ctx.record = &r;
+  t.mod->body(t.ctx, a);
+  t.ctx.record = nullptr;
+  r.end = Clock::now();
+  // The deadline counts from the release as the body left it (it may move it to the frame's arrival).
+  if (t.cfg.deadline > Duration::zero()) r.deadline = r.release + t.cfg.deadline;
+  t.log->record(r);
 }
 
 void Executive::Impl::run_periodic(Task& t) {
@@ -311,11 +301,9 @@ void Executive::Impl::run_periodic(Task& t) {
     a.index = index++;
     a.kind = ActivationKind::periodic;
     a.release = w.release;
-    a.start = monotonic_now();
+    a.start = Clock::now();
     a.missed = w.missed;
-    t.ctx.user_value = 0;
-    t.mod->body(t.ctx, a);
-    finish(t, a, monotonic_now(), w.late(), w.missed);
+    activate(t, a, w.late());
   }
 }
 
@@ -354,11 +342,9 @@ void Executive::Impl::run_event(Task& t) {
       continue;  // stop poll
     }
     a.index = index++;
-    a.start = monotonic_now();
+    a.start = Clock::now();
     a.missed = coalesced;
-    t.ctx.user_value = 0;
-    t.mod->body(t.ctx, a);
-    finish(t, a, monotonic_now(), coalesced != 0, coalesced);
+    activate(t, a, coalesced != 0);
   }
 }
 
@@ -366,12 +352,16 @@ const rt::HygieneReport& Executive::hygiene() const noexcept { return impl_->hyg
 bool Executive::best_effort() const noexcept { return impl_->header()->best_effort != 0; }
 std::size_t Executive::task_count() const noexcept { return impl_->tasks.size(); }
 const TaskConfig& Executive::task_config(std::size_t i) const noexcept { return impl_->tasks[i]->cfg; }
-TaskStats Executive::stats(std::size_t i) const noexcept { return impl_->tasks[i]->cell->read(); }
-bool Executive::try_pop_trace(std::size_t i, TraceRecord& out) noexcept { return impl_->tasks[i]->consumer->try_pop(out); }
+ActivationStats Executive::stats(std::size_t i) const noexcept {
+  ActivationStats s{};
+  (void)impl_->tasks[i]->reader->read_stats(s);
+  return s;
+}
+bool Executive::try_pop_trace(std::size_t i, ActivationRecord& out) noexcept { return impl_->tasks[i]->reader->try_pop(out); }
 TimePoint Executive::origin() const noexcept { return impl_->origin; }
 const std::string& Executive::shm_name() const noexcept { return impl_->cfg.shm_name; }
 
-std::string format_stats_table(const std::vector<std::string>& names, const std::vector<TaskStats>& stats) {
+std::string format_stats_table(const std::vector<std::string>& names, const std::vector<ActivationStats>& stats) {
   std::ostringstream o;
   char buf[256];
   std::snprintf(buf, sizeof buf, "%-16s %8s %8s %8s %8s %10s %10s %10s %10s %10s\n", "task", "act", "overrun", "miss",
@@ -381,9 +371,9 @@ std::string format_stats_table(const std::vector<std::string>& names, const std:
     const auto& s = stats[i];
     std::snprintf(buf, sizeof buf, "%-16s %8llu %8llu %8llu %8llu %8.3fms %8.3fms %8.3fms %8.3fms %8.3fms\n",
                   names[i].c_str(), static_cast<unsigned long long>(s.activations),
-                  static_cast<unsigned long long>(s.overruns), static_cast<unsigned long long>(s.misses),
+                  static_cast<unsigned long long>(s.overruns), static_cast<unsigned long long>(s.deadline_misses),
                   static_cast<unsigned long long>(s.watchdog), s.response.mean_ns() / 1e6, s.response.max_ns() / 1e6,
-                  s.latency.mean_ns() / 1e6, s.latency.max_ns() / 1e6, s.inter_activation.mean_ns() / 1e6);
+                  s.latency.mean_ns() / 1e6, s.latency.max_ns() / 1e6, s.interval.mean_ns() / 1e6);
     o << buf;
   }
   return o.str();

@@ -1,14 +1,17 @@
 // The RT executive: one process hosting hard tasks (modules, see module.hpp), each in its own
-// SCHED_FIFO thread pinned to the RT CPU, released by a PeriodicTimer or by an EventSource with a
-// watchdog. Guarantees: after start() the activation path (wait, body, stamps, stats, trace) makes
-// no heap allocation, takes no lock and logs nothing; every activation is traced and counted; the
-// stats and traces are readable from other processes while it runs (exec_layout.hpp, stats_reader.hpp).
+// SCHED_FIFO thread pinned to its CPU, released by a PeriodicTimer or by an EventSource with a
+// watchdog. The executive owns each activation: it stamps release, start and end, sets the
+// deadline, lets the body add the frame and the vision payload, and records the one
+// ActivationRecord (shared/activation.hpp) into the task's log. Guarantees: after start() the
+// activation path (wait, body, stamps, stats, trace) makes no heap allocation, takes no lock and
+// logs nothing; the stats and traces are readable from other processes while it runs.
 #pragma once
 
 #include <atomic>
 #include <cstddef>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -37,6 +40,9 @@ struct TaskConfig {
   rt::OverrunPolicy overrun = rt::OverrunPolicy::catch_up;
   std::size_t scratch_bytes = 0;    // preallocated, zeroed, TaskContext::scratch
   std::map<std::string, std::string> params;
+  void* host = nullptr;             // handed to the module as TaskContext::host (the host's state for this task)
+  std::optional<ActivationLog> log; // record into this log (the host's, e.g. in its own shm); none: the executive's region
+  int record_process = -1;          // ActivationRecord::process of this task's records; -1: its index
 };
 
 /// Called in every task thread after its RT set-up and before its first activation (enter), and
@@ -80,11 +86,12 @@ class Executive {
   bool best_effort() const noexcept;
   std::size_t task_count() const noexcept;
   const TaskConfig& task_config(std::size_t i) const noexcept;
-  /// [rt-safe] Latest published stats of task i.
-  TaskStats stats(std::size_t i) const noexcept;
+  /// [rt-safe] Latest published stats of task i (its thread lives in this process, so a
+  /// consistent copy is always had within the log's bounded retries; zeros if not).
+  ActivationStats stats(std::size_t i) const noexcept;
   /// [non-rt] Consumer side of task i's trace ring — at most ONE consumer per ring, in this or
   /// another process (then do not call this here).
-  bool try_pop_trace(std::size_t i, TraceRecord& out) noexcept;
+  bool try_pop_trace(std::size_t i, ActivationRecord& out) noexcept;
   TimePoint origin() const noexcept;
   const std::string& shm_name() const noexcept;
 
@@ -103,6 +110,6 @@ Result<ExecutiveConfig> load_config(const std::string& path);
 Result<ExecutiveConfig> parse_config(const std::string& yaml_text, const std::string& source);
 
 /// [non-rt] Text table of an executive's stats, for people.
-std::string format_stats_table(const std::vector<std::string>& names, const std::vector<TaskStats>& stats);
+std::string format_stats_table(const std::vector<std::string>& names, const std::vector<ActivationStats>& stats);
 
 }  // namespace reflex::exec

@@ -62,7 +62,7 @@ int main(int argc, char** argv) {
     std::this_thread::sleep_for(std::chrono::milliseconds(100));
   (*ex)->stop();
   std::vector<std::string> names;
-  std::vector<TaskStats> st;
+  std::vector<ActivationStats> st;
   for (std::size_t i = 0; i < (*ex)->task_count(); ++i) {
     names.push_back((*ex)->task_config(i).name);
     st.push_back((*ex)->stats(i));
@@ -71,7 +71,7 @@ int main(int argc, char** argv) {
     nlohmann::json j{{"rt", (*ex)->hygiene().to_json()}, {"best_effort", (*ex)->best_effort()}, {"tasks", nlohmann::json::array()}};
     for (std::size_t i = 0; i < names.size(); ++i)
       j["tasks"].push_back({{"name", names[i]}, {"activations", st[i].activations}, {"overruns", st[i].overruns},
-                            {"misses", st[i].misses}, {"response_mean_ns", st[i].response.mean_ns()},
+                            {"misses", st[i].deadline_misses}, {"response_mean_ns", st[i].response.mean_ns()},
                             {"response_max_ns", st[i].response.max_ns()}});
     std::cout << j.dump(2) << std::endl;
   } else {

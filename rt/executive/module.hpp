@@ -12,11 +12,12 @@
 #include <string_view>
 #include <vector>
 
+#include "shared/activation.hpp"
 #include "shared/clock.hpp"
 
 namespace reflex::exec {
 
-enum class ActivationKind : std::uint8_t { periodic = 0, event = 1, watchdog = 2 };
+using reflex::ActivationKind;
 
 /// One activation as the body sees it.
 struct Activation {
@@ -37,8 +38,14 @@ struct TaskContext {
   int priority = 0;
   const std::map<std::string, std::string>* params = nullptr;  // config "params:", read at init
   std::span<std::byte> scratch;                // config scratch_bytes, zeroed, locked
+  void* host = nullptr;                        // what the host program handed this task (TaskConfig::host)
   void* state = nullptr;                       // set by init, freed by cleanup
-  std::uint64_t user_value = 0;                // set by the body: recorded in the trace (frame used)
+  /// The record of the current activation (valid inside the body only). The executive has set
+  /// release, start, index, kind, event_seq and skipped_activations; the body may fill the
+  /// frame fields, frame_seq, frames_skipped, payload and flags (e.g. kActNoFrame), and move
+  /// `release` to when its event really happened (the frame's arrival in the pool): the
+  /// deadline is then counted from there. The executive stamps the end and records it.
+  ActivationRecord* record = nullptr;
 
   /// [init-only] A param or `fallback`.
   std::string param(const std::string& key, const std::string& fallback = "") const {

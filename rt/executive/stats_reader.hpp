@@ -17,6 +17,7 @@ struct TaskInfo {
   std::string name, module;
   int priority = 0, cpu = 0;
   bool event = false, best_effort = false;
+  bool hosted = false;  // recorded in its host program's log (e.g. reflex-vision's pipeline region), not here
   Duration period{}, deadline{}, watchdog{};
 };
 
@@ -26,22 +27,21 @@ class ExecStatsReader {
   static Result<ExecStatsReader> open(const std::string& shm_name);
   std::size_t task_count() const noexcept { return infos_.size(); }
   const TaskInfo& info(std::size_t i) const noexcept { return infos_[i]; }
-  /// [rt-safe] Latest stats of task i.
-  TaskStats read(std::size_t i) const noexcept { return cells_[i].read(); }
+  /// [rt-safe] Latest stats of task i (false: hosted elsewhere, or no consistent copy).
+  bool read(std::size_t i, ActivationStats& out) const noexcept { return logs_[i] && logs_[i]->read_stats(out); }
   bool best_effort() const noexcept { return header().best_effort != 0; }
   bool running() const noexcept { return header().running != 0; }
   bool creator_alive() const;
   int pid() const noexcept { return header().pid; }
   /// [non-rt] Trace consumer for task i (only one consumer per ring across all processes).
-  bool try_pop_trace(std::size_t i, TraceRecord& out) noexcept { return rings_[i].try_pop(out); }
+  bool try_pop_trace(std::size_t i, ActivationRecord& out) noexcept { return logs_[i] && logs_[i]->try_pop(out); }
 
  private:
   explicit ExecStatsReader(shm::Region r) : region_(std::move(r)) {}
   const ExecHeader& header() const noexcept { return *static_cast<const ExecHeader*>(region_.payload()); }
   shm::Region region_;
   std::vector<TaskInfo> infos_;
-  std::vector<LatestCell<TaskStats>> cells_;
-  std::vector<SpscRing<TraceRecord>> rings_;
+  std::vector<std::optional<ActivationLog>> logs_;
 };
 
 }  // namespace reflex::exec

@@ -17,10 +17,3 @@ target_compile_definitions(integration_vision_team_test PRIVATE REFLEX_SOURCE_DI
                            REFLEX_VISION_BIN="$<TARGET_FILE:reflex-vision>" REFLEX_MONITOR_BIN="$<TARGET_FILE:reflex-monitor>")
 add_dependencies(integration_vision_team_test reflex-vision reflex-bridge reflex-monitor)
 
-# The camera module's hard path makes no heap call after init (malloc/new hooked in this binary;
-# no-asan: ASan must own malloc itself). It hosts the RT executive role in-process.
-if(NOT REFLEX_SANITIZE)
-  reflex_test(NAME pipeline_exec_noalloc_test SOURCES pipeline_exec_noalloc_test.cpp
-              LIBS reflex_pipeline reflex_pipeline_exec_host LABELS "unit;no-asan" TIMEOUT 120)
-  target_compile_definitions(pipeline_exec_noalloc_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-endif()

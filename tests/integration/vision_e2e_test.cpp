@@ -8,7 +8,7 @@
 
 #include "linux_side/pipeline/config.hpp"
 #include "linux_side/pipeline/runtime.hpp"
-#include "linux_side/pipeline/work.hpp"
+#include "linux_side/pipeline/runtime.hpp"
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "linux_side/rtdb/include/rtdb.h"
 #include "linux_side/rtdb/rtdb_conf.hpp"

@@ -117,6 +117,13 @@ typedef struct ReflexObstacles {
 } ReflexObstacles;
 REFLEX_STATIC_ASSERT(sizeof(ReflexObstacles) == 24 + 4 * REFLEX_OBSTACLE_SECTORS, "ReflexObstacles layout");
 
+/* Task states (ReflexTaskHealth.state). */
+#define REFLEX_TASKSTATE_STARTING 0   /* not ready yet */
+#define REFLEX_TASKSTATE_RUNNING 1    /* activations flowing */
+#define REFLEX_TASKSTATE_RESTARTING 2 /* crashed; restarting after its back-off */
+#define REFLEX_TASKSTATE_DEAD 3       /* given up on (crashing faster than policy.max_restarts per window) */
+#define REFLEX_TASKSTATE_STALLED 4    /* frames arrive but it does not run (hung, stopped) */
+
 /* Timing health of one vision task (hard task or soft tracker). */
 typedef struct ReflexTaskHealth {
   char name[REFLEX_TASK_NAME_LEN];  /* NUL-terminated, e.g. "Ball_Fr" */
@@ -126,8 +133,14 @@ typedef struct ReflexTaskHealth {
   uint32_t deadline_misses;
   uint32_t max_interval_us;       /* longest time between two activations */
   uint32_t last_response_us;      /* release to end of the last activation */
+  uint32_t worst_response_us;     /* longest release to end so far */
+  uint32_t watchdog;              /* releases with no frame in time (hard tasks) */
+  uint8_t hard;                   /* 1: a hard task */
+  uint8_t state;                  /* REFLEX_TASKSTATE_* */
+  uint16_t restarts;              /* crashes it was restarted after */
+  uint32_t reserved;
 } ReflexTaskHealth;
-REFLEX_STATIC_ASSERT(sizeof(ReflexTaskHealth) == 40, "ReflexTaskHealth layout");
+REFLEX_STATIC_ASSERT(sizeof(ReflexTaskHealth) == 56, "ReflexTaskHealth layout");
 
 /* Camera states (ReflexCameraHealth.state). */
 #define REFLEX_CAMSTATE_OFF 0        /* no capture process runs it (not started, failed, exited) */
@@ -147,15 +160,28 @@ typedef struct ReflexCameraHealth {
 } ReflexCameraHealth;
 REFLEX_STATIC_ASSERT(sizeof(ReflexCameraHealth) == 56, "ReflexCameraHealth layout");
 
+/* Degraded states of the vision subsystem (ReflexVisionHealth.degraded): each bit set means
+ * something is wrong now and was said on the supervisor's stderr. */
+#define REFLEX_DEGRADED_HARD_MISS (1u << 0)     /* a hard task missed a deadline */
+#define REFLEX_DEGRADED_EXEC_STALLED (1u << 1)  /* the RT executive stopped running (hung, stopped) */
+#define REFLEX_DEGRADED_TRACKER_DEAD (1u << 2)  /* a soft tracker was given up on */
+#define REFLEX_DEGRADED_RTDB_WRITES (1u << 3)   /* RTDB writes of a task fail */
+#define REFLEX_DEGRADED_CAMERA (1u << 4)        /* a camera is lost or off */
+#define REFLEX_DEGRADED_TRACE (1u << 5)         /* activation records were dropped */
+
 /* VISION_HEALTH: one entry per vision task, then one per camera (appended after tasks[]). */
 typedef struct ReflexVisionHealth {
   uint64_t frame_seq;             /* newest frame any task used */
   uint32_t task_count;            /* valid entries of tasks[] */
-  uint32_t camera_count;          /* valid entries of cameras[] (was reserved, always 0 before) */
+  uint32_t camera_count;          /* valid entries of cameras[] */
+  uint32_t degraded;              /* REFLEX_DEGRADED_* bits */
+  uint32_t hard_misses;           /* hard-task deadline misses so far */
+  uint32_t exec_stalls;           /* times the RT executive was found stalled */
+  uint32_t reserved;
   ReflexTaskHealth tasks[REFLEX_MAX_VISION_TASKS];
   ReflexCameraHealth cameras[REFLEX_MAX_VISION_CAMERAS];
 } ReflexVisionHealth;
-REFLEX_STATIC_ASSERT(sizeof(ReflexVisionHealth) == 16 + 40 * REFLEX_MAX_VISION_TASKS + 56 * REFLEX_MAX_VISION_CAMERAS,
+REFLEX_STATIC_ASSERT(sizeof(ReflexVisionHealth) == 32 + 56 * REFLEX_MAX_VISION_TASKS + 56 * REFLEX_MAX_VISION_CAMERAS,
                      "ReflexVisionHealth layout");
 
 #ifdef __cplusplus

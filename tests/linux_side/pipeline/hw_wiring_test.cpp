@@ -13,15 +13,16 @@
 #include "linux_side/hw/gpio_fake.hpp"
 #include "linux_side/pipeline/capture_loop.hpp"
 #include "linux_side/pipeline/config.hpp"
-#include "linux_side/pipeline/hard_gpio.hpp"
 #include "linux_side/pipeline/sources.hpp"
-#include "linux_side/pipeline/work.hpp"
+#include "rt/tasks/hard_gpio.hpp"
+#include "rt/tasks/task_runner.hpp"
 #include "tests/support/alloc_counter.hpp"
 
 REFLEX_TEST_COUNT_ALLOCATIONS();  // the no-allocation proof below
 
 using namespace reflex;
 using namespace reflex::pipeline;
+using namespace reflex::tasks;
 using namespace std::chrono_literals;
 
 namespace {

@@ -21,14 +21,14 @@ using namespace std::chrono_literals;
 
 namespace {
 
-void noop_body(TaskContext& ctx, const Activation& a) { ctx.user_value = a.event_seq * 1000 + a.index; }
+void noop_body(TaskContext& ctx, const Activation& a) { ctx.record->frame_seq = a.event_seq * 1000 + a.index; }
 int counting_init(TaskContext& ctx) {
   ctx.state = ctx.scratch.data();
   return ctx.scratch.size() >= 8 ? 0 : 22;
 }
 void counting_body(TaskContext& ctx, const Activation&) {
   auto* n = static_cast<std::uint64_t*>(ctx.state);
-  ctx.user_value = ++*n;
+  ctx.record->frame_seq = ++*n;
 }
 std::atomic<int> g_cleanups{0};
 void counting_cleanup(TaskContext&) { ++g_cleanups; }
@@ -70,9 +70,9 @@ bool wait_activations(Executive& ex, std::size_t i, std::uint64_t n, std::chrono
   return true;
 }
 
-std::vector<TraceRecord> drain(Executive& ex, std::size_t i) {
-  std::vector<TraceRecord> v;
-  TraceRecord r;
+std::vector<ActivationRecord> drain(Executive& ex, std::size_t i) {
+  std::vector<ActivationRecord> v;
+  ActivationRecord r;
   while (ex.try_pop_trace(i, r)) v.push_back(r);
   return v;
 }
@@ -98,7 +98,7 @@ TEST(Executive, PeriodicReleasesFollowTheGridAndAreAllTraced) {
     ASSERT_GE(tr.size(), 150u);
     for (std::size_t k = 0; k < tr.size(); ++k) {
       EXPECT_EQ(tr[k].index, k);
-      EXPECT_EQ(tr[k].user_value, k + 1);  // the body's preallocated counter
+      EXPECT_EQ(tr[k].frame_seq, k + 1);  // the body's preallocated counter
       // catch_up: release k is exactly origin + offset + k * period, however late the wake-up was
       EXPECT_EQ(tr[k].release, (*ex)->origin() + 1ms + static_cast<std::int64_t>(k) * 2ms) << k;
       EXPECT_LE(tr[k].release, tr[k].start);
@@ -108,7 +108,7 @@ TEST(Executive, PeriodicReleasesFollowTheGridAndAreAllTraced) {
       }
     }
     EXPECT_EQ(st.response.count(), st.activations);
-    EXPECT_EQ(st.inter_activation.count(), st.activations - 1);
+    EXPECT_EQ(st.interval.count(), st.activations - 1);
   }
   EXPECT_EQ(g_cleanups.load(), cleanups0 + 1);  // cleanup ran once, at destruction
 }
@@ -145,19 +145,19 @@ TEST(Executive, EventReleaseAndWatchdog) {
   for (const auto& r : tr) {
     if (r.kind == static_cast<std::uint8_t>(ActivationKind::event)) {
       EXPECT_EQ(r.event_seq, expect_seq++);  // every frame seen, in order
-      EXPECT_EQ(r.user_value, r.event_seq * 1000 + r.index);
+      EXPECT_EQ(r.frame_seq, r.event_seq * 1000 + r.index);
       ++events;
     } else {
       EXPECT_EQ(r.kind, static_cast<std::uint8_t>(ActivationKind::watchdog));
-      EXPECT_TRUE(r.flags & kTraceWatchdog);
-      EXPECT_TRUE(r.flags & kTraceDeadlineMiss);
+      EXPECT_TRUE(r.flags & kActWatchdog);
       ++watchdogs;
     }
   }
   EXPECT_EQ(events, 5u);
   EXPECT_EQ(watchdogs, st.watchdog);
   EXPECT_GE(st.watchdog, w0 + 2);
-  EXPECT_GE(st.misses, st.watchdog);  // a watchdog release is a miss
+  // A watchdog release is counted as such, not as a deadline miss: the task ran on time, its
+  // event did not come (the host decides what that means: the camera task calls it a lost frame).
 }
 
 TEST(Executive, StatsAreReadableFromAnotherProcess) {

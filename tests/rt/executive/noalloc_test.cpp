@@ -31,12 +31,12 @@ namespace {
 void quiet_body(TaskContext& ctx, const Activation& a) {
   // Touch the preallocated scratch like a real task would.
   ctx.scratch[a.index % ctx.scratch.size()] = std::byte{1};
-  ctx.user_value = a.index;
+  ctx.record->frame_seq = a.index;
 }
 void allocating_body(TaskContext& ctx, const Activation& a) {
   auto* p = new std::uint64_t[4];  // deliberately wrong for a hard task
   p[0] = a.index;
-  ctx.user_value = p[0];
+  ctx.record->frame_seq = p[0];
   delete[] p;
 }
 void on_enter(const char*) { t_rt = true; }

@@ -1,8 +1,8 @@
-// The work of one vision task, shared by every architecture: run a tracker of the vision library
-// on an attached frame, spend the emulated cost of the paper's hardware when configured, and
-// write the result into the task's RTDB item. Created at init (allocates); run() is [rt-safe]:
-// no allocation, no lock, no log (the cost emulation reads the thread CPU clock — a planned
-// syscall per spin step, only when emulation is on).
+// The work of one vision task, shared by every architecture and by the evaluator: run a tracker
+// of the vision library on an attached frame, spend the emulated cost of the paper's hardware
+// when configured, and write the result into the task's RTDB item. Created at init (allocates);
+// run() is [rt-safe]: no allocation, no lock, no log (the cost emulation reads the thread CPU
+// clock — a planned syscall per spin step, only when emulation is on).
 #pragma once
 
 #include <memory>
@@ -10,47 +10,20 @@
 #include <string>
 #include <vector>
 
-#include "linux_side/geometry/camera_model.hpp"
+#include "linux_side/pipeline/assets.hpp"
 #include "linux_side/pipeline/config.hpp"
 #include "linux_side/rtdb/rtdb.hpp"
 #include "linux_side/vision/tracker.hpp"
-#include "linux_side/vision/ymp.hpp"
+#include "linux_side/vision/tracker_registry.hpp"
 #include "shared/error.hpp"
 #include "shared/frame_pool.hpp"
 
-namespace reflex::pipeline {
-
-/// vision::ImageToGround over a camera model: per-pixel rays precomputed at init (perspective),
-/// or the radial floor table (omni), so to_ground() is a table lookup. [rt-safe] to_ground.
-class CameraGround final : public vision::ImageToGround {
- public:
-  static Result<std::unique_ptr<CameraGround>> create(const geometry::CameraModel& model);
-  bool to_ground(float u, float v, float height_m, vision::GroundPos& out) const noexcept override;
-
- private:
-  CameraGround() = default;
-  int w_ = 0, h_ = 0;
-  bool perspective_ = false;
-  geometry::Vec3 centre_{};
-  std::vector<float> rx_, ry_, rz_;       // perspective: ray directions per pixel
-  std::vector<float> gx_, gy_;            // omni: floor point per pixel
-  std::vector<std::uint8_t> valid_;
-};
-
-/// Colour table and per-camera geometry, loaded once per process.
-struct VisionAssets {
-  vision::ColourTable table;
-  std::vector<std::unique_ptr<CameraGround>> ground;  // per camera index (nullptr: no geometry)
-  std::vector<std::string> warnings;
-  /// [init-only] Colours from cfg.colours (built-in defaults when it is empty), geometry from
-  /// each camera's calibration (scaled to the camera's size).
-  static Result<std::unique_ptr<VisionAssets>> load(const RobotConfig& cfg);
-};
+namespace reflex::tasks {
 
 /// The workload model of the paper's 833 MHz Pentium III.
 class CostModel {
  public:
-  CostModel(const EmulationConfig& e, std::uint64_t stream) noexcept;
+  CostModel(const pipeline::EmulationConfig& e, std::uint64_t stream) noexcept;
   bool enabled() const noexcept { return e_.enabled; }
   /// [rt-safe] Emulated cost of a task that visited `pixels`.
   Duration cost(std::uint32_t pixels, double scale) noexcept;
@@ -61,7 +34,7 @@ class CostModel {
   static Duration thread_cpu() noexcept;
 
  private:
-  EmulationConfig e_;
+  pipeline::EmulationConfig e_;
   std::mt19937_64 rng_;
 };
 
@@ -74,7 +47,7 @@ struct RunResult {
 class TaskRunner {
  public:
   /// [init-only] The tracker of config process `index`, writing its RTDB item (by tracker kind).
-  static Result<std::unique_ptr<TaskRunner>> create(const RobotConfig& cfg, int index, const VisionAssets& assets,
+  static Result<std::unique_ptr<TaskRunner>> create(const pipeline::RobotConfig& cfg, int index, const pipeline::VisionAssets& assets,
                                                      rtdb::Rtdb* db);
   /// [rt-safe] Track on an attached frame, emulate the cost (from this thread's CPU time at
   /// `cpu_start`), write the RTDB item.
@@ -108,13 +81,7 @@ class TaskRunner {
       last_rtdb_error_ = r.error();
     }
   }
-  enum class Item : std::uint8_t { none, ball, goal, lines, obstacles } item_kind_ = Item::none;
+  vision::TrackerOutput output_ = vision::TrackerOutput::ball;
 };
 
-/// RTDB item name written by a tracker kind ("ball_front" -> "BALL_FR"); empty if none.
-std::string item_for_tracker(const std::string& kind);
-
-/// [init-only] Open the pipeline's RTDB (create it when absent), per cfg.
-Result<rtdb::Rtdb> open_rtdb(const RobotConfig& cfg, bool create);
-
-}  // namespace reflex::pipeline
+}  // namespace reflex::tasks

@@ -12,7 +12,7 @@
 #include "linux_side/hw/gpio.hpp"
 #include "linux_side/vision/tracker.hpp"
 
-namespace reflex::pipeline {
+namespace reflex::tasks {
 
 /// One hard task's GPIO (all optional: with no `gpio:` section both are nullptr).
 struct HardTaskGpio {
@@ -45,4 +45,4 @@ auto run_hard_task(const HardTaskGpio& io, Run&& run, Scan&& scan) noexcept {
   return r;
 }
 
-}  // namespace reflex::pipeline
+}  // namespace reflex::tasks

@@ -1,106 +1,20 @@
-// Task work: trackers + cost emulation + RTDB items (see work.hpp).
-#include "linux_side/pipeline/work.hpp"
-
-#include "linux_side/pipeline/runtime.hpp"
+// The work of one vision task: tracker + cost emulation + RTDB item (see task_runner.hpp).
+#include "rt/tasks/task_runner.hpp"
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
 #include "linux_side/rtdb/include/reflex_items.h"
-#include "linux_side/vision/colour_config.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
-namespace reflex::pipeline {
+namespace reflex::tasks {
 
-// ---- geometry ------------------------------------------------------------------------------------
-
-Result<std::unique_ptr<CameraGround>> CameraGround::create(const geometry::CameraModel& model) {
-  std::unique_ptr<CameraGround> g(new CameraGround());
-  g->w_ = model.width();
-  g->h_ = model.height();
-  const auto n = static_cast<std::size_t>(g->w_) * static_cast<std::size_t>(g->h_);
-  std::vector<geometry::ImagePoint> px(n);
-  for (int v = 0; v < g->h_; ++v)
-    for (int u = 0; u < g->w_; ++u) px[static_cast<std::size_t>(v * g->w_ + u)] = {double(u), double(v)};
-  if (model.kind() == geometry::CameraKind::perspective) {
-    std::vector<geometry::Vec3> rays(n);
-    if (!model.image_to_rays(px, rays)) return fail(Errc::invalid_argument, "camera '" + model.spec().name + "': no rays");
-    g->perspective_ = true;
-    g->centre_ = model.camera_position();
-    g->rx_.resize(n);
-    g->ry_.resize(n);
-    g->rz_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      g->rx_[i] = static_cast<float>(rays[i].x);
-      g->ry_[i] = static_cast<float>(rays[i].y);
-      g->rz_[i] = static_cast<float>(rays[i].z);
-    }
-  } else {
-    std::vector<std::optional<geometry::GroundPoint>> gp(n);
-    model.image_to_ground(px, gp);
-    g->gx_.resize(n);
-    g->gy_.resize(n);
-    g->valid_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      g->valid_[i] = gp[i].has_value();
-      if (gp[i]) {
-        g->gx_[i] = static_cast<float>(gp[i]->x);
-        g->gy_[i] = static_cast<float>(gp[i]->y);
-      }
-    }
-  }
-  return g;
-}
-
-bool CameraGround::to_ground(float u, float v, float height_m, vision::GroundPos& out) const noexcept {
-  const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
-  if (iu < 0 || iv < 0 || iu >= w_ || iv >= h_) return false;
-  const auto i = static_cast<std::size_t>(iv) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(iu);
-  if (perspective_) {
-    const double dz = rz_[i];
-    if (dz >= -1e-6) return false;  // at or above the horizon
-    const double t = (height_m - centre_.z) / dz;
-    if (t <= 0) return false;
-    out.x = static_cast<float>(centre_.x + t * rx_[i]);
-    out.y = static_cast<float>(centre_.y + t * ry_[i]);
-    return true;
-  }
-  if (!valid_[i]) return false;
-  out.x = gx_[i];
-  out.y = gy_[i];
-  return true;
-}
-
-Result<std::unique_ptr<VisionAssets>> VisionAssets::load(const RobotConfig& cfg) {
-  auto a = std::make_unique<VisionAssets>();
-  vision::ColourConfig colours = vision::default_colour_config();
-  if (!cfg.colours.empty()) {
-    auto c = vision::load_colour_config(cfg.colours);
-    if (!c) return Unexpected<Error>{c.error()};
-    colours = std::move(*c);
-  }
-  a->table = vision::compile(colours);
-  for (const auto& cam : cfg.cameras) {
-    const auto path = cam.calibration.empty() ? "config/cameras/" + cam.name + ".yaml" : cam.calibration;
-    auto m = geometry::CameraModel::load(path);
-    if (!m) {
-      a->warnings.push_back("camera '" + cam.name + "': no geometry (" + m.error().message + "): ground positions off");
-      a->ground.push_back(nullptr);
-      continue;
-    }
-    if (m->width() != cam.width || m->height() != cam.height) {
-      auto s = m->scaled_to(cam.width, cam.height);
-      if (!s) return Unexpected<Error>{Error{s.error().code, path + ": " + s.error().message}};
-      m = std::move(s);
-    }
-    auto g = CameraGround::create(*m);
-    if (!g) return Unexpected<Error>{g.error()};
-    a->ground.push_back(std::move(*g));
-  }
-  return a;
-}
+using pipeline::EmulationConfig;
+using pipeline::RobotConfig;
+using pipeline::VisionAssets;
 
 // ---- cost model ----------------------------------------------------------------------------------
 
@@ -136,29 +50,6 @@ void CostModel::spin_cpu_until(Duration cpu_start, Duration cpu) noexcept {
 
 // ---- runner --------------------------------------------------------------------------------------
 
-std::string item_for_tracker(const std::string& kind) {
-  if (kind == "obstacles_front") return "OBSTACLES_FR";
-  if (kind == "obstacles_omni") return "OBSTACLES_OM";
-  if (kind == "ball_front") return "BALL_FR";
-  if (kind == "ball_omni") return "BALL_OM";
-  if (kind == "kgoal_omni") return "GOAL_LINES";
-  if (kind == "blue_goal") return "GOAL_BLUE";
-  if (kind == "yellow_goal") return "GOAL_YELLOW";
-  if (kind == "lines_omni") return "FIELD_LINES";
-  if (kind == "blue_post") return "POST_BLUE";
-  if (kind == "yellow_post") return "POST_YELLOW";
-  return "";
-}
-
-Result<rtdb::Rtdb> open_rtdb(const RobotConfig& cfg, bool create) {
-  rtdb::OpenOptions o;
-  o.config_path = cfg.rtdb_conf;
-  o.agent = cfg.agent;
-  o.region_name = shm_names(cfg).rtdb;
-  o.create = create;
-  return rtdb::Rtdb::open(o);
-}
-
 Result<std::unique_ptr<TaskRunner>> TaskRunner::create(const RobotConfig& cfg, int index, const VisionAssets& assets,
                                                        rtdb::Rtdb* db) {
   const auto& p = cfg.processes[static_cast<std::size_t>(index)];
@@ -180,17 +71,15 @@ Result<std::unique_ptr<TaskRunner>> TaskRunner::create(const RobotConfig& cfg, i
   r->out_ = std::make_unique<vision::TrackOutput>();
   r->cost_ = std::make_unique<CostModel>(cfg.emulate, static_cast<std::uint64_t>(index) + 1);
   r->db_ = db;
-  const auto item = item_for_tracker(p.tracker);
-  if (db && !item.empty()) {
-    r->item_ = db->item_id(item);
+  const auto* desc = vision::find_tracker(p.tracker);
+  if (!desc) return fail(Errc::not_found, "process " + p.name + ": unknown tracker '" + p.tracker + "'");
+  r->output_ = desc->output;
+  if (db) {
+    r->item_ = db->item_id(std::string(desc->item));
     if (r->item_ < 0)
-      return fail(Errc::not_found, "process " + p.name + ": RTDB item " + item + " is not in " +
+      return fail(Errc::not_found, "process " + p.name + ": RTDB item " + std::string(desc->item) + " is not in " +
                                        (cfg.rtdb_conf.empty() ? std::string("the RTDB config") : cfg.rtdb_conf));
   }
-  if (p.tracker.rfind("ball", 0) == 0) r->item_kind_ = Item::ball;
-  else if (p.tracker.rfind("obstacles", 0) == 0) r->item_kind_ = Item::obstacles;
-  else if (p.tracker == "lines_omni" || p.tracker == "kgoal_omni") r->item_kind_ = Item::lines;
-  else r->item_kind_ = Item::goal;
   return r;
 }
 
@@ -204,8 +93,8 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
   res.ok = err == vision::TrackError::ok;
   if (res.ok) state_ = out.state;
   else ++track_errors_;
-  res.found = res.ok && (item_kind_ == Item::obstacles ? true : out.object.found);
-  if (item_kind_ == Item::lines) res.found = res.ok && out.lines.n_points > 0;
+  res.found = res.ok && (output_ == vision::TrackerOutput::obstacles ? true : out.object.found);
+  if (output_ == vision::TrackerOutput::lines) res.found = res.ok && out.lines.n_points > 0;
   res.pixels = out.object.pixels_visited;
   if (cost_->enabled()) CostModel::spin_cpu_until(cpu_start, cost_->cost(res.pixels, cost_scale_));
   if (extra_ > Duration::zero()) CostModel::spin_cpu_until(CostModel::thread_cpu(), extra_);
@@ -216,8 +105,8 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
 void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) noexcept {
   if (!db_ || item_ < 0) return;
   const auto& ob = o.object;
-  switch (item_kind_) {
-    case Item::ball: {
+  switch (output_) {
+    case vision::TrackerOutput::ball: {
       ReflexBall b{};
       b.frame_seq = frame;
       b.found = ob.found;
@@ -232,7 +121,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, b));
       break;
     }
-    case Item::goal: {
+    case vision::TrackerOutput::goal: {
       ReflexGoal g{};
       g.found = ob.found;
       g.camera = camera_;
@@ -246,7 +135,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, g));
       break;
     }
-    case Item::lines: {
+    case vision::TrackerOutput::lines: {
       ReflexFieldLines l{};
       l.frame_seq = frame;
       l.camera = camera_;
@@ -263,7 +152,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, l));
       break;
     }
-    case Item::obstacles: {
+    case vision::TrackerOutput::obstacles: {
       ReflexObstacles x{};
       x.frame_seq = frame;
       x.camera = camera_;
@@ -278,8 +167,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, x));
       break;
     }
-    case Item::none: break;
   }
 }
 
-}  // namespace reflex::pipeline
+}  // namespace reflex::tasks

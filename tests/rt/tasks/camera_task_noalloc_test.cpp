@@ -3,7 +3,7 @@
 // call after init. This binary replaces malloc/calloc/realloc/free and operator new/delete
 // (forwarding to glibc's __libc_* entry points, as tests/rt/executive/noalloc_test.cpp does) and
 // counts the calls of every thread that is not one of the test's own: those are the executive's
-// RT task threads. The test hosts the RT executive role in-process (run_executive() in a thread,
+// RT task threads. The test hosts the RT executive role in-process (run_executive_role() in a thread,
 // over the shm a supervisor would create), plays the capture process and the soft processes,
 // warms up, then counts over hundreds of frames: 0. A thread that allocates is counted (the hook
 // works).
@@ -18,11 +18,11 @@
 #include <thread>
 
 #include "linux_side/pipeline/config.hpp"
-#include "linux_side/pipeline/roles.hpp"
+#include "linux_side/pipeline/role.hpp"
 #include "linux_side/pipeline/runtime.hpp"
 #include "linux_side/pipeline/sources.hpp"
-#include "linux_side/pipeline/work.hpp"
 #include "linux_side/rtdb/include/reflex_items.h"
+#include "rt/tasks/camera_task.hpp"
 #include "shared/frame_pool.hpp"
 #include "tests/support/malloc_hook.hpp"
 
@@ -104,7 +104,7 @@ TEST(PipelineExecNoAlloc, CameraModuleHardPathMakesNoHeapCallsAfterInit) {
   std::thread exec_thread([&] {
     t_ours = true;  // its init allocates; its RT task threads are not ours
     RoleArgs ra{*cfg, "", "", "", nullptr};
-    exec_rc = run_executive(ra);
+    exec_rc = tasks::run_executive_role(ra);
   });
   std::vector<std::size_t> hard, soft;
   for (std::size_t i = 0; i < table.size(); ++i) (table[i].kind == RuntimeKind::hard ? hard : soft).push_back(i);
@@ -122,24 +122,28 @@ TEST(PipelineExecNoAlloc, CameraModuleHardPathMakesNoHeapCallsAfterInit) {
     FAIL() << "the executive did not get ready (rc " << exec_rc.load() << ")";
   }
 
-  // The soft processes' side of the rings: take each activation and report it done at once.
-  std::vector<SpscRing<ActivationRecord>> rings;
-  for (auto b : soft) rings.push_back(shm->activation_ring(b));
-  std::vector<SpscRing<report::TraceRecord>> traces;
-  for (std::size_t i = 0; i < table.size(); ++i) traces.push_back(shm->trace_ring(i));
+  // The soft processes' side of the rings: take each release and report it done at once; the
+  // supervisor's side of the logs: collect every record.
+  std::vector<SpscRing<Release>> rings;
+  for (auto b : soft) rings.push_back(shm->release_ring(b));
+  std::vector<ActivationLog> logs;
+  for (std::size_t i = 0; i < table.size(); ++i) logs.push_back(shm->log(i));
   std::uint64_t traced = 0;
   auto play_soft = [&] {
-    ActivationRecord r;
+    Release r;
     for (std::size_t k = 0; k < soft.size(); ++k)
-      while (rings[k].try_pop(r)) shm->process(soft[k]).done_seq.store(r.seq, std::memory_order_release);
-    report::TraceRecord t;
-    for (auto& tr : traces)
-      while (tr.try_pop(t)) ++traced;
+      while (rings[k].try_pop(r)) shm->process(soft[k]).dispatch.done_seq.store(r.seq, std::memory_order_release);
+    ActivationRecord t;
+    for (auto& log : logs)
+      while (log.try_pop(t)) ++traced;
   };
   // The capture side: one frame per camera, then wait (bounded) until each hard task took it.
   auto hard_activations = [&] {
     std::uint64_t n = 0;
-    for (auto b : hard) n += shm->process(b).activations.load();
+    for (auto b : hard) {
+      ActivationStats st;
+      if (logs[b].read_stats(st)) n += st.activations;
+    }
     return n;
   };
   std::uint64_t seq = 0;
@@ -164,10 +168,11 @@ TEST(PipelineExecNoAlloc, CameraModuleHardPathMakesNoHeapCallsAfterInit) {
     play_soft();
   };
 
+  shm->header().go.store(1, std::memory_order_release);
   for (int i = 0; i < 40; ++i) one_frame_per_camera();  // warm-up (first activations, lazy init)
   const auto act0 = hard_activations();
   std::uint64_t released0 = 0;
-  for (auto b : soft) released0 += shm->process(b).released.load();
+  for (auto b : soft) released0 += shm->process(b).dispatch.released.load();
   const int obst = db->item_id("OBSTACLES_FR");
   auto v0 = db->get<ReflexObstacles>(db->self(), obst);
   g_calls = 0;
@@ -177,11 +182,11 @@ TEST(PipelineExecNoAlloc, CameraModuleHardPathMakesNoHeapCallsAfterInit) {
   const auto calls = g_calls.load();
   const auto act1 = hard_activations();
   std::uint64_t released1 = 0;
-  for (auto b : soft) released1 += shm->process(b).released.load();
+  for (auto b : soft) released1 += shm->process(b).dispatch.released.load();
   auto v1 = db->get<ReflexObstacles>(db->self(), obst);
 
   shm->header().stop.store(1, std::memory_order_release);
-  for (std::size_t i = 0; i < table.size(); ++i) shm->process(i).wake.signal();
+  for (std::size_t i = 0; i < table.size(); ++i) shm->process(i).dispatch.wake.signal();
   for (auto& p : pools) p->frame_event().signal();
   exec_thread.join();
   EXPECT_EQ(exec_rc.load(), 0);
