@@ -123,9 +123,7 @@ Result<FramePool> FramePool::open(std::string_view name) {
   if (!region) return Unexpected<Error>{region.error()};
   auto* h = std::launder(reinterpret_cast<FramePoolHeader*>(region->payload()));
   // The creator may still be laying the pool out (init-only path: a short poll is fine).
-  for (int i = 0; i < 200 && h->initialised.load(std::memory_order_acquire) == 0; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  if (h->initialised.load(std::memory_order_acquire) == 0)
+  if (shm::wait_initialised(h->initialised, name) != shm::InitWait::ready)
     return fail(Errc::stale, "frame pool " + region->name() + " was never completely initialised (remove /dev/shm" +
                                  region->name() + ")");
   FramePoolConfig cfg{h->slots, h->max_readers, h->width, h->height, h->stride, h->fourcc, h->frame_bytes};

@@ -204,9 +204,7 @@ Result<Region> Region::open(std::string_view name, std::string_view kind, std::u
     return fail(c, std::move(msg));
   };
   // A creator may still be initialising: wait briefly (init-only path) for ready.
-  for (int i = 0; i < 200 && h->ready.load(std::memory_order_acquire) == 0; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  if (h->ready.load(std::memory_order_acquire) == 0 || h->magic != kRegionMagic)
+  if (wait_initialised(h->ready, *n) != InitWait::ready || h->magic != kRegionMagic)
     return bad(Errc::stale, "shm region " + *n + " was never completely initialised" + hint(*n));
   if (h->header_version != 1)
     return bad(Errc::version_mismatch, "shm region " + *n + " has header version " + std::to_string(h->header_version) +
@@ -244,6 +242,16 @@ Region& Region::operator=(Region&& o) noexcept {
 
 Region::~Region() {
   if (base_) ::munmap(base_, size_);
+}
+
+InitWait wait_initialised(const std::atomic<std::uint32_t>& flag, std::string_view name, Duration limit) {
+  const auto until = std::chrono::steady_clock::now() + limit;
+  for (int i = 0; flag.load(std::memory_order_acquire) == 0; ++i) {
+    if (std::chrono::steady_clock::now() >= until) return InitWait::timed_out;
+    if (i % 10 == 9 && Region::inspect(name).stale) return flag.load(std::memory_order_acquire) ? InitWait::ready : InitWait::creator_gone;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return InitWait::ready;
 }
 
 }  // namespace reflex::shm

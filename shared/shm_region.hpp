@@ -13,6 +13,7 @@
 #include <string>
 #include <string_view>
 
+#include "shared/clock.hpp"
 #include "shared/error.hpp"
 
 namespace reflex::shm {
@@ -97,5 +98,20 @@ std::uint64_t process_starttime(pid_t pid);
 /// [non-rt] True if `pid` runs and (when starttime != 0) is the same process that had `starttime`.
 /// A zombie (dead, not yet reaped by its parent) counts as gone.
 bool process_alive(pid_t pid, std::uint64_t starttime = 0);
+
+/// How long an opener waits for a region's creator to finish laying out its payload.
+inline constexpr Duration kInitWait = std::chrono::seconds(2);
+
+enum class InitWait : std::uint8_t {
+  ready,         // the flag is set: the layout is complete
+  timed_out,     // not set within the limit, the creator still alive
+  creator_gone,  // not set and the region's creator died: nobody will ever set it
+};
+
+/// [init-only] The one "wait until the payload is initialised" of every region kind: poll (5 ms)
+/// until `flag` — an initialised word its creator stores 1 into with release after laying out
+/// the payload — reads non-zero (acquire), for at most `limit`; stop early when the region
+/// `name`'s creator is gone.
+InitWait wait_initialised(const std::atomic<std::uint32_t>& flag, std::string_view name, Duration limit = kInitWait);
 
 }  // namespace reflex::shm

@@ -10,6 +10,8 @@
 #include "linux_side/vision/tracker_registry.hpp"
 
 #include <algorithm>
+#include <cctype>
+#include <cstdio>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -234,10 +236,6 @@ Result<void> parse_into(RobotConfig& cfg, const config::Document& doc) {
 /// (config/robot.yaml holds DESIGN.md's table, the paper's Table 2).
 RobotConfig defaults() { return RobotConfig{}; }
 
-bool valid_cpus(const std::vector<int>& v) {
-  return std::all_of(v.begin(), v.end(), [](int c) { return c >= 0 && c < 1024; });
-}
-
 }  // namespace
 
 const char* to_string(SourceKind k) noexcept {
@@ -281,86 +279,120 @@ bool is_hard_tracker(std::string_view kind) noexcept {
   return d && d->bounded;
 }
 
-Result<void> validate(const RobotConfig& cfg) {
-  const auto err = [](const Where& w, const std::string& key, const std::string& what) {
-    return fail(Errc::invalid_argument, w.str() + ": " + key + ": " + what);
-  };
+namespace {
+
+Unexpected<Error> err(const Where& w, const std::string& key, const std::string& what) {
+  return fail(Errc::invalid_argument, w.str() + ": " + key + ": " + what);
+}
+
+std::string fmt_ms(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
+bool name_ok(const std::string& n, std::size_t max) {
+  return !n.empty() && n.size() <= max &&
+         std::all_of(n.begin(), n.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '-'; });
+}
+
+/// Cameras, counts and names: what every other check relies on.
+Result<void> validate_shape(const RobotConfig& cfg) {
   const Where top{cfg.file, 0};
   if (cfg.cameras.empty()) return err(top, "cameras", "at least one camera is needed");
   if (cfg.cameras.size() > static_cast<std::size_t>(kMaxCameras))
     return err(cfg.cameras[kMaxCameras].where, "cameras", "at most " + std::to_string(kMaxCameras) + " cameras");
+  for (const auto& c : cfg.cameras)
+    if (!name_ok(c.name, 15))
+      return err(c.where, "cameras." + c.name, "a camera name is 1..15 letters, digits, '_' or '-' (it names shm regions)");
   if (cfg.processes.empty()) return err(top, "processes", "the process table is empty");
   if (cfg.processes.size() > static_cast<std::size_t>(kMaxProcesses))
     return err(cfg.processes[kMaxProcesses].where, "processes", "at most " + std::to_string(kMaxProcesses) + " processes");
-  if (cfg.instance.empty() || cfg.instance.find('/') != std::string::npos || cfg.instance.size() > 40)
-    return err(top, "instance", "must be 1..40 characters without '/'");
+  if (!name_ok(cfg.instance, 40)) return err(top, "instance", "must be 1..40 letters, digits, '_' or '-'");
+  if (!name_ok(cfg.agent, 31)) return err(top, "agent", "'" + cfg.agent + "' must be 1..31 letters, digits, '_' or '-'");
+  return {};
+}
+
+/// One row of the process table against its camera and the tracker table.
+Result<void> validate_process(const RobotConfig& cfg, const ProcessConfig& p) {
+  const std::string k = "processes." + p.name;
+  if (p.name.empty() || p.name.size() > 15)
+    return err(p.where_name, k + ".name", "'" + p.name + "' must be 1..15 characters (it is an RTDB task name)");
+  const auto* cam = cfg.camera(p.camera);
+  if (!cam) {
+    std::string list;
+    for (const auto& c : cfg.cameras) list += (list.empty() ? "" : ", ") + c.name;
+    return err(p.where_camera, k + ".camera", "unknown camera '" + p.camera + "' (cameras: " + list + ")");
+  }
+  if (!vision::find_tracker(p.tracker)) {
+    std::string list;
+    for (const auto& t : known_trackers()) list += (list.empty() ? "" : ", ") + t;
+    return err(p.where_tracker, k + ".tracker", "unknown tracker '" + p.tracker + "' (known: " + list + ")");
+  }
+  const auto cp = cam->period();
+  const double pms = to_ms(p.period), cms = to_ms(cp);
+  // Periods are in whole frames: compare in frames with a tolerance for non-integer ms periods.
+  const double frames = pms / cms;
+  if (p.period <= Duration::zero() || frames < 0.999 || std::fabs(frames - std::round(frames)) > 1e-3)
+    return err(p.where_period, k + ".period_ms",
+               fmt_ms(pms) + " is not a multiple of the camera period (" + fmt_ms(cms) + " ms, camera '" + p.camera + "')");
+  const double off_frames = to_ms(p.offset) / cms;
+  if (std::fabs(off_frames - std::round(off_frames)) > 1e-3)
+    return err(p.where_offset, k + ".offset_ms", fmt_ms(to_ms(p.offset)) + " is not a multiple of the camera period (" + fmt_ms(cms) + " ms)");
+  if (p.offset >= p.period)
+    return err(p.where_offset, k + ".offset_ms", fmt_ms(to_ms(p.offset)) + " must be smaller than the period (" + fmt_ms(pms) + ")");
+  if (p.priority < kMinPriority || p.priority > kMaxPriority)
+    return err(p.where_priority, k + ".priority",
+               std::to_string(p.priority) + " is out of range " + std::to_string(kMinPriority) + ".." + std::to_string(kMaxPriority));
+  if (p.klass == TaskClass::hard && !is_hard_tracker(p.tracker))
+    return err(p.where_tracker, k + ".tracker", "'" + p.tracker + "' has unbounded run time and cannot be a hard task (hard: obstacles_*)");
+  if (p.klass == TaskClass::hard && p.period != cp)
+    return err(p.where_period, k + ".period_ms", "a hard task runs on every frame: period must be " + fmt_ms(cms));
+  return {};
+}
+
+/// Names unique, one hard task per camera, every soft priority below every hard one.
+Result<void> validate_table(const RobotConfig& cfg) {
   std::set<std::string> names;
-  int lowest_hard = kMaxPriority + 1, highest_soft = 0;
-  const ProcessConfig* highest_soft_p = nullptr;
-  const ProcessConfig* lowest_hard_p = nullptr;
+  const ProcessConfig* highest_soft = nullptr;
+  const ProcessConfig* lowest_hard = nullptr;
   for (const auto& p : cfg.processes) {
-    const std::string k = "processes." + p.name;
-    if (p.name.empty() || p.name.size() > 15)
-      return err(p.where_name, k + ".name", "'" + p.name + "' must be 1..15 characters (it is an RTDB task name)");
-    if (!names.insert(p.name).second) return err(p.where_name, k + ".name", "duplicate process name '" + p.name + "'");
-    const auto* cam = cfg.camera(p.camera);
-    if (!cam) {
-      std::string list;
-      for (const auto& c : cfg.cameras) list += (list.empty() ? "" : ", ") + c.name;
-      return err(p.where_camera, k + ".camera", "unknown camera '" + p.camera + "' (cameras: " + list + ")");
-    }
-    const auto kt = known_trackers();
-    if (std::find(kt.begin(), kt.end(), p.tracker) == kt.end()) {
-      std::string list;
-      for (const auto& t : kt) list += (list.empty() ? "" : ", ") + t;
-      return err(p.where_tracker, k + ".tracker", "unknown tracker '" + p.tracker + "' (known: " + list + ")");
-    }
-    const auto cp = cam->period();
-    const double pms = to_ms(p.period), cms = to_ms(cp);
-    char buf[64];
-    std::snprintf(buf, sizeof buf, "%g", pms);
-    const std::string pstr = buf;
-    std::snprintf(buf, sizeof buf, "%g", cms);
-    const std::string cstr = buf;
-    // Periods are in whole frames: compare in frames with a tolerance for non-integer ms periods.
-    const double frames = pms / cms;
-    if (p.period <= Duration::zero() || frames < 0.999 || std::fabs(frames - std::round(frames)) > 1e-3)
-      return err(p.where_period, k + ".period_ms",
-                 pstr + " is not a multiple of the camera period (" + cstr + " ms, camera '" + p.camera + "')");
-    const double off_frames = to_ms(p.offset) / cms;
-    std::snprintf(buf, sizeof buf, "%g", to_ms(p.offset));
-    if (std::fabs(off_frames - std::round(off_frames)) > 1e-3)
-      return err(p.where_offset, k + ".offset_ms",
-                 std::string(buf) + " is not a multiple of the camera period (" + cstr + " ms)");
-    if (p.offset >= p.period)
-      return err(p.where_offset, k + ".offset_ms", std::string(buf) + " must be smaller than the period (" + pstr + ")");
-    if (p.priority < kMinPriority || p.priority > kMaxPriority)
-      return err(p.where_priority, k + ".priority",
-                 std::to_string(p.priority) + " is out of range " + std::to_string(kMinPriority) + ".." +
-                     std::to_string(kMaxPriority));
-    if (p.klass == TaskClass::hard && !is_hard_tracker(p.tracker))
-      return err(p.where_tracker, k + ".tracker",
-                 "'" + p.tracker + "' has unbounded run time and cannot be a hard task (hard: obstacles_*)");
-    if (p.klass == TaskClass::hard && p.period != cp)
-      return err(p.where_period, k + ".period_ms", "a hard task runs on every frame: period must be " + cstr);
+    if (auto r = validate_process(cfg, p); !r) return r;
+    if (!names.insert(p.name).second) return err(p.where_name, "processes." + p.name + ".name", "duplicate process name '" + p.name + "'");
     if (p.klass == TaskClass::hard) {
-      if (p.priority < lowest_hard) { lowest_hard = p.priority; lowest_hard_p = &p; }
-    } else if (p.priority > highest_soft) {
-      highest_soft = p.priority;
-      highest_soft_p = &p;
+      for (const auto& q : cfg.processes)
+        if (&q != &p && q.klass == TaskClass::hard && q.camera == p.camera && &q < &p)
+          return err(p.where_camera, "processes." + p.name + ".camera",
+                     "camera '" + p.camera + "' already has the hard task " + q.name + " (one hard task per camera)");
+      if (!lowest_hard || p.priority < lowest_hard->priority) lowest_hard = &p;
+    } else if (!highest_soft || p.priority > highest_soft->priority) {
+      highest_soft = &p;
     }
   }
-  if (lowest_hard_p && highest_soft_p && highest_soft >= lowest_hard)
-    return err(highest_soft_p->where_priority, "processes." + highest_soft_p->name + ".priority",
-               std::to_string(highest_soft) + " must be below every hard task's priority (" + lowest_hard_p->name +
-                   ": " + std::to_string(lowest_hard) + ")");
-  for (const auto& c : cfg.cameras) {
+  if (lowest_hard && highest_soft && highest_soft->priority >= lowest_hard->priority)
+    return err(highest_soft->where_priority, "processes." + highest_soft->name + ".priority",
+               std::to_string(highest_soft->priority) + " must be below every hard task's priority (" + lowest_hard->name +
+                   ": " + std::to_string(lowest_hard->priority) + ")");
+  return {};
+}
+
+}  // namespace
+
+Result<void> validate(const RobotConfig& cfg) {
+  const Where top{cfg.file, 0};
+  if (auto r = validate_shape(cfg); !r) return r;
+  if (auto r = validate_table(cfg); !r) return r;
+  for (std::size_t c = 0; c < cfg.cameras.size(); ++c) {
+    const auto& cam = cfg.cameras[c];
     int readers = 0;
-    for (const auto& p : cfg.processes) readers += p.camera == c.name;
-    if (readers == 0) return err(c.where, "cameras." + c.name, "no process uses this camera");
+    for (const auto& p : cfg.processes) readers += p.camera == cam.name;
+    if (readers == 0) return err(cam.where, "cameras." + cam.name, "no process uses this camera");
+    // The frame pool's never-wait bound: a slot for the writer and one per possible reader, plus one.
+    const auto need = readers + 3 + 2;
+    if (cam.pool_slots != 0 && cam.pool_slots < need)
+      return err(cam.where, "cameras." + cam.name + ".pool_slots",
+                 std::to_string(cam.pool_slots) + " is below readers + 2 (" + std::to_string(need) + "): the capture would have to wait");
   }
-  if (!valid_cpus(cfg.policy.rt_cpus) || !valid_cpus(cfg.policy.soft_cpus))
-    return err(top, "policy", "CPU ids must be in 0..1023");
   if (cfg.display.enabled && !cfg.camera(cfg.display.camera))
     return err(top, "display.camera", "unknown camera '" + cfg.display.camera + "'");
   for (const auto& [task, line] : cfg.gpio.activity) {

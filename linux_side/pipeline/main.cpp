@@ -48,6 +48,7 @@ int run_experiment(RunOptions o, const std::string& overlay_file) {
   o.frame_budget = cfg.experiment.frames;
   nlohmann::json all;
   std::vector<report::Report> reps;
+  int worst = kExitOk;
   for (auto arch : {Architecture::monolithic, Architecture::modular}) {
     cfg.architecture = arch;
     o.trace_file = dir + "/" + to_string(arch) + ".trace";
@@ -59,7 +60,8 @@ int run_experiment(RunOptions o, const std::string& overlay_file) {
       std::fprintf(stderr, "reflex-vision: %s\n", r.error().message.c_str());
       return 1;
     }
-    if (r->exit_code != 0) return r->exit_code;
+    if (r->exit_code == kExitFault) return r->exit_code;
+    worst = std::max(worst, r->exit_code);  // misses are results of the experiment: reported, and in the exit code
     auto rep = report::analyse(r->trace);
     std::ofstream(dir + "/" + to_string(arch) + ".perfetto.json") << report::perfetto_json(r->trace).dump();
     auto plots = report::plot_intervals(rep, dir, std::string(to_string(arch)) + "-");
@@ -77,7 +79,7 @@ int run_experiment(RunOptions o, const std::string& overlay_file) {
   std::ofstream(dir + "/summary.json") << all.dump(2);
   std::printf("\n%s\nresults in %s/ (tables.txt, summary.json, *.trace, *-intervals.png, *.perfetto.json)\n", text.c_str(),
               dir.c_str());
-  return 0;
+  return worst;
 }
 
 int run_role(const std::string& role, const RoleArgs& ra) {
@@ -90,122 +92,119 @@ int run_role(const std::string& role, const RoleArgs& ra) {
   return 2;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"reflex-vision: the real-time vision subsystem (Pedreiras et al. 2005, modular architecture)"};
+/// The command line.
+struct Cli {
   std::string config = "config/robot.yaml", architecture, experiment, record, trace, instance, role, camera, process;
   double duration = 0;
   std::uint64_t frames = 0;
   bool json = false, quiet = false, display = false;
-  app.add_option("--config", config, "robot configuration")->capture_default_str();
-  app.add_option("--duration", duration, "run this many seconds (default: until Ctrl-C)");
-  app.add_option("--architecture", architecture, "modular | monolithic (overrides the config)");
-  app.add_option("--experiment", experiment, "run an experiment: a name under config/experiments/ (e.g. paper) or a file");
-  app.add_option("--record", record, "also write raw recordings of the cameras into this directory");
-  app.add_option("--trace", trace, "write the activation trace to this file (read it with reflex-report)");
-  app.add_option("--instance", instance, "shared-memory name prefix (overrides the config)");
-  app.add_option("--frames", frames, "stop after this many frames per camera");
-  app.add_flag("--display", display, "start the display process (window, or PNG snapshots without a display)");
-  app.add_flag("--json", json, "print the run summary as JSON at exit");
-  app.add_flag("--quiet", quiet, "no live status line");
-  app.add_option("--role", role, "internal: run as one of the supervisor's processes")->group("");
-  app.add_option("--camera", camera, "internal: camera of a capture/monolithic/display role")->group("");
-  app.add_option("--process", process, "internal: process of a soft role")->group("");
-  CLI11_PARSE(app, argc, argv);
+};
 
-  auto cfg = load_config(config);
+void add_options(CLI::App& app, Cli& c) {
+  app.add_option("--config", c.config, "robot configuration")->capture_default_str();
+  app.add_option("--duration", c.duration, "run this many seconds (default: until Ctrl-C)")->check(CLI::PositiveNumber);
+  app.add_option("--architecture", c.architecture, "modular | monolithic (overrides the config)");
+  app.add_option("--experiment", c.experiment, "run an experiment: a name under config/experiments/ (e.g. paper) or a file");
+  app.add_option("--record", c.record, "also write raw recordings of the cameras into this directory");
+  app.add_option("--trace", c.trace, "write the activation trace to this file (read it with reflex-report)");
+  app.add_option("--instance", c.instance, "shared-memory name prefix (overrides the config)");
+  app.add_option("--frames", c.frames, "stop after this many frames per camera");
+  app.add_flag("--display", c.display, "start the display process (window, or PNG snapshots without a display)");
+  app.add_flag("--json", c.json, "print the run summary as JSON at exit");
+  app.add_flag("--quiet", c.quiet, "no live status line");
+  app.add_option("--role", c.role, "debugging: run one of the supervisor's processes on its own")->group("");
+  app.add_option("--camera", c.camera, "debugging: camera of a capture/monolithic/display role")->group("");
+  app.add_option("--process", c.process, "debugging: process of a soft role")->group("");
+}
+
+/// The config with the experiment overlay and the command line's overrides, validated.
+Result<RobotConfig> configure(const Cli& c, std::string& overlay) {
+  auto cfg = load_config(c.config);
+  if (!cfg) return cfg;
+  if (!c.experiment.empty()) {
+    overlay = experiment_path(c.config, c.experiment);
+    cfg = apply_overlay(std::move(*cfg), overlay);
+    if (!cfg) return cfg;
+  }
+  if (!c.architecture.empty()) {
+    if (c.architecture == "modular") cfg->architecture = Architecture::modular;
+    else if (c.architecture == "monolithic") cfg->architecture = Architecture::monolithic;
+    else return fail(Errc::invalid_argument, "--architecture: '" + c.architecture + "' is not modular or monolithic");
+  }
+  if (!c.instance.empty()) cfg->instance = c.instance;
+  if (auto v = validate(*cfg); !v) return Unexpected<Error>{v.error()};
+  return cfg;
+}
+
+/// What must hold before anything is created: GPIO lines free, the team bridge runnable.
+Result<void> preflight(const RobotConfig& cfg, const std::string& exe) {
+  // GPIO lines (`gpio:`): a missing chip or a busy line is a start-up error naming it (the RT
+  // executive requests them again for good).
+  if (!cfg.gpio.empty())
+    if (auto g = hw::GpioSet::open(cfg.gpio); !g) return fail(g.error().code, cfg.file + ": " + g.error().message);
+  if (cfg.team.enabled) {
+    team::TeamOverrides t;  // what the supervisor will pass reflex-bridge on its command line
+    t.agent = cfg.agent;
+    t.team = cfg.team.name;
+    t.profile = cfg.team.profile;
+    t.interface = cfg.team.interface;
+    if (cfg.team.domain >= 0) t.domain = cfg.team.domain;
+    if (cfg.team.period_ms > 0) t.period_ms = cfg.team.period_ms;
+    if (cfg.team.lease_ms > 0) t.lease_ms = cfg.team.lease_ms;
+    if (auto tc = team::resolve_team_config(t); !tc) return Unexpected<Error>{tc.error()};
+    const std::string bridge = exe.substr(0, exe.rfind('/') + 1) + "reflex-bridge";
+    if (::access(bridge.c_str(), X_OK) != 0)
+      return fail(Errc::not_found, cfg.file + ": team.name is set but " + bridge + " is missing (build or install reflex-bridge)");
+  }
+  return {};
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reflex-vision: the real-time vision subsystem (Pedreiras et al. 2005, modular architecture)"};
+  Cli c;
+  add_options(app, c);
+  CLI11_PARSE(app, argc, argv);
+  std::string overlay;
+  auto cfg = configure(c, overlay);
   if (!cfg) {
     std::fprintf(stderr, "reflex-vision: %s\n", cfg.error().message.c_str());
-    return 2;
+    return kExitConfig;
   }
-  std::string overlay;
-  if (!experiment.empty()) {
-    overlay = experiment_path(config, experiment);
-    auto c = apply_overlay(std::move(*cfg), overlay);
-    if (!c) {
-      std::fprintf(stderr, "reflex-vision: %s\n", c.error().message.c_str());
-      return 2;
-    }
-    cfg = std::move(c);
-  }
-  if (!architecture.empty()) {
-    if (architecture == "modular") cfg->architecture = Architecture::modular;
-    else if (architecture == "monolithic") cfg->architecture = Architecture::monolithic;
-    else {
-      std::fprintf(stderr, "reflex-vision: --architecture: '%s' is not modular or monolithic\n", architecture.c_str());
-      return 2;
-    }
-  }
-  if (!instance.empty()) cfg->instance = instance;
-  if (auto v = validate(*cfg); !v) {
-    std::fprintf(stderr, "reflex-vision: %s\n", v.error().message.c_str());
-    return 2;
-  }
-
-  if (!role.empty()) {
+  if (!c.role.empty()) {
     child_signals();
-    RoleArgs ra{*cfg, camera, process, record, nullptr};
-    return run_role(role, ra);
+    return run_role(c.role, RoleArgs{*cfg, c.camera, c.process, c.record, nullptr});
   }
-
-  // GPIO lines (`gpio:`) are checked before anything starts: a missing chip or a busy line is a
-  // start-up error naming it (the RT executive requests them again for good).
-  if (!cfg->gpio.empty()) {
-    if (auto g = hw::GpioSet::open(cfg->gpio); !g) {
-      std::fprintf(stderr, "reflex-vision: %s: %s\n", cfg->file.c_str(), g.error().message.c_str());
-      return 1;
-    }
+  if (auto p = preflight(*cfg, self_exe(argv[0])); !p) {
+    std::fprintf(stderr, "reflex-vision: %s\n", p.error().message.c_str());
+    return kExitConfig;
   }
-
-  // `team:`: the bridge reads that section itself; check it here so a bad value stops us first.
-  if (cfg->team.enabled) {
-    team::TeamOverrides t;  // what the supervisor will pass reflex-bridge on its command line
-    t.agent = cfg->agent;
-    t.team = cfg->team.name;
-    t.profile = cfg->team.profile;
-    t.interface = cfg->team.interface;
-    if (cfg->team.domain >= 0) t.domain = cfg->team.domain;
-    if (cfg->team.period_ms > 0) t.period_ms = cfg->team.period_ms;
-    if (cfg->team.lease_ms > 0) t.lease_ms = cfg->team.lease_ms;
-    if (auto tc = team::resolve_team_config(t); !tc) {
-      std::fprintf(stderr, "reflex-vision: %s\n", tc.error().message.c_str());
-      return 2;
-    }
-    const std::string exe = self_exe(argv[0]);
-    const std::string bridge = exe.substr(0, exe.rfind('/') + 1) + "reflex-bridge";
-    if (::access(bridge.c_str(), X_OK) != 0) {
-      std::fprintf(stderr, "reflex-vision: %s: team.name is set but %s is missing (build or install reflex-bridge)\n",
-                   cfg->file.c_str(), bridge.c_str());
-      return 2;
-    }
-  }
-
   RunOptions o;
   o.cfg = *cfg;
   o.self_exe = self_exe(argv[0]);
   o.run_role = &run_role;
-  o.duration = std::chrono::duration_cast<Duration>(std::chrono::duration<double>(duration));
-  o.frame_budget = frames;
-  o.record_dir = record;
-  o.trace_file = trace.empty() ? cfg->trace_file : trace;
-  o.status_line = !quiet && !json;
-  o.display = display;
-  if (!experiment.empty()) {
-    if (!architecture.empty()) std::fprintf(stderr, "reflex-vision: --architecture is ignored by --experiment (it runs both)\n");
+  o.duration = std::chrono::duration_cast<Duration>(std::chrono::duration<double>(c.duration));
+  o.frame_budget = c.frames;
+  o.record_dir = c.record;
+  o.trace_file = c.trace.empty() ? cfg->trace_file : c.trace;
+  o.status_line = !c.quiet && !c.json;
+  o.display = c.display;
+  if (!c.experiment.empty()) {
+    if (!c.architecture.empty()) std::fprintf(stderr, "reflex-vision: --architecture is ignored by --experiment (it runs both)\n");
     return run_experiment(o, overlay);
   }
-  if (!json) {
+  if (!c.json) {
     std::printf("reflex-vision: %s architecture, instance '%s', %zu cameras, %zu processes (%s)\n", to_string(cfg->architecture),
                 cfg->instance.c_str(), cfg->cameras.size(), cfg->processes.size(), cfg->file.c_str());
     std::fflush(stdout);
   }
-  o.print_table = !json;
+  o.print_table = !c.json;
   auto r = run_supervisor(o);
   if (!r) {
     std::fprintf(stderr, "reflex-vision: %s\n", r.error().message.c_str());
-    return 1;
+    return kExitFault;
   }
-  if (json) std::cout << r->summary.dump(2) << "\n";
+  if (c.json) std::cout << r->summary.dump(2) << "\n";
   return r->exit_code;
 }

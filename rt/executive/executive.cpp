@@ -63,90 +63,70 @@ struct Executive::Impl {
   void run_periodic(Task& t);
   void run_event(Task& t);
   void activate(Task& t, const Activation& a, bool overrun) noexcept;
+  Result<void> create_region(std::size_t cap);
+  Result<void> init_modules();
 };
 
 Executive::Executive(std::unique_ptr<Impl> impl) noexcept : impl_(std::move(impl)) {}
 
-Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const EventMap& events) {
-  auto impl = std::make_unique<Impl>();
-  const std::string& src = cfg.source;
-  if (cfg.tasks.empty()) return fail(Errc::invalid_argument, src + ": executive.tasks: no tasks configured");
-  if (cfg.tasks.size() > kMaxTasks)
-    return fail(Errc::invalid_argument, src + ": executive.tasks: " + std::to_string(cfg.tasks.size()) +
-                                            " tasks, at most " + std::to_string(kMaxTasks));
-  const auto cap = cfg.trace_capacity;
-  if (cap < 2 || (cap & (cap - 1)) != 0)
-    return fail(Errc::invalid_argument, src + ": executive.trace_capacity: " + std::to_string(cap) + " is not a power of two >= 2");
-  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-  if (cfg.rt_cpu < 0) cfg.rt_cpu = static_cast<int>(ncpu - 1);
-  if (cfg.rt_cpu >= ncpu)
-    return fail(Errc::invalid_argument, src + ": executive.rt_cpu: CPU " + std::to_string(cfg.rt_cpu) +
-                                            " does not exist (" + std::to_string(ncpu) + " online)");
+namespace {
 
-  // The one clock every record is stamped with: calibrated now, not lazily in a task thread.
-  Clock::init();
-  // Process-wide hygiene first: mlockall(MCL_FUTURE) then covers everything allocated below.
-  rt::HygieneOptions ho;
-  ho.setup.priority = 0;  // each task thread sets its own priority
-  ho.setup.lock_memory = cfg.lock_memory;
-  ho.hold_dma_latency = cfg.hold_dma_latency;
-  ho.strict = cfg.strict;
-  auto hy = rt::Hygiene::enter(ho);
-  if (!hy) return Unexpected<Error>{hy.error()};
-  impl->hygiene.emplace(std::move(*hy));
-
-  for (std::size_t i = 0; i < cfg.tasks.size(); ++i) {
-    auto& tc = cfg.tasks[i];
-    const std::string where = src + ": executive.tasks[" + std::to_string(i) + "] (" + tc.name + ")";
-    if (tc.name.empty() || tc.name.size() >= kNameLen)
-      return fail(Errc::invalid_argument, where + ".name: must be 1.." + std::to_string(kNameLen - 1) + " characters");
-    for (std::size_t j = 0; j < i; ++j)
-      if (cfg.tasks[j].name == tc.name) return fail(Errc::invalid_argument, where + ".name: duplicate task name");
-    auto t = std::make_unique<Task>();
-    t->mod = ModuleRegistry::find(tc.module);
-    if (!t->mod)
-      return fail(Errc::not_found, where + ".module: \"" + tc.module + "\" is not a registered module (registered: " +
-                                       join(ModuleRegistry::names()) + "; link the module's object into this program)");
-    if (tc.priority < 1 || tc.priority > 99)
-      return fail(Errc::invalid_argument, where + ".priority: " + std::to_string(tc.priority) + " is outside SCHED_FIFO's 1..99");
-    if (tc.cpu < 0) tc.cpu = cfg.rt_cpu;
-    if (tc.cpu >= ncpu) return fail(Errc::invalid_argument, where + ".cpu: CPU " + std::to_string(tc.cpu) + " does not exist");
-    if (tc.release == ReleaseKind::periodic) {
-      if (tc.period <= Duration::zero()) return fail(Errc::invalid_argument, where + ".period_ms: must be > 0 for a periodic task");
-      if (tc.deadline == Duration::zero()) tc.deadline = tc.period;
-    } else {
-      auto it = events.find(tc.event);
-      if (it == events.end() || it->second == nullptr) {
-        std::vector<std::string> names;
-        for (const auto& [k, v] : events) names.push_back(k);
-        return fail(Errc::not_found, where + ".event: \"" + tc.event + "\" is not an event source of this program (known: " +
-                                         join(names) + ")");
-      }
-      t->event = it->second;
-      if (tc.deadline == Duration::zero()) tc.deadline = tc.watchdog;
+/// One task's config checked and completed (its CPU, its deadline), its module and event found.
+Result<std::unique_ptr<Task>> make_task(const ExecutiveConfig& cfg, std::size_t i, const EventMap& events, long ncpu) {
+  TaskConfig tc = cfg.tasks[i];
+  const std::string where = cfg.source + ": executive.tasks[" + std::to_string(i) + "] (" + tc.name + ")";
+  if (tc.name.empty() || tc.name.size() >= kNameLen)
+    return fail(Errc::invalid_argument, where + ".name: must be 1.." + std::to_string(kNameLen - 1) + " characters");
+  for (std::size_t j = 0; j < i; ++j)
+    if (cfg.tasks[j].name == tc.name) return fail(Errc::invalid_argument, where + ".name: duplicate task name");
+  auto t = std::make_unique<Task>();
+  t->mod = ModuleRegistry::find(tc.module);
+  if (!t->mod)
+    return fail(Errc::not_found, where + ".module: \"" + tc.module + "\" is not a registered module (registered: " +
+                                     join(ModuleRegistry::names()) + "; link the module's object into this program)");
+  if (tc.priority < 1 || tc.priority > 99)
+    return fail(Errc::invalid_argument, where + ".priority: " + std::to_string(tc.priority) + " is outside SCHED_FIFO's 1..99");
+  if (tc.cpu < 0) tc.cpu = cfg.rt_cpu;
+  if (tc.cpu >= ncpu) return fail(Errc::invalid_argument, where + ".cpu: CPU " + std::to_string(tc.cpu) + " does not exist");
+  if (tc.release == ReleaseKind::periodic) {
+    if (tc.period <= Duration::zero()) return fail(Errc::invalid_argument, where + ".period_ms: must be > 0 for a periodic task");
+    if (tc.deadline == Duration::zero()) tc.deadline = tc.period;
+  } else {
+    auto it = events.find(tc.event);
+    if (it == events.end() || it->second == nullptr) {
+      std::vector<std::string> names;
+      for (const auto& [k, v] : events) names.push_back(k);
+      return fail(Errc::not_found, where + ".event: \"" + tc.event + "\" is not an event source of this program (known: " +
+                                       join(names) + ")");
     }
-    t->cfg = tc;
-    t->slot = static_cast<std::uint16_t>(i);
-    impl->tasks.push_back(std::move(t));
+    t->event = it->second;
+    if (tc.deadline == Duration::zero()) tc.deadline = tc.watchdog;
   }
+  t->cfg = std::move(tc);
+  t->slot = static_cast<std::uint16_t>(i);
+  return t;
+}
 
-  // The shm region: header, then per task its activation log (unless the host gave one).
+}  // namespace
+
+/// The shm region: header, then per task its activation log (unless the host gave one).
+Result<void> Executive::Impl::create_region(std::size_t cap) {
   std::size_t own_logs = 0;
-  for (const auto& tc : cfg.tasks) own_logs += !tc.log;
+  for (const auto& t : tasks) own_logs += !t->cfg.log;
   const std::size_t payload = align64(sizeof(ExecHeader)) + own_logs * ActivationLog::bytes_for(cap);
   (void)shm::Region::unlink(cfg.shm_name);
-  auto region = shm::Region::create(cfg.shm_name, kExecKind, kExecLayoutVersion, payload);
-  if (!region) return Unexpected<Error>{region.error()};
-  impl->region.emplace(std::move(*region));
-  auto* base = static_cast<std::byte*>(impl->region->payload());
+  auto r = shm::Region::create(cfg.shm_name, kExecKind, kExecLayoutVersion, payload);
+  if (!r) return Unexpected<Error>{r.error()};
+  region.emplace(std::move(*r));
+  auto* base = static_cast<std::byte*>(region->payload());
   auto* h = new (base) ExecHeader{};
-  h->task_count = static_cast<std::uint32_t>(cfg.tasks.size());
+  h->task_count = static_cast<std::uint32_t>(tasks.size());
   h->trace_capacity = static_cast<std::uint32_t>(cap);
   h->pid = static_cast<std::int32_t>(::getpid());
-  h->best_effort = impl->hygiene->report().best_effort() ? 1 : 0;
+  h->best_effort = hygiene->report().best_effort() ? 1 : 0;
   h->strict = cfg.strict ? 1 : 0;
   std::size_t off = align64(sizeof(ExecHeader));
-  for (auto& t : impl->tasks) {
+  for (auto& t : tasks) {
     auto& s = h->tasks[t->slot];
     copy_name(s.name, t->cfg.name);
     copy_name(s.module, t->cfg.module);
@@ -170,9 +150,12 @@ Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const 
     t->reader.emplace(*log);
     off += s.log_bytes;
   }
+  return {};
+}
 
-  // Module init entries, as insmod ran them: may allocate, may fail.
-  for (auto& t : impl->tasks) {
+/// Module init entries, as insmod ran them: may allocate, may fail.
+Result<void> Executive::Impl::init_modules() {
+  for (auto& t : tasks) {
     t->scratch.assign(t->cfg.scratch_bytes, std::byte{0});
     t->ctx.task_name = t->cfg.name;
     t->ctx.module_name = t->mod->name;
@@ -184,13 +167,49 @@ Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const 
     if (t->mod->init) {
       const int rc = t->mod->init(t->ctx);
       if (rc != 0)
-        return fail(Errc::invalid_argument, src + ": task " + t->cfg.name + ": module " + t->cfg.module +
+        return fail(Errc::invalid_argument, cfg.source + ": task " + t->cfg.name + ": module " + t->cfg.module +
                                                 " init failed with code " + std::to_string(rc) +
                                                 (rc > 0 ? std::string(" (") + std::strerror(rc) + ")" : ""));
     }
     t->inited = true;
   }
+  return {};
+}
+
+Result<std::unique_ptr<Executive>> Executive::create(ExecutiveConfig cfg, const EventMap& events) {
+  auto impl = std::make_unique<Impl>();
+  const std::string& src = cfg.source;
+  if (cfg.tasks.empty()) return fail(Errc::invalid_argument, src + ": executive.tasks: no tasks configured");
+  if (cfg.tasks.size() > kMaxTasks)
+    return fail(Errc::invalid_argument, src + ": executive.tasks: " + std::to_string(cfg.tasks.size()) +
+                                            " tasks, at most " + std::to_string(kMaxTasks));
+  const auto cap = cfg.trace_capacity;
+  if (cap < 2 || (cap & (cap - 1)) != 0)
+    return fail(Errc::invalid_argument, src + ": executive.trace_capacity: " + std::to_string(cap) + " is not a power of two >= 2");
+  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+  if (cfg.rt_cpu < 0) cfg.rt_cpu = static_cast<int>(ncpu - 1);
+  if (cfg.rt_cpu >= ncpu)
+    return fail(Errc::invalid_argument, src + ": executive.rt_cpu: CPU " + std::to_string(cfg.rt_cpu) +
+                                            " does not exist (" + std::to_string(ncpu) + " online)");
+  for (std::size_t i = 0; i < cfg.tasks.size(); ++i) {
+    auto t = make_task(cfg, i, events, ncpu);
+    if (!t) return Unexpected<Error>{t.error()};
+    impl->tasks.push_back(std::move(*t));
+  }
+  // The one clock every record is stamped with: calibrated now, not lazily in a task thread.
+  Clock::init();
+  // Process-wide hygiene first: mlockall(MCL_FUTURE) then covers everything allocated below.
+  rt::HygieneOptions ho;
+  ho.setup.priority = 0;  // each task thread sets its own priority
+  ho.setup.lock_memory = cfg.lock_memory;
+  ho.hold_dma_latency = cfg.hold_dma_latency;
+  ho.strict = cfg.strict;
+  auto hy = rt::Hygiene::enter(ho);
+  if (!hy) return Unexpected<Error>{hy.error()};
+  impl->hygiene.emplace(std::move(*hy));
   impl->cfg = std::move(cfg);
+  if (auto r = impl->create_region(cap); !r) return Unexpected<Error>{r.error()};
+  if (auto r = impl->init_modules(); !r) return Unexpected<Error>{r.error()};
   return std::unique_ptr<Executive>(new Executive(std::move(impl)));
 }
 
