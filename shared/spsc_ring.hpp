@@ -1,7 +1,10 @@
 // SpscRing<T>: a bounded single-producer single-consumer ring that lives in any memory — a shm
 // region shared by two processes, or the heap. Wait-free try_push/try_pop; capacity a power of two
-// fixed at create time; head and tail on separate cache lines; each side caches the other's index
-// in its own process-local handle (rigtorp's trick) so the common case touches one shared line.
+// fixed at create time; head and tail on separate cache lines; each side keeps its own index and
+// a cache of the other's in its process-local handle (rigtorp's design), so the common case only
+// stores to its own shared line and reads the other's when the cache runs out. A handle is used
+// by ONE side: its own index is taken from the shared header when it is attached (a restarted
+// process continues where its predecessor stopped).
 #pragma once
 
 #include <atomic>
@@ -72,29 +75,31 @@ class SpscRing {
 
   /// [rt-safe] Producer side only. False if full. Wait-free.
   bool try_push(const T& v) noexcept {
-    const std::uint64_t head = h_->head.load(std::memory_order_relaxed);  // we are its only writer
-    if (head - tail_cache_ >= h_->capacity) {
+    const std::uint64_t head = head_;  // our own index: never read back from the shared line
+    if (head - tail_cache_ >= capacity_) {
       // Acquire pairs with the consumer's release store of tail: its reads of the slot are done.
       tail_cache_ = h_->tail.load(std::memory_order_acquire);
-      if (head - tail_cache_ == h_->capacity) return false;
+      if (head - tail_cache_ >= capacity_) return false;
     }
     std::memcpy(static_cast<void*>(&slots_[head & mask_]), &v, sizeof(T));
+    head_ = head + 1;
     // Release pairs with the consumer's acquire load of head: the slot's bytes are visible first.
-    h_->head.store(head + 1, std::memory_order_release);
+    h_->head.store(head_, std::memory_order_release);
     return true;
   }
 
   /// [rt-safe] Consumer side only. False if empty. Wait-free.
   bool try_pop(T& out) noexcept {
-    const std::uint64_t tail = h_->tail.load(std::memory_order_relaxed);  // we are its only writer
+    const std::uint64_t tail = tail_;  // our own index: never read back from the shared line
     if (tail == head_cache_) {
       // Acquire pairs with the producer's release store of head.
       head_cache_ = h_->head.load(std::memory_order_acquire);
       if (tail == head_cache_) return false;
     }
     std::memcpy(&out, &slots_[tail & mask_], sizeof(T));
+    tail_ = tail + 1;
     // Release pairs with the producer's acquire load of tail: our read of the slot happened first.
-    h_->tail.store(tail + 1, std::memory_order_release);
+    h_->tail.store(tail_, std::memory_order_release);
     return true;
   }
 
@@ -105,20 +110,26 @@ class SpscRing {
     return static_cast<std::size_t>(head - tail);
   }
   bool empty_approx() const noexcept { return size_approx() == 0; }
-  std::size_t capacity() const noexcept { return static_cast<std::size_t>(h_->capacity); }
+  std::size_t capacity() const noexcept { return static_cast<std::size_t>(capacity_); }
 
  private:
   explicit SpscRing(SpscRingHeader* h) noexcept
       : h_(h), slots_(reinterpret_cast<T*>(reinterpret_cast<std::byte*>(h) + sizeof(SpscRingHeader))),
-        mask_(h->capacity - 1),
-        tail_cache_(h->tail.load(std::memory_order_acquire)),
-        head_cache_(h->head.load(std::memory_order_acquire)) {}
+        capacity_(h->capacity), mask_(h->capacity - 1),
+        head_(h->head.load(std::memory_order_acquire)), tail_cache_(h->tail.load(std::memory_order_acquire)),
+        tail_(h->tail.load(std::memory_order_acquire)), head_cache_(h->head.load(std::memory_order_acquire)) {}
+  // Read-only after attach (capacity and mask copied: the shared header line is never read on the
+  // hot path).
   SpscRingHeader* h_;
   T* slots_;
+  std::uint64_t capacity_;
   std::uint64_t mask_;
-  // Process-local caches of the other side's index (each handle is used by one side only).
-  alignas(kCacheLineSize) std::uint64_t tail_cache_;  // producer's view of tail
-  alignas(kCacheLineSize) std::uint64_t head_cache_;  // consumer's view of head
+  // Producer-private line: its own index and its cached view of the consumer's (rigtorp's trick).
+  alignas(kCacheLineSize) std::uint64_t head_;
+  std::uint64_t tail_cache_;
+  // Consumer-private line.
+  alignas(kCacheLineSize) std::uint64_t tail_;
+  std::uint64_t head_cache_;
 };
 
 }  // namespace reflex
