@@ -36,6 +36,7 @@ enum ActivationFlags : std::uint16_t {
   kActDeadlineMiss = 1u << 5,  // ended after its deadline (set by ActivationLog::record)
   kActIdle = 1u << 6,          // nothing was due (a watchdog wake-up while the camera is not streaming):
                                // counted as idle only — no activation, no miss, not traced
+  kActRtdbError = 1u << 7,     // its result could not be written into the RTDB
 };
 
 /// What the vision work of an activation produced (the pipeline's payload of the record).
@@ -84,6 +85,7 @@ struct ActivationStats {
   std::uint64_t found = 0;             // activations whose object was found
   std::uint64_t trace_dropped = 0;     // records lost: the trace ring was full (collector too slow)
   std::uint64_t idle = 0;              // wake-ups with nothing due (kActIdle): not activations
+  std::uint64_t rtdb_errors = 0;       // activations whose RTDB write failed (kActRtdbError)
   std::uint64_t last_frame = 0;
   OnlineStats response;                // end - release
   OnlineStats latency;                 // start - release
@@ -152,6 +154,7 @@ class ActivationLog {
     s.watchdog += (r.flags & kActWatchdog) != 0;
     s.no_frame += (r.flags & kActNoFrame) != 0;
     s.found += r.payload.found != 0;
+    s.rtdb_errors += (r.flags & kActRtdbError) != 0;
     s.skipped_frames += r.frames_skipped;
     s.skipped_activations += r.skipped_activations;
     if (r.flags & kActCoalesced) s.coalesced += r.skipped_activations;

@@ -31,6 +31,7 @@ inline constexpr std::uint32_t kPipelineLayoutVersion = 2;
 inline constexpr std::size_t kReleaseRingCapacity = 8;
 inline constexpr std::size_t kMaxRuntimeProcesses = 16;
 inline constexpr std::size_t kMaxRuntimeCameras = 4;
+inline constexpr std::size_t kMaxChildren = 32;
 
 enum class RuntimeKind : std::uint8_t { hard = 0, soft = 1, monolithic = 2 };
 
@@ -94,6 +95,9 @@ struct alignas(64) PipelineHeader {
   std::uint8_t reserved1[64 - 48];
   CameraBlock cameras[kMaxRuntimeCameras];
   ProcessBlock processes[kMaxRuntimeProcesses];
+  // Every child the supervisor started (0: none), so that the next start can find the ones a
+  // killed supervisor left behind.
+  alignas(64) std::atomic<std::int32_t> children[kMaxChildren];
 };
 static_assert(offsetof(PipelineHeader, cameras) == 64);
 

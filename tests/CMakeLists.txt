@@ -2,7 +2,7 @@
 # "integration" tests start processes; "hardware" tests skip (GTEST_SKIP) without a device;
 # "no-asan" tests are left out of the ASan+UBSan run (each says why).
 find_package(GTest REQUIRED)
-foreach(sub shared rt linux_side integration)
+foreach(sub shared rt linux_side integration faults)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${sub}/CMakeLists.txt)
     add_subdirectory(${sub})
   endif()

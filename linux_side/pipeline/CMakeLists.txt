@@ -11,9 +11,9 @@ target_link_libraries(reflex_pipeline_core PUBLIC reflex_shared reflex_config re
                       reflex_rtdb reflex_hw reflex_capture_v4l2)
 reflex_target(reflex_pipeline_core)
 
-add_library(reflex_pipeline STATIC signal_wait.cpp children.cpp collector.cpp health.cpp summary.cpp supervisor.cpp
+add_library(reflex_pipeline STATIC preflight.cpp signal_wait.cpp children.cpp collector.cpp health.cpp summary.cpp supervisor.cpp
             sources.cpp capture.cpp soft.cpp monolithic.cpp display.cpp)
-target_link_libraries(reflex_pipeline PUBLIC reflex_pipeline_core reflex_tasks reflex_report reflex_sim reflex_rt
+target_link_libraries(reflex_pipeline PUBLIC reflex_pipeline_core reflex_tasks reflex_sched reflex_team reflex_report reflex_sim reflex_rt
                       nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 reflex_target(reflex_pipeline)
 

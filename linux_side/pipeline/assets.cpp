@@ -72,7 +72,7 @@ Result<std::unique_ptr<VisionAssets>> VisionAssets::load(const RobotConfig& cfg)
   vision::ColourConfig colours = vision::default_colour_config();
   if (!cfg.colours.empty()) {
     auto c = vision::load_colour_config(cfg.colours);
-    if (!c) return Unexpected<Error>{c.error()};
+    if (!c) return fail(c.error().code, cfg.where_colours.str() + ": colours: " + c.error().message);
     colours = std::move(*c);
   }
   a->table = vision::compile(colours);
@@ -80,13 +80,17 @@ Result<std::unique_ptr<VisionAssets>> VisionAssets::load(const RobotConfig& cfg)
     const auto path = cam.calibration.empty() ? "config/cameras/" + cam.name + ".yaml" : cam.calibration;
     auto m = geometry::CameraModel::load(path);
     if (!m) {
-      a->warnings.push_back("camera '" + cam.name + "': no geometry (" + m.error().message + "): ground positions off");
-      a->ground.push_back(nullptr);
-      continue;
+      // No silent fallback: without its geometry the camera's trackers would publish image
+      // pixels where every reader expects metres (an obstacle "153 m" away).
+      const auto& at = cam.calibration.empty() ? cam.where : cam.where_calibration;
+      return fail(m.error().code, at.str() + ": cameras." + cam.name + ".calibration: " + m.error().message +
+                                      " — camera '" + cam.name + "' has no geometry, so its hard task cannot start; fix the "
+                                      "path or calibrate the camera");
     }
     if (m->width() != cam.width || m->height() != cam.height) {
       auto s = m->scaled_to(cam.width, cam.height);
-      if (!s) return Unexpected<Error>{Error{s.error().code, path + ": " + s.error().message}};
+      if (!s) return fail(s.error().code, path + ": " + s.error().message + " (camera '" + cam.name + "' is " +
+                                              std::to_string(cam.width) + "x" + std::to_string(cam.height) + ")");
       m = std::move(s);
     }
     auto g = CameraGround::create(*m);

@@ -35,10 +35,11 @@ class CameraGround final : public vision::ImageToGround {
 /// Colour table and per-camera geometry, loaded once per process.
 struct VisionAssets {
   vision::ColourTable table;
-  std::vector<std::unique_ptr<CameraGround>> ground;  // per camera index (nullptr: no geometry)
-  std::vector<std::string> warnings;
+  std::vector<std::unique_ptr<CameraGround>> ground;  // per camera index, never null
+  std::vector<std::string> warnings;                  // said at start-up by reflex-vision
   /// [init-only] Colours from cfg.colours (built-in defaults when it is empty), geometry from
-  /// each camera's calibration (scaled to the camera's size).
+  /// each camera's calibration (scaled to the camera's size). A missing or unreadable
+  /// calibration is an error naming the file and the key: there is no run without geometry.
   static Result<std::unique_ptr<VisionAssets>> load(const RobotConfig& cfg);
 };
 

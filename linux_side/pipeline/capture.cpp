@@ -33,8 +33,10 @@ void capture_scheduling(const RobotConfig& cfg, const std::string& who) {
     for (const auto& w : st->warnings) std::fprintf(stderr, "%s: best-effort: %s\n", who.c_str(), w.c_str());
 }
 
-/// Frames from the source into the pool until stop, the frame budget or the source's end.
-void capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRecorder* rec) {
+/// Frames from the source into the pool until stop, the frame budget or the source's end. A
+/// source that keeps failing (not a camera being reopened: a recording or file that cannot be
+/// read) for two seconds of frames is given up on: false, said, and the run stops.
+bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRecorder* rec) {
   auto& h = ctx.shm().header();
   auto& cb = ctx.shm().camera(static_cast<std::size_t>(cam));
   auto& pool = ctx.pool();
@@ -42,6 +44,8 @@ void capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRec
   CapturePacer pacer(src, h.start_time, ctx.cfg.cameras[static_cast<std::size_t>(cam)].period());
   publish_source_state(src, cb);
   std::uint64_t published = 0;
+  unsigned failing = 0;
+  const auto give_up = static_cast<unsigned>(2 * ctx.cfg.cameras[static_cast<std::size_t>(cam)].fps);
   while (!ctx.stopping()) {
     if (h.frame_budget && published >= h.frame_budget) break;
     pacer.wait();
@@ -54,14 +58,21 @@ void capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRec
     publish_source_state(src, cb);
     if (!meta) {
       (void)pool.abandon(slot->index);
-      cb.source_errors.fetch_add(1, std::memory_order_relaxed);
       if (meta.error().code == Errc::not_found) {  // end of a recording / video
         std::fprintf(stderr, "%s: %s\n", ctx.who.c_str(), meta.error().message.c_str());
         break;
       }
+      cb.source_errors.fetch_add(1, std::memory_order_relaxed);
+      if (failing++ == 0) std::fprintf(stderr, "%s: %s\n", ctx.who.c_str(), meta.error().message.c_str());
+      if (!pacer.self_paced() && failing > give_up) {
+        std::fprintf(stderr, "%s: %u frames in a row failed: giving up on the source\n", ctx.who.c_str(), failing);
+        return false;
+      }
       pacer.after_error(src);
       continue;
     }
+    if (failing) std::fprintf(stderr, "%s: the source delivers again after %u failed frames\n", ctx.who.c_str(), failing);
+    failing = 0;
     FrameInfo info;
     info.source_sequence = meta->sequence;
     // The camera's own stamp (V4L2: the driver's); a paced source's frame is "exposed" at its release.
@@ -74,6 +85,7 @@ void capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRec
     cb.last_frame.store(meta->sequence, std::memory_order_relaxed);
     cb.frames.fetch_add(1, std::memory_order_release);
   }
+  return true;
 }
 
 }  // namespace
@@ -105,10 +117,10 @@ int run_capture(const RoleArgs& a) {
     if ((*ctx)->stopping()) return 0;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  capture_frames(**ctx, cam, **src, rec.get());
+  const bool ok = capture_frames(**ctx, cam, **src, rec.get());
   cb.finished.store(1, std::memory_order_release);
   (*src)->stop();
-  return 0;
+  return ok ? 0 : 1;
 }
 
 }  // namespace reflex::pipeline

@@ -111,9 +111,11 @@ pid_t Children::spawn(const Child& c) const {
 }
 
 void Children::spawn_all() {
-  for (auto& k : kids_) {
+  for (std::size_t i = 0; i < kids_.size(); ++i) {
+    auto& k = kids_[i];
     k.pid = spawn(k);
     if (k.block >= 0) shm_.process(static_cast<std::size_t>(k.block)).pid.store(k.pid, std::memory_order_relaxed);
+    if (i < kMaxChildren) shm_.header().children[i].store(k.pid, std::memory_order_relaxed);
   }
 }
 
@@ -180,6 +182,8 @@ void Children::restart_due(SteadyTime now) {
     }
     k.pid = spawn(k);
     if (k.block >= 0) shm_.process(static_cast<std::size_t>(k.block)).pid.store(k.pid, std::memory_order_relaxed);
+    const auto slot = static_cast<std::size_t>(&k - kids_.data());
+    if (slot < kMaxChildren) shm_.header().children[slot].store(k.pid, std::memory_order_relaxed);
   }
 }
 
@@ -211,6 +215,43 @@ const Child* Children::process_child(int block) const {
   for (const auto& k : kids_)
     if (k.block == block) return &k;
   return nullptr;
+}
+
+namespace {
+
+/// The command name of a live process ("" if it is gone).
+std::string comm_of(pid_t pid) {
+  std::FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/comm").c_str(), "r");
+  if (!f) return "";
+  char buf[64] = {};
+  const bool ok = std::fgets(buf, sizeof buf, f) != nullptr;
+  std::fclose(f);
+  std::string s = ok ? buf : "";
+  if (!s.empty() && s.back() == '\n') s.pop_back();
+  return s;
+}
+
+}  // namespace
+
+std::size_t kill_orphans(const std::string& name) {
+  const auto info = shm::Region::inspect(name);
+  if (!info.exists || !info.stale || info.payload_size < sizeof(PipelineHeader)) return 0;
+  auto r = shm::Region::open(name, kPipelineKind, kPipelineLayoutVersion, info.payload_size);
+  if (!r) return 0;
+  const auto& h = *static_cast<const PipelineHeader*>(r->payload());
+  std::size_t killed = 0;
+  for (const auto& slot : h.children) {
+    const pid_t pid = slot.load(std::memory_order_relaxed);
+    if (pid <= 1 || pid == ::getpid()) continue;
+    const auto comm = comm_of(pid);
+    if (comm.rfind("rv-", 0) != 0 && comm != "reflex-bridge") continue;  // gone, or another program by now
+    if (::kill(pid, SIGKILL) == 0) {
+      std::fprintf(stderr, "reflex-vision: killed pid %d (%s), left running by the dead supervisor of %s\n", pid, comm.c_str(),
+                   name.c_str());
+      ++killed;
+    }
+  }
+  return killed;
 }
 
 int Children::restarts() const {

@@ -85,4 +85,9 @@ class Children {
 /// "exited with status 3", "killed by signal Killed".
 std::string describe_exit(int status);
 
+/// [non-rt] The children a dead supervisor of region `pipeline_region` left running (a stopped
+/// one ignores the parent-death signal): killed, and said. Only pids the region recorded whose
+/// process is still one of reflex-vision's (`rv-*`, reflex-bridge) are touched. Returns how many.
+std::size_t kill_orphans(const std::string& pipeline_region);
+
 }  // namespace reflex::pipeline

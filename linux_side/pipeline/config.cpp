@@ -33,13 +33,19 @@ void parse_camera(CameraConfig& c, const Node& n) {
   if (auto v = n["source"])
     c.source = v.choice<SourceKind>({{"synthetic", SourceKind::synthetic}, {"raw", SourceKind::raw},
                                      {"video", SourceKind::video}, {"v4l2", SourceKind::v4l2}});
-  if (auto v = n["path"]) c.source_path = v.str();
+  if (auto v = n["path"]) {
+    c.source_path = v.str();
+    c.where_path = where(v);
+  }
   if (auto v = n["loop"]) c.loop = v.boolean();
   if (auto v = n["width"]) c.width = v.integer();
   if (auto v = n["height"]) c.height = v.integer();
   if (auto v = n["fps"]) c.fps = v.number();
   if (auto v = n["pool_slots"]) c.pool_slots = v.integer();
-  if (auto v = n["calibration"]) c.calibration = v.str();
+  if (auto v = n["calibration"]) {
+    c.calibration = v.str();
+    c.where_calibration = where(v);
+  }
   if (const auto cn = n["controls"]) {  // {exposure: 300, gain: 10, ...}: V4L2 controls by name
     cn.expect_map();
     c.controls.clear();
@@ -66,7 +72,8 @@ void parse_camera(CameraConfig& c, const Node& n) {
 
 void parse_process(ProcessConfig& p, const Node& entry) {
   entry.expect_map();
-  entry.allow_keys({"name", "camera", "tracker", "period_ms", "offset_ms", "priority", "class", "cost_scale", "extra_work_ms"});
+  entry.allow_keys({"name", "camera", "tracker", "period_ms", "offset_ms", "priority", "class", "cost_scale", "extra_work_ms",
+                    "wcet_ms"});
   p.where = where(entry);
   p.name = entry.need("name").str();
   p.where_name = where(entry["name"]);
@@ -89,12 +96,16 @@ void parse_process(ProcessConfig& p, const Node& entry) {
   if (auto v = n["class"]) p.klass = v.choice<TaskClass>({{"hard", TaskClass::hard}, {"soft", TaskClass::soft}});
   if (auto v = n["cost_scale"]) p.cost_scale = v.number(0, 1e6);
   if (auto v = n["extra_work_ms"]) p.extra_work = v.ms();
+  if (auto v = n["wcet_ms"]) {
+    p.wcet = v.ms();
+    p.where_wcet = where(v);
+  }
 }
 
 void parse_policy(PolicyConfig& p, const Node& n) {
   n.expect_map();
   n.allow_keys({"soft_scheduling", "overload", "restart_soft", "restart_backoff_ms", "max_restarts", "restart_window_ms",
-                "rt_cpus", "soft_cpus", "lock_memory", "strict_rt", "watchdog_ms"});
+                "rt_cpus", "soft_cpus", "lock_memory", "strict_rt", "watchdog_ms", "admission"});
   if (auto v = n["soft_scheduling"])
     p.soft_scheduling = v.choice<SoftScheduling>({{"normal", SoftScheduling::normal}, {"fifo", SoftScheduling::fifo}});
   if (auto v = n["overload"])
@@ -110,12 +121,16 @@ void parse_policy(PolicyConfig& p, const Node& n) {
     const auto v = n[k];
     if (!v) continue;
     auto& list = std::string(k) == "rt_cpus" ? p.rt_cpus : p.soft_cpus;
+    (std::string(k) == "rt_cpus" ? p.where_rt_cpus : p.where_soft_cpus) = where(v);
     list.clear();
     for (const auto& e : v.elements()) list.push_back(e.integer(0, 1023));
   }
   if (auto v = n["lock_memory"]) p.lock_memory = v.boolean();
   if (auto v = n["strict_rt"]) p.strict_rt = v.boolean();
   if (auto v = n["watchdog_ms"]) p.watchdog = v.ms();
+  if (auto v = n["admission"])
+    p.admission = v.choice<PolicyConfig::Admission>(
+        {{"refuse", PolicyConfig::Admission::refuse}, {"warn", PolicyConfig::Admission::warn}, {"off", PolicyConfig::Admission::off}});
 }
 
 void parse_emulation(EmulationConfig& e, const Node& n) {
@@ -146,13 +161,19 @@ void parse_sections(RobotConfig& cfg, const Node& root) {
   if (const auto n = root["rtdb"]) {
     n.expect_map();
     n.allow_keys({"conf"});
-    if (auto v = n["conf"]) cfg.rtdb_conf = v.str();
+    if (auto v = n["conf"]) {
+      cfg.rtdb_conf = v.str();
+      cfg.where_rtdb_conf = where(v);
+    }
   }
   if (const auto n = root["sim"]) {
     n.expect_map();
     n.allow_keys({"config", "seed"});
     if (auto v = n["seed"]) cfg.sim.seed = v.u64();
-    if (auto v = n["config"]) cfg.sim.config = v.str();
+    if (auto v = n["config"]) {
+      cfg.sim.config = v.str();
+      cfg.where_sim_config = where(v);
+    }
   }
   if (const auto n = root["display"]) {
     n.expect_map();
@@ -190,10 +211,16 @@ void parse_root(RobotConfig& cfg, const Node& root) {
   root.allow_keys({"base", "instance", "agent", "architecture", "cameras", "processes", "colours", "rtdb", "sim",
                    "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio", "team"});
   if (auto v = root["instance"]) cfg.instance = v.str();
-  if (auto v = root["agent"]) cfg.agent = v.str();
+  if (auto v = root["agent"]) {
+    cfg.agent = v.str();
+    cfg.where_agent = where(v);
+  }
   if (auto v = root["architecture"])
     cfg.architecture = v.choice<Architecture>({{"modular", Architecture::modular}, {"monolithic", Architecture::monolithic}});
-  if (auto v = root["colours"]) cfg.colours = v.str();
+  if (auto v = root["colours"]) {
+    cfg.colours = v.str();
+    cfg.where_colours = where(v);
+  }
   if (const auto n = root["cameras"]) {
     n.expect_map("camera name: settings");
     for (const auto& [k, v] : n.entries()) {

@@ -54,7 +54,7 @@ struct CameraConfig {
   int pool_slots = 0;               // 0: readers + 2 (the frame pool's never-wait bound)
   std::string calibration;          // OpenCV calibration file; empty: config/cameras/<name>.yaml
   std::vector<CameraControl> controls;  // v4l2: camera controls, in file order
-  Where where;
+  Where where, where_path, where_calibration;
   /// Frame period as an exact Duration (rounded to ns).
   Duration period() const noexcept {
     return Duration(static_cast<std::int64_t>(1e9 / fps + 0.5));
@@ -73,7 +73,8 @@ struct ProcessConfig {
   double cost_scale = 1.0;
   // Test hook: extra busy time per activation, to provoke overload (0 = none).
   Duration extra_work{};
-  Where where, where_name, where_camera, where_tracker, where_period, where_offset, where_priority;
+  Duration wcet{};                  // declared worst-case execution time (0: measured at start-up)
+  Where where, where_name, where_camera, where_tracker, where_period, where_offset, where_priority, where_wcet;
 };
 
 /// Workload emulation: make each task spend the time its work cost on the paper's 833 MHz PIII.
@@ -98,6 +99,11 @@ struct PolicyConfig {
   bool lock_memory = true;
   bool strict_rt = false;           // fail instead of running best-effort without privileges
   Duration watchdog{};              // hard task watchdog (0: 2 camera periods)
+  /// Admission at start-up: a hard-task set whose worst-case response (fixed priorities, each
+  /// task's declared or measured cost, the capture processes' too) exceeds a period is refused,
+  /// or only warned about.
+  enum class Admission : std::uint8_t { refuse, warn, off } admission = Admission::refuse;
+  Where where_rt_cpus, where_soft_cpus;
 };
 
 struct DisplayConfig {
@@ -136,6 +142,7 @@ struct RobotConfig {
   std::size_t trace_ring = 4096;    // records per process trace ring (power of two)
   std::size_t trace_memory = 1u << 18;  // activation records the supervisor keeps in memory (the file gets all)
   hw::GpioConfig gpio;              // `gpio:` (config/gpio.yaml's format); empty: no GPIO
+  Where where_agent, where_colours, where_rtdb_conf, where_sim_config;  // for start-up checks
   // `team: {name, domain, profile, interface, period_ms, lease_ms}`: when present the supervisor
   // also runs reflex-bridge for this agent (it reads the same section; linux_side/team).
   struct Team {

@@ -44,14 +44,59 @@ void HealthMonitor::sample(const Children& kids) {
       if (k->given_up) n.state = REFLEX_TASKSTATE_DEAD;
       else if (k->pid == 0 && !k->exited) n.state = REFLEX_TASKSTATE_RESTARTING;
     }
+    if (table_[i].kind == RuntimeKind::hard) watch_stall(i, n, s);
     s = n;
   }
+}
+
+/// The executive's heartbeat is its hard tasks' activations: frames keep arriving but a hard
+/// task has not run for kStallFrames of them — the executive is hung or stopped. Said once per
+/// episode, counted, shown as STALLED; its end is said too.
+void HealthMonitor::watch_stall(std::size_t i, ProcessSnapshot& n, const ProcessSnapshot& old) {
+  constexpr std::uint64_t kStallFrames = 4;
+  const auto& cam = shm_.camera(static_cast<std::size_t>(table_[i].camera));
+  const auto frames = cam.frames.load(std::memory_order_acquire);
+  n.seen_activations = old.seen_activations;
+  n.frames_at_progress = old.frames_at_progress;
+  n.stalled = old.stalled;
+  n.stalled_since = old.stalled_since;
+  if (n.stats.activations != old.seen_activations || n.state != REFLEX_TASKSTATE_RUNNING || cam.finished.load()) {
+    if (n.stalled)
+      std::fprintf(stderr, "\nreflex-vision: %s runs again after %.1f s stalled\n", table_[i].name.c_str(),
+                   std::chrono::duration<double>(std::chrono::steady_clock::now() - n.stalled_since).count());
+    n.seen_activations = n.stats.activations;
+    n.frames_at_progress = frames;
+    n.stalled = false;
+    return;
+  }
+  if (!n.stalled && frames >= n.frames_at_progress + kStallFrames) {
+    n.stalled = true;
+    n.stalled_since = std::chrono::steady_clock::now();
+    ++exec_stalls_;
+    std::fprintf(stderr, "\nreflex-vision: the RT executive has not run %s for %llu frames of camera %s (hung or stopped?): "
+                 "its obstacle scan is missing\n", table_[i].name.c_str(),
+                 static_cast<unsigned long long>(frames - n.frames_at_progress), cfg_.cameras[static_cast<std::size_t>(table_[i].camera)].name.c_str());
+  }
+  if (n.stalled) n.state = REFLEX_TASKSTATE_STALLED;
 }
 
 std::uint64_t HealthMonitor::hard_misses() const noexcept {
   std::uint64_t n = 0;
   for (std::size_t i = 0; i < table_.size(); ++i)
     if (table_[i].kind == RuntimeKind::hard) n += snap_[i].stats.deadline_misses;
+  return n;
+}
+
+std::uint64_t HealthMonitor::hard_frames_skipped() const noexcept {
+  std::uint64_t n = 0;
+  for (std::size_t i = 0; i < table_.size(); ++i)
+    if (table_[i].kind == RuntimeKind::hard) n += snap_[i].stats.skipped_frames;
+  return n;
+}
+
+std::uint64_t HealthMonitor::rtdb_errors() const noexcept {
+  std::uint64_t n = 0;
+  for (const auto& s : snap_) n += s.stats.rtdb_errors;
   return n;
 }
 
@@ -77,8 +122,11 @@ void HealthMonitor::write_rtdb(const Children& kids) {
     vh.frame_seq = std::max<std::uint64_t>(vh.frame_seq, s.last_frame);
     if (t.state == REFLEX_TASKSTATE_DEAD) vh.degraded |= REFLEX_DEGRADED_TRACKER_DEAD;
     if (s.trace_dropped) vh.degraded |= REFLEX_DEGRADED_TRACE;
+    if (s.rtdb_errors) vh.degraded |= REFLEX_DEGRADED_RTDB_WRITES;
+    if (t.state == REFLEX_TASKSTATE_STALLED) vh.degraded |= REFLEX_DEGRADED_EXEC_STALLED;
   }
-  vh.hard_misses = sat32(hard_misses());
+  vh.hard_misses = sat32(hard_misses() + hard_frames_skipped());
+  vh.exec_stalls = sat32(exec_stalls_);
   if (vh.hard_misses) vh.degraded |= REFLEX_DEGRADED_HARD_MISS;
   // The cameras: state (a camera whose capture process is gone shows OFF), frames, losses.
   vh.camera_count = static_cast<std::uint32_t>(std::min<std::size_t>(cfg_.cameras.size(), REFLEX_MAX_VISION_CAMERAS));
@@ -146,7 +194,8 @@ std::string HealthMonitor::status_line(double seconds) const {
   }
   std::snprintf(buf, sizeof buf, "[%6.1fs] %s | %s | hard %llu act, %llu missed, worst %.1f ms | soft %llu dropped", seconds,
                 ball_text().c_str(), obstacle_text().c_str(), static_cast<unsigned long long>(hard_act),
-                static_cast<unsigned long long>(hard_misses()), worst_ms, static_cast<unsigned long long>(soft_dropped));
+                static_cast<unsigned long long>(hard_misses() + hard_frames_skipped()), worst_ms,
+                static_cast<unsigned long long>(soft_dropped));
   return buf;
 }
 
@@ -169,6 +218,7 @@ nlohmann::json HealthMonitor::processes_json() const {
                      {"no_frame", s.no_frame},
                      {"watchdog", s.watchdog},
                      {"idle", s.idle},
+                     {"rtdb_errors", s.rtdb_errors},
                      {"trace_dropped", s.trace_dropped},
                      {"restarts", p.restarts},
                      {"worst_response_ms", s.response.max_ns() / 1e6},

@@ -25,6 +25,10 @@ struct ProcessSnapshot {
   std::uint64_t dropped = 0;       // soft: of those, dropped (busy / ring full)
   std::uint32_t restarts = 0;
   std::uint8_t state = REFLEX_TASKSTATE_STARTING;
+  // Stall watch (hard tasks): the camera's frame count when its activations last moved.
+  std::uint64_t seen_activations = 0, frames_at_progress = 0;
+  bool stalled = false;
+  SteadyTime stalled_since{};
 };
 
 class HealthMonitor {
@@ -39,11 +43,15 @@ class HealthMonitor {
   /// hard 492 act, 0 missed, worst 3.1 ms | soft 5 dropped".
   std::string status_line(double seconds) const;
   const std::vector<ProcessSnapshot>& processes() const noexcept { return snap_; }
-  std::uint64_t hard_misses() const noexcept;
+  std::uint64_t hard_misses() const noexcept;           // deadline misses of hard tasks
+  std::uint64_t hard_frames_skipped() const noexcept;   // frames a hard task never scanned
+  std::uint64_t exec_stalls() const noexcept { return exec_stalls_; }
+  std::uint64_t rtdb_errors() const noexcept;
   /// The per-process part of the summary.
   nlohmann::json processes_json() const;
 
  private:
+  void watch_stall(std::size_t i, ProcessSnapshot& n, const ProcessSnapshot& old);
   std::string ball_text() const;
   std::string obstacle_text() const;
   const RobotConfig& cfg_;
@@ -52,6 +60,7 @@ class HealthMonitor {
   rtdb::Rtdb& db_;
   std::vector<ActivationLog> logs_;
   std::vector<ProcessSnapshot> snap_;
+  std::uint64_t exec_stalls_ = 0;
   int health_item_ = -1;
   int ball_items_[2] = {-1, -1};       // BALL_OM, BALL_FR (the nearer camera first)
   int obstacle_items_[2] = {-1, -1};   // OBSTACLES_FR, OBSTACLES_OM

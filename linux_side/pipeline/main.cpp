@@ -12,6 +12,7 @@
 #include <fstream>
 #include <iostream>
 
+#include "linux_side/pipeline/preflight.hpp"
 #include "linux_side/pipeline/role.hpp"
 #include "linux_side/pipeline/summary.hpp"
 #include "linux_side/pipeline/supervisor.hpp"
@@ -136,36 +137,20 @@ Result<RobotConfig> configure(const Cli& c, std::string& overlay) {
   return cfg;
 }
 
-/// What must hold before anything is created: GPIO lines free, the team bridge runnable.
-Result<void> preflight(const RobotConfig& cfg, const std::string& exe) {
-  // GPIO lines (`gpio:`): a missing chip or a busy line is a start-up error naming it (the RT
-  // executive requests them again for good).
-  if (!cfg.gpio.empty())
-    if (auto g = hw::GpioSet::open(cfg.gpio); !g) return fail(g.error().code, cfg.file + ": " + g.error().message);
-  if (cfg.team.enabled) {
-    team::TeamOverrides t;  // what the supervisor will pass reflex-bridge on its command line
-    t.agent = cfg.agent;
-    t.team = cfg.team.name;
-    t.profile = cfg.team.profile;
-    t.interface = cfg.team.interface;
-    if (cfg.team.domain >= 0) t.domain = cfg.team.domain;
-    if (cfg.team.period_ms > 0) t.period_ms = cfg.team.period_ms;
-    if (cfg.team.lease_ms > 0) t.lease_ms = cfg.team.lease_ms;
-    if (auto tc = team::resolve_team_config(t); !tc) return Unexpected<Error>{tc.error()};
-    const std::string bridge = exe.substr(0, exe.rfind('/') + 1) + "reflex-bridge";
-    if (::access(bridge.c_str(), X_OK) != 0)
-      return fail(Errc::not_found, cfg.file + ": team.name is set but " + bridge + " is missing (build or install reflex-bridge)");
-  }
-  return {};
-}
-
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"reflex-vision: the real-time vision subsystem (Pedreiras et al. 2005, modular architecture)"};
   Cli c;
   add_options(app, c);
-  CLI11_PARSE(app, argc, argv);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    (void)app.exit(e);  // prints what is wrong with the command line
+    return kExitConfig;
+  }
   std::string overlay;
   auto cfg = configure(c, overlay);
   if (!cfg) {
@@ -176,14 +161,18 @@ int main(int argc, char** argv) {
     child_signals();
     return run_role(c.role, RoleArgs{*cfg, c.camera, c.process, c.record, nullptr});
   }
-  if (auto p = preflight(*cfg, self_exe(argv[0])); !p) {
-    std::fprintf(stderr, "reflex-vision: %s\n", p.error().message.c_str());
+  // Everything that can be wrong with the inputs, before any region is made or child forked.
+  auto pf = preflight(*cfg, self_exe(argv[0]));
+  if (!pf) {
+    std::fprintf(stderr, "reflex-vision: %s\n", pf.error().message.c_str());
     return kExitConfig;
   }
+  for (const auto& w : pf->warnings) std::fprintf(stderr, "reflex-vision: warning: %s\n", w.c_str());
   RunOptions o;
   o.cfg = *cfg;
   o.self_exe = self_exe(argv[0]);
   o.run_role = &run_role;
+  o.assets = pf->assets.get();
   o.duration = std::chrono::duration_cast<Duration>(std::chrono::duration<double>(c.duration));
   o.frame_budget = c.frames;
   o.record_dir = c.record;

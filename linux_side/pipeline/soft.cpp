@@ -3,7 +3,10 @@
 // paper's "link to the most recent image frame"), attaches the newest frame, runs its tracker,
 // writes its RTDB item, detaches and records the activation in its log. Normal priority by
 // default; SCHED_FIFO at its table priority when policy.soft_scheduling is fifo (the paper).
+#include <unistd.h>
+
 #include <cstdio>
+#include <cstdlib>
 
 #include "linux_side/pipeline/role.hpp"
 #include "rt/dispatch/dispatcher.hpp"
@@ -50,6 +53,7 @@ struct SoftProcess {
       r.frame_seq = n;
       r.payload.pixels = res.pixels;
       r.payload.found = res.found;
+      if (res.rtdb_failed) r.flags |= kActRtdbError;
       if (have_last && n > last_frame + period_frames)
         r.frames_skipped = static_cast<std::uint32_t>(n - last_frame - period_frames);
       last_frame = n;
@@ -63,6 +67,22 @@ struct SoftProcess {
     log.record(r);
   }
 };
+
+/// Fault injection for the fault tests (REFLEX_FAULT, read at init only): "start-crash:NAME:N"
+/// makes soft process NAME exit during its start-up while it has been restarted fewer than N
+/// times; "start-hang:NAME" makes it never finish its start-up.
+void injected_start_fault(const std::string& name, std::uint32_t restarts) {
+  const char* f = std::getenv("REFLEX_FAULT");
+  if (!f) return;
+  const std::string spec = f;
+  if (spec == "start-hang:" + name)
+    for (;;) ::pause();
+  const std::string crash = "start-crash:" + name + ":";
+  if (spec.rfind(crash, 0) == 0 && restarts < std::strtoul(spec.c_str() + crash.size(), nullptr, 10)) {
+    std::fprintf(stderr, "%s: REFLEX_FAULT: crashing during start-up\n", name.c_str());
+    ::_exit(3);
+  }
+}
 
 /// The process's scheduling: SCHED_FIFO at its priority with soft_scheduling: fifo.
 Result<void> soft_scheduling(const RobotConfig& cfg, const ProcessConfig& pc, const std::string& who) {
@@ -99,6 +119,7 @@ int run_soft(const RoleArgs& a) {
   if (auto s = soft_scheduling(cfg, pc, a.process); !s) return role_failed(a.process, s.error());
 
   auto& b = c.shm().process(bi);
+  injected_start_fault(a.process, b.restarts.load(std::memory_order_relaxed));
   SoftProcess sp{c, bi, pc, **runner, dispatch::DispatchInbox(b.dispatch, c.shm().release_ring(bi)),
                  c.shm().take_over_log(bi), frames_of(cfg, pc).period};
   sp.index = sp.log.own_stats().activations;

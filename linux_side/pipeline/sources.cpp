@@ -1,6 +1,8 @@
 // Synthetic, raw-recording and video-file frame sources, and the raw recorder (see sources.hpp).
 #include "linux_side/pipeline/sources.hpp"
 
+#include <sys/stat.h>
+
 #include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
@@ -86,6 +88,19 @@ class RawSource final : public capture::FrameSource {
     if (s->frames_ == 0) return fail(Errc::parse, index + ": no frames");
     s->file_ = std::fopen(s->path_.c_str(), "rb");
     if (!s->file_) return Unexpected<Error>{errno_error(Errc::not_found, s->path_)};
+    // A recording cut short (the recorder was killed, the disk filled) holds fewer whole frames
+    // than its index: the end of what is there is the end of the recording.
+    struct stat st {};
+    if (::fstat(::fileno(s->file_), &st) == 0) {
+      const auto whole = static_cast<std::uint64_t>(st.st_size) / s->fmt_.bytes();
+      if (whole == 0) return fail(Errc::parse, s->path_ + ": no complete frame (the recording is empty or cut short)");
+      if (whole < s->frames_) {
+        std::fprintf(stderr, "capture %s: %s holds %llu whole frames, its index %llu: playing the %llu that are there\n",
+                     c.name.c_str(), s->path_.c_str(), static_cast<unsigned long long>(whole),
+                     static_cast<unsigned long long>(s->frames_), static_cast<unsigned long long>(whole));
+        s->frames_ = whole;
+      }
+    }
     return s;
   }
   ~RawSource() override {
@@ -100,7 +115,16 @@ class RawSource final : public capture::FrameSource {
       std::rewind(file_);
     }
     const auto b = fmt_.bytes();
-    if (dst.size() < b || std::fread(dst.data(), 1, b, file_) != b) return fail(Errc::io, path_ + ": short read");
+    if (dst.size() < b) return fail(Errc::invalid_argument, path_ + ": the pool's slot is smaller than a frame");
+    if (std::fread(dst.data(), 1, b, file_) != b) {
+      if (std::ferror(file_)) return Unexpected<Error>{errno_error(Errc::io, path_ + ": read error")};
+      // Shorter than at open (truncated meanwhile): that is where the recording ends.
+      frames_ = pos_;
+      if (!loop_ || frames_ == 0) return fail(Errc::not_found, path_ + ": end of recording (the file ended early)");
+      pos_ = 0;
+      std::rewind(file_);
+      return next(dst, Duration{});
+    }
     ++pos_;
     capture::FrameMeta m;
     m.sequence = n_++;

@@ -67,14 +67,19 @@ void print_exit_table(const std::vector<RuntimeProcess>& table, const HealthMoni
 std::pair<int, std::string> verdict(const std::vector<RuntimeProcess>& table, const HealthMonitor& health,
                                     const Children& kids, const std::string& fatal) {
   if (!fatal.empty()) return {kExitFault, "stopped: " + fatal};
-  if (const auto m = health.hard_misses())
-    return {kExitHardMiss, std::to_string(m) + " hard-task deadline miss(es): the obstacle scan was late (see the table)"};
+  const auto misses = health.hard_misses(), skipped = health.hard_frames_skipped();
+  if (misses || skipped)
+    return {kExitHardMiss, std::to_string(misses) + " hard-task deadline miss(es) and " + std::to_string(skipped) +
+                               " frame(s) no hard task scanned" +
+                               (health.exec_stalls() ? " (the RT executive stalled " + std::to_string(health.exec_stalls()) + " time(s))" : "") +
+                               ": the obstacle detection was late or absent (see the table)"};
   std::string degraded;
   for (const auto& k : kids.list())
     if (k.given_up) degraded += (degraded.empty() ? "" : "; ") + k.label() + " was given up on (crashing)";
   std::uint64_t dropped = 0;
   for (std::size_t i = 0; i < table.size(); ++i) dropped += health.processes()[i].stats.trace_dropped;
   if (dropped) degraded += (degraded.empty() ? "" : "; ") + std::to_string(dropped) + " activation records lost (trace ring full)";
+  if (const auto e = health.rtdb_errors()) degraded += (degraded.empty() ? "" : "; ") + std::to_string(e) + " RTDB writes failed";
   if (!degraded.empty()) return {kExitDegraded, "degraded: " + degraded};
   return {kExitOk, ""};
 }
@@ -115,6 +120,9 @@ Result<RunOutcome> summarise(const RunOptions& o, const std::vector<RuntimeProce
                  {"trace_records", collector.collected()},
                  {"trace_records_forgotten", collector.forgotten()},
                  {"hard_misses", health.hard_misses()},
+                 {"hard_frames_skipped", health.hard_frames_skipped()},
+                 {"exec_stalls", health.exec_stalls()},
+                 {"rtdb_errors", health.rtdb_errors()},
                  {"stop_signal", in.stop_signal},
                  {"exit_code", code},
                  {"error", message}};

@@ -8,6 +8,7 @@
 #include <unistd.h>
 
 #include <csignal>
+#include <cstdlib>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -48,10 +49,17 @@ Result<void> create_regions(const RobotConfig& cfg, const std::vector<RuntimePro
   if (info.exists && !info.stale)
     return fail(Errc::busy, "instance '" + cfg.instance + "' is already running (supervisor pid " +
                                 std::to_string(info.creator_pid) + "): stop it first, or set another `instance:`");
-  if (info.exists) {
+  if (info.exists) {  // a dead instance: its children, regions and stale RTDB values go
+    (void)kill_orphans(r.names.pipeline);
     (void)shm::Region::unlink(r.names.pipeline);
     for (const auto& p : r.names.pools) (void)shm::Region::unlink(p);
     (void)shm::Region::unlink(r.names.exec);
+    const char* env = std::getenv("REFLEX_RTDB_NAME");
+    const std::string db = !r.names.rtdb.empty() ? r.names.rtdb : (env && *env) ? std::string(env) : "reflex.rtdb." + cfg.agent;
+    if (const auto di = shm::Region::inspect(db); di.exists && di.stale) {
+      std::fprintf(stderr, "reflex-vision: removed the RTDB region %s of a dead run (its values were stale)\n", db.c_str());
+      (void)rtdb::Rtdb::remove(db);
+    }
   }
   auto shm = PipelineShm::create(cfg, table);
   if (!shm) return fail(shm.error().code, "creating " + r.names.pipeline + ": " + shm.error().message);
@@ -102,7 +110,7 @@ class Run {
     for (std::size_t i = 0; i < n; ++i) v.push_back(shm.log(i));
     return v;
   }
-  void wait_ready();
+  void wait_ready(SteadyTime t_end);
   void tick(SteadyTime now);
   bool finished(SteadyTime now);
   void stop_children();
@@ -122,18 +130,31 @@ class Run {
   SteadyTime next_tick_{}, last_status_{}, last_sample_{}, last_resync_{};
 };
 
-void Run::wait_ready() {
+/// Until every process is initialised: crashes during start-up are restarted like later ones (a
+/// process given up on is not waited for); a stop signal, --duration or 30 s end the wait with
+/// the names of the processes still starting.
+void Run::wait_ready(SteadyTime t_end) {
   const auto t_ready = std::chrono::steady_clock::now();
-  bool all_ready = false;
-  while (!all_ready && !g_stop.load() && kids_.fatal().empty()) {
-    all_ready = true;
-    for (std::size_t i = 0; i < table_.size(); ++i) all_ready &= reg_.shm->process(i).ready.load(std::memory_order_acquire) != 0;
+  for (;;) {
+    std::string waiting;
+    for (std::size_t i = 0; i < table_.size(); ++i) {
+      const auto* k = kids_.process_child(static_cast<int>(i));
+      if (reg_.shm->process(i).ready.load(std::memory_order_acquire) == 0 && !(k && k->given_up))
+        waiting += (waiting.empty() ? "" : ", ") + table_[i].name;
+    }
+    if (waiting.empty()) return;
     kids_.reap(false);
-    if (std::chrono::steady_clock::now() - t_ready > std::chrono::seconds(30)) {
-      sum_.fatal = "processes did not get ready within 30 s";
+    const auto now = std::chrono::steady_clock::now();
+    kids_.restart_due(now);
+    if (!kids_.fatal().empty()) return;
+    if (g_stop.load()) sum_.fatal = "stopped during start-up (signal " + std::to_string(g_stop_signal.load()) + ")";
+    else if (now >= t_end) sum_.fatal = "--duration ended during start-up";
+    else if (now - t_ready > std::chrono::seconds(30)) sum_.fatal = "processes did not get ready within 30 s";
+    if (!sum_.fatal.empty()) {
+      sum_.fatal += "; still starting: " + waiting;
       return;
     }
-    if (!all_ready) sig_.wait_until(std::chrono::steady_clock::now() + std::chrono::milliseconds(5));
+    sig_.wait_until(std::min({now + std::chrono::milliseconds(5), kids_.next_restart(), t_end}));
   }
 }
 
@@ -165,9 +186,9 @@ void Run::tick(SteadyTime now) {
   }
 }
 
-/// The frame budget is spent (every camera finished) and the last frames had time to be processed.
+/// Every camera finished (its frame budget spent, or its recording / video ended) and the last
+/// frames had time to be processed.
 bool Run::finished(SteadyTime now) {
-  if (!o_.frame_budget) return false;
   bool done = true;
   for (std::size_t c = 0; c < cfg_.cameras.size(); ++c) done &= reg_.shm->camera(c).finished.load() != 0;
   if (done && budget_done_ == SteadyTime{}) budget_done_ = now;
@@ -204,15 +225,17 @@ Result<RunOutcome> Run::run() {
   }
   kids_.plan(table_);
   kids_.spawn_all();
-  wait_ready();
+  // --duration is the running time once every process is ready; the start-up itself may not
+  // take longer than it either.
+  const auto run_for = std::chrono::duration_cast<std::chrono::steady_clock::duration>(o_.duration);
+  const bool bounded = o_.duration > Duration::zero();
+  wait_ready(bounded ? t0_ + run_for : SteadyTime::max());
   auto& h = reg_.shm->header();
   h.start_time = Clock::now() + std::chrono::milliseconds(50);
   h.go.store(1, std::memory_order_release);
   t0_ = std::chrono::steady_clock::now();
   next_tick_ = last_status_ = last_sample_ = last_resync_ = t0_;
-  const auto t_end = o_.duration > Duration::zero()
-                         ? t0_ + std::chrono::duration_cast<std::chrono::steady_clock::duration>(o_.duration)
-                         : SteadyTime::max();
+  const auto t_end = bounded ? t0_ + run_for : SteadyTime::max();
   while (sum_.fatal.empty() && kids_.fatal().empty() && !g_stop.load()) {
     sig_.wait_until(std::min({next_tick_, t_end, kids_.next_restart()}));
     kids_.reap(false);
@@ -240,13 +263,19 @@ Result<RunOutcome> run_supervisor(const RunOptions& o) {
   const auto table = runtime_table(o.cfg);
   g_stop.store(false);
   g_stop_signal.store(0);
+  // The vision assets (colour LUT, per-camera ground tables), built once: forked children
+  // inherit them instead of each rebuilding them.
+  std::unique_ptr<VisionAssets> own;
+  const VisionAssets* assets = o.assets;
+  if (!assets) {
+    auto a = VisionAssets::load(o.cfg);
+    if (!a) return Unexpected<Error>{a.error()};
+    own = std::move(*a);
+    assets = own.get();
+  }
   Regions reg;
   if (auto r = create_regions(o.cfg, table, reg); !r) return Unexpected<Error>{r.error()};
-  // The vision assets (colour LUT, per-camera ground tables), built once here: forked children
-  // inherit them instead of each rebuilding them.
-  auto assets = VisionAssets::load(o.cfg);
-  if (!assets) return fail(assets.error().code, "vision assets: " + assets.error().message);
-  Run run(o, table, reg, assets->get());
+  Run run(o, table, reg, assets);
   return run.run();
 }
 

@@ -26,6 +26,7 @@ struct RunOptions {
   RobotConfig cfg;
   std::string self_exe;                 // this binary (reflex-bridge is exec'd from beside it)
   RoleMain run_role = nullptr;          // a forked child runs its role with the supervisor's config and assets
+  const VisionAssets* assets = nullptr; // loaded by the start-up checks (nullptr: run_supervisor loads them)
   Duration duration{};                  // 0: until SIGINT/SIGTERM (or the frame budget)
   std::uint64_t frame_budget = 0;       // capture stops after this many frames per camera (0: none)
   std::string record_dir;               // capture processes also write raw recordings here

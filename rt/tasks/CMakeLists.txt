@@ -2,7 +2,7 @@
 # task shares. reflex_tasks: TaskRunner (tracker + cost emulation + RTDB item; [rt-safe] run()).
 # reflex_tasks_camera (OBJECT, so the linker keeps its REFLEX_RT_MODULE registration): the
 # per-camera executive task — dispatcher + hard obstacle scan — and the executive role.
-add_library(reflex_tasks STATIC task_runner.cpp)
+add_library(reflex_tasks STATIC task_runner.cpp placement.cpp)
 target_link_libraries(reflex_tasks PUBLIC reflex_pipeline_core reflex_vision reflex_rtdb reflex_shared)
 reflex_target(reflex_tasks)
 

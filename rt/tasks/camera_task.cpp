@@ -20,6 +20,7 @@
 #include "rt/executive/executive.hpp"
 #include "rt/tasks/camera_task.hpp"
 #include "rt/tasks/hard_gpio.hpp"
+#include "rt/tasks/placement.hpp"
 #include "rt/tasks/task_runner.hpp"
 
 namespace reflex::tasks {
@@ -84,6 +85,7 @@ void camera_body(exec::TaskContext& ctx, const exec::Activation& act) {
         [&]() noexcept -> const vision::ObstacleScanResult& { return w.hard->last().obstacles; });
     r.payload.pixels = res.pixels;
     r.payload.found = res.found;
+    if (res.rtdb_failed) r.flags = static_cast<std::uint16_t>(r.flags | kActRtdbError);
     const float near = nearest_obstacle_m(w.hard->last().obstacles);
     r.payload.nearest_m = std::isfinite(near) ? near : -1.f;
   }
@@ -97,15 +99,6 @@ void camera_body(exec::TaskContext& ctx, const exec::Activation& act) {
 REFLEX_RT_MODULE(reflex_camera, reflex::tasks::camera_init, nullptr, reflex::tasks::camera_body);
 
 namespace reflex::tasks {
-
-std::vector<int> hard_task_cpus(const RobotConfig& cfg, std::size_t cameras, long online) {
-  std::vector<int> pool = cfg.policy.rt_cpus;
-  if (pool.empty())
-    for (long c = 0; c < online; ++c) pool.push_back(static_cast<int>(c));
-  std::vector<int> out;
-  for (std::size_t c = 0; c < cameras; ++c) out.push_back(pool[c % pool.size()]);
-  return out;
-}
 
 namespace {
 

@@ -98,7 +98,11 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
   res.pixels = out.object.pixels_visited;
   if (cost_->enabled()) CostModel::spin_cpu_until(cpu_start, cost_->cost(res.pixels, cost_scale_));
   if (extra_ > Duration::zero()) CostModel::spin_cpu_until(CostModel::thread_cpu(), extra_);
-  if (res.ok) write_item(out, f.info.source_sequence);
+  if (res.ok) {
+    const auto before = rtdb_errors_;
+    write_item(out, f.info.source_sequence);
+    res.rtdb_failed = rtdb_errors_ != before;
+  }
   return res;
 }
 

@@ -41,6 +41,7 @@ class CostModel {
 struct RunResult {
   bool ok = false;        // the tracker ran (frame valid)
   bool found = false;
+  bool rtdb_failed = false;  // the RTDB item could not be written
   std::uint32_t pixels = 0;
 };
 
