@@ -56,6 +56,10 @@ const TypeRegistry& TypeRegistry::builtin() {
     r.add("ReflexObstacles", sizeof(ReflexObstacles));
     r.add("ReflexTaskHealth", sizeof(ReflexTaskHealth));
     r.add("ReflexVisionHealth", sizeof(ReflexVisionHealth));
+    r.add("ReflexPose", sizeof(ReflexPose));
+    r.add("ReflexWorldBall", sizeof(ReflexWorldBall));
+    r.add("ReflexWorldObstacles", sizeof(ReflexWorldObstacles));
+    r.add("ReflexSimTruth", sizeof(ReflexSimTruth));
     return r;
   }();
   return reg;

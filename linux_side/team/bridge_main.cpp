@@ -12,6 +12,7 @@
 #include "linux_side/team/bridge.hpp"
 #include "linux_side/team/rtdb_store.hpp"
 #include "linux_side/team/team_cli.hpp"
+#include "linux_side/team/world_state.hpp"
 
 namespace {
 volatile std::sig_atomic_t g_stop = 0;
@@ -27,12 +28,10 @@ int main(int argc, char** argv) {
   int status_ms = 1000;
   double duration_s = 0;
   bool json = false, no_adapt = false, quiet = false;
-  int lease_ms = 0;
   app.add_option("--agent", o.agent, "agent name from rtdb.conf AGENTS (default: robot config, $AGENT)");
   add_team_options(app, o,
                    {"team name: DDS partition reflex.team.<T> (default: robot config, $REFLEX_TEAM, 'reflex')",
                     "robot config with agent: and team: {...} ($REFLEX_ROBOT_CONFIG)"});
-  app.add_option("--lease-ms", lease_ms, "liveliness lease (default 300 = 3 periods)");
   app.add_option("--rtdb-conf", rtdb_conf, "rtdb.conf (default: $REFLEX_RTDB_CONF or the installed one)");
   app.add_option("--rtdb-name", rtdb_name, "RTDB shm region (default: $REFLEX_RTDB_NAME or reflex.rtdb.<agent>)");
   app.add_option("--status-ms", status_ms, "status print interval (0: none)");
@@ -41,7 +40,6 @@ int main(int argc, char** argv) {
   app.add_flag("--no-adapt", no_adapt, "TDMA off: send on the period boundaries of the host clock, no re-synchronisation (the control configuration)");
   app.add_flag("--quiet", quiet, "no periodic status; one final status at exit");
   CLI11_PARSE(app, argc, argv);
-  if (lease_ms > 0) o.lease_ms = lease_ms;
 
   auto cfg = resolve_team_config(o);
   if (!cfg) {
@@ -61,6 +59,10 @@ int main(int argc, char** argv) {
   RtdbStore store(*db);
   BridgeOptions bo;
   bo.adaptive = !no_adapt;
+  // The world state (WORLD_BALL, WORLD_OBSTACLES in field coordinates) is composed from POSE and
+  // the vision items right before each burst reads them.
+  auto composer = WorldComposer::create(*db);
+  if (composer) bo.before_burst = [&composer] { composer->update(); };
   auto bridge = Bridge::create(*cfg, schema_from_rtdb(*db, cfg->team), db->self(), store, bo);
   if (!bridge) {
     std::fprintf(stderr, "reflex-bridge: %s\n", bridge.error().message.c_str());
@@ -69,9 +71,9 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   if (!json && !quiet)
-    std::printf("reflex-bridge: agent %s (%d), team %s, domain %d, profile %s, period %.0f ms, lease %.0f ms, RTDB %s\n",
+    std::printf("reflex-bridge: agent %s (%d), team %s, domain %d, profile %s, period %.0f ms (TDMA cycle %.0f ms), lease %.0f ms, RTDB %s\n",
                 cfg->agent.c_str(), db->self(), cfg->team.c_str(), cfg->domain, cfg->profile.c_str(), to_ms(cfg->period),
-                to_ms(cfg->lease), db->region_name().c_str());
+                to_ms((*bridge)->cycle()), to_ms(cfg->lease), db->region_name().c_str());
   std::fflush(stdout);
   const TimePoint start = Clock::now();
   TimePoint next_status = start + std::chrono::milliseconds(status_ms);
@@ -79,8 +81,12 @@ int main(int argc, char** argv) {
     if (json) std::cout << (*bridge)->status_json().dump() << std::endl;
     else std::cout << (*bridge)->status_table() << std::flush;
   };
+  // Sleeps in poll() until the next deadline (our slot, a lease expiry), at most until the next
+  // status line and never longer than 200 ms (so SIGINT/SIGTERM and --duration-s are seen soon).
   while (!g_stop) {
-    (*bridge)->poll(std::chrono::milliseconds(20));
+    TimePoint wake = Clock::now() + std::chrono::milliseconds(200);
+    if (status_ms > 0 && !quiet) wake = std::min(wake, next_status);
+    (*bridge)->poll(std::max(Duration{0}, wake - Clock::now()));
     Clock::resync();  // non-RT loop: keeps the machine's shared Clock on CLOCK_MONOTONIC (rate-limited)
     const TimePoint now = Clock::now();
     if (duration_s > 0 && now - start >= std::chrono::duration<double>(duration_s)) break;

@@ -11,10 +11,10 @@ namespace reflex::team {
 class RtdbStore final : public ItemStore {
  public:
   explicit RtdbStore(rtdb::Rtdb& db) noexcept : db_(db) {}
-  std::optional<Duration> read_own(int id, std::span<std::byte> out) noexcept override {
+  std::optional<OwnSample> read_own(int id, std::span<std::byte> out) noexcept override {
     auto r = db_.get_raw(db_.self(), id, out);
     if (!r) return std::nullopt;
-    return r->age;
+    return OwnSample{r->age, r->version};
   }
   bool write_remote(int agent, int id, std::span<const std::byte> bytes, Duration age_at_sender) noexcept override {
     return db_.write_remote(agent, id, bytes.data(), bytes.size(), age_at_sender).has_value();

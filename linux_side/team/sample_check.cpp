@@ -38,9 +38,10 @@ std::uint64_t RejectCounters::total_rejected() const noexcept {
   return n;
 }
 
-SampleValidator::SampleValidator(const TeamSchema& schema, int self, ParticipantId own, Duration claim_timeout)
-    : schema_(schema), self_(self), own_(own), claim_timeout_(claim_timeout) {
-  last_.reserve(128);
+SampleValidator::SampleValidator(const TeamSchema& schema, int self, ParticipantId own, Duration claim_timeout,
+                                 Plausibility limits)
+    : schema_(schema), self_(self), own_(own), claim_timeout_(claim_timeout), limits_(limits) {
+  last_.reserve(224);
 }
 
 std::optional<Reject> SampleValidator::verdict(const SampleMeta& s, TimePoint now) noexcept {
@@ -56,6 +57,7 @@ std::optional<Reject> SampleValidator::verdict(const SampleMeta& s, TimePoint no
     if (!it) return Reject::not_shared;
     if (it->size != s.payload_size) return Reject::wrong_size;
   }
+  if (auto bad = implausible(s)) return bad;
   // Claim check last: a malformed sample must not take an agent id.
   auto& c = claims_[static_cast<std::size_t>(s.agent)];
   if (c.held && c.who != s.source && now - c.last <= claim_timeout_) return Reject::duplicate_agent;
@@ -64,6 +66,29 @@ std::optional<Reject> SampleValidator::verdict(const SampleMeta& s, TimePoint no
     c.who = s.source;
   }
   c.last = now;
+  return std::nullopt;
+}
+
+std::optional<Reject> SampleValidator::implausible(const SampleMeta& s) noexcept {
+  detail_[0] = '\0';
+  if (s.has_source_time) {
+    const Duration skew = s.source_skew.count() < 0 ? -s.source_skew : s.source_skew;
+    if (skew > limits_.max_clock_skew) {
+      std::snprintf(detail_, sizeof detail_, "source timestamp %+.1f s from ours (limit %.0f s)",
+                    to_ms(s.source_skew) / 1000, to_ms(limits_.max_clock_skew) / 1000);
+      return Reject::malformed;
+    }
+  }
+  if (s.has_age) {
+    if (s.age_us_rem > 999) {
+      std::snprintf(detail_, sizeof detail_, "age remainder %u us (0..999)", s.age_us_rem);
+      return Reject::malformed;
+    }
+    if (std::chrono::milliseconds(s.age_ms) > limits_.max_age) {
+      std::snprintf(detail_, sizeof detail_, "age %u ms (limit %.0f ms)", s.age_ms, to_ms(limits_.max_age));
+      return Reject::malformed;
+    }
+  }
   return std::nullopt;
 }
 
@@ -76,11 +101,12 @@ std::optional<Reject> SampleValidator::check(const SampleMeta& s, TimePoint now)
   ++counters_.by_reason[static_cast<std::size_t>(*v)];
   if (s.agent >= 0 && s.agent < kMaxAgents) ++rejected_from_[static_cast<std::size_t>(s.agent)];
   // Fixed-capacity message (reserved in the constructor): no allocation here.
-  char buf[128];
-  const int n = std::snprintf(buf, sizeof buf, "team '%.*s' agent %d item %d size %zu: %s",
+  char buf[224];
+  const bool detail = *v == Reject::malformed && detail_[0];
+  const int n = std::snprintf(buf, sizeof buf, "team '%.*s' agent %d item %d size %zu: %s%s%s",
                               static_cast<int>(s.team.size() > 31 ? 31 : s.team.size()), s.team.data(), s.agent,
-                              s.is_item ? s.item : -1, s.payload_size, to_string(*v));
-  last_.assign(buf, n > 0 ? static_cast<std::size_t>(n < 127 ? n : 127) : 0);
+                              s.is_item ? s.item : -1, s.payload_size, to_string(*v), detail ? ": " : "", detail ? detail_ : "");
+  last_.assign(buf, n > 0 ? static_cast<std::size_t>(n < 223 ? n : 223) : 0);
   return v;
 }
 

@@ -49,7 +49,9 @@ enum class Reject : std::uint8_t {
   wrong_size = 4,       // payload size differs from the item's size
   duplicate_agent = 5,  // the agent id is already claimed by another live participant
   own_agent = 6,        // someone else claims to be us
-  malformed = 7,        // anything else that cannot be decoded (e.g. invalid string)
+  malformed = 7,        // implausible or undecodable: a source timestamp far from our clock, an
+                        // age beyond Plausibility::max_age (e.g. 0xFFFFFFFF ms), a sub-ms
+                        // remainder above 999 us (the text of last_reject() says which)
 };
 inline constexpr std::size_t kRejectKinds = 8;
 const char* to_string(Reject r) noexcept;
@@ -65,6 +67,20 @@ struct SampleMeta {
   int item = -1;
   std::size_t payload_size = 0;
   ParticipantId source{};
+  // Times carried by the sample (checked for plausibility).
+  bool has_age = false;         // items: age_ms / age_us_rem below
+  std::uint32_t age_ms = 0;
+  std::uint32_t age_us_rem = 0;
+  bool has_source_time = false; // the DDS source timestamp minus our wall clock at reception
+  Duration source_skew{};
+};
+
+/// What is plausible in a sample's times. Robots' wall clocks are expected to agree to within
+/// max_clock_skew (NTP at a venue: milliseconds; this is a sanity bound, not a synchronisation
+/// requirement for ages, which never use wall clocks).
+struct Plausibility {
+  Duration max_age = std::chrono::hours(24);        // an item older than a day is a broken stamp
+  Duration max_clock_skew = std::chrono::seconds(30);
 };
 
 /// Counts per reason plus the last refusal, for reports. Thread-compatible.
@@ -83,7 +99,7 @@ class SampleValidator {
  public:
   /// [non-rt] `self` our agent number; `own` our participant's id (our own samples are ignored
   /// by DDS already; any other participant claiming `self` is refused).
-  SampleValidator(const TeamSchema& schema, int self, ParticipantId own, Duration claim_timeout);
+  SampleValidator(const TeamSchema& schema, int self, ParticipantId own, Duration claim_timeout, Plausibility limits = {});
 
   /// [rt-safe] nullopt when the sample may be used; counts the outcome either way. `now` is the
   /// local reception time (for claim timeouts).
@@ -106,10 +122,13 @@ class SampleValidator {
     ParticipantId who{};
     TimePoint last{};
   };
+  std::optional<Reject> implausible(const SampleMeta& s) noexcept;
   const TeamSchema& schema_;
   int self_;
   ParticipantId own_;
   Duration claim_timeout_;
+  Plausibility limits_;
+  char detail_[96] = {};  // why the last malformed sample was refused
   std::array<Claim, kMaxAgents> claims_{};
   std::array<std::uint64_t, kMaxAgents> rejected_from_{};
   RejectCounters counters_;

@@ -37,49 +37,82 @@ bool TdmaScheduler::set_alive(std::span<const int> agents) noexcept {
   n_ = static_cast<int>(std::count(alive_.begin(), alive_.end(), true));
   rank_ = rank_of(self_);
   slot_ = cfg_.period / std::max(n_, 1);
+  // Errors of this cycle were measured against the old slot layout.
+  cycle_heard_.fill(false);
   ++recomputations_;
   return true;
 }
 
-std::optional<Duration> TdmaScheduler::offset_of(int agent, TimePoint rx) const noexcept {
+std::optional<Duration> TdmaScheduler::offset_of(int agent, TimePoint ideal) const noexcept {
   const int rj = rank_of(agent);
   if (rj < 0 || agent == self_) return std::nullopt;
   const int d = ((rj - rank_) % n_ + n_) % n_;
-  const TimePoint ideal = ref_ + slot_ * d;
-  return wrap_offset(rx - ideal, cfg_.period);
+  const TimePoint expected = ref_ + slot_ * d;
+  return wrap_offset(ideal - expected, cfg_.period);
 }
 
-void TdmaScheduler::on_observed_send(int agent, TimePoint rx) noexcept {
-  const auto off = offset_of(agent, rx);
+void TdmaScheduler::on_observed_send(int agent, TimePoint ideal) noexcept {
+  const auto off = offset_of(agent, ideal);
   if (!off) return;
   auto& s = offsets_[static_cast<std::size_t>(agent)];
+  const Duration abs = off->count() < 0 ? -*off : *off;
   s.offset.add(*off);
-  s.abs_offset.add(off->count() < 0 ? -*off : *off);
+  s.abs_offset.add(abs);
+  s.recent_abs_ns = s.abs_offset.count() == 1 ? static_cast<double>(abs.count())
+                                              : 0.9 * s.recent_abs_ns + 0.1 * static_cast<double>(abs.count());
   s.last = *off;
-  s.last_seen = rx;
-  const auto deadband = std::chrono::duration_cast<Duration>(slot_ * cfg_.deadband);
-  if (*off <= deadband || *off <= pending_) return;
-  pending_ = *off;
-  // Before our first send we are only listening: align in one step. Afterwards cap each round.
-  Duration step = std::chrono::duration_cast<Duration>(pending_ * cfg_.gain);
-  if (own_late_.count() > 0)
-    step = std::min(step, std::chrono::duration_cast<Duration>(slot_ * cfg_.max_step));
-  const TimePoint delayed = ref_ + cfg_.period + step;
-  if (delayed > next_) {
-    total_adjust_ += delayed - next_;
-    next_ = delayed;
-    ++adjustments_;
+  s.last_seen = ideal;
+  cycle_err_[static_cast<std::size_t>(agent)] = *off;
+  cycle_heard_[static_cast<std::size_t>(agent)] = true;
+  replan(ideal);
+}
+
+// Our next send from this cycle's errors (see the class comment). `latest` is the newest
+// observation: while joining we never plan a send before it.
+void TdmaScheduler::replan(TimePoint latest) noexcept {
+  if (cfg_.gain <= 0) return;  // TDMA off (the control configuration)
+  Duration sum{0};
+  int k = 0;
+  for (std::size_t a = 0; a < cycle_heard_.size(); ++a)
+    if (cycle_heard_[a]) {
+      sum += cycle_err_[a];
+      ++k;
+    }
+  if (k == 0) return;
+  const Duration mean = sum / k;
+  Duration c{0};
+  if (!joined()) {
+    c = mean;  // listening: align in one step
+  } else if (rank_ != 0) {
+    const auto deadband = std::chrono::duration_cast<Duration>(slot_ * cfg_.deadband);
+    const auto cap = std::chrono::duration_cast<Duration>(slot_ * cfg_.max_step);
+    if ((mean.count() < 0 ? -mean : mean) >= deadband) c = std::clamp(std::chrono::duration_cast<Duration>(mean * cfg_.gain), -cap, cap);
   }
+  TimePoint target = ref_ + cfg_.period + c;
+  if (!joined())
+    while (target <= latest) target += cfg_.period;
+  const Duration applied = target - (ref_ + cfg_.period);
+  if (applied == applied_) return;
+  const Duration step = applied - applied_;
+  if (joined()) {  // the one-step alignment while joining is not a correction of a running team
+    total_abs_adjust_ += step.count() < 0 ? -step : step;
+    net_adjust_ += step;
+  }
+  applied_ = applied;
+  next_ = target;
+  ++adjustments_;
 }
 
 Duration TdmaScheduler::on_sent(TimePoint actual) noexcept {
   const Duration late = actual - next_;
   own_late_.add(late);
+  ++sent_;
   ref_ = next_;
   next_ = ref_ + cfg_.period;
-  pending_ = Duration{0};
-  // A burst sent more than a round late (the process was descheduled): skip the rounds we missed
-  // instead of bursting to catch up; the phase is kept.
+  applied_ = Duration{0};
+  cycle_heard_.fill(false);
+  // A burst sent more than a cycle late (the process was descheduled): skip the cycles we
+  // missed instead of bursting to catch up; the phase is kept.
   while (next_ <= actual) {
     ref_ = next_;
     next_ += cfg_.period;

@@ -15,7 +15,8 @@ struct TeamOptionHelp {
   const char* robot_config;
 };
 
-/// [init-only] Adds --team, --domain, --profile, --interface, --robot-config and --period-ms to
+/// [init-only] Adds --team, --domain, --profile, --interface, --robot-config, --period-ms,
+/// --lease-periods and --lease-ms to
 /// `app`, writing into `o` (which must outlive the parse).
 inline void add_team_options(CLI::App& app, TeamOverrides& o, const TeamOptionHelp& help) {
   app.add_option("--team", o.team, help.team);
@@ -27,6 +28,11 @@ inline void add_team_options(CLI::App& app, TeamOverrides& o, const TeamOptionHe
   app.add_option("--robot-config", o.robot_config, help.robot_config);
   app.add_option_function<int>(
       "--period-ms", [&o](const int& v) { if (v > 0) o.period_ms = v; }, "team period (default 100)");
+  app.add_option_function<int>(
+      "--lease-periods", [&o](const int& v) { if (v > 0) o.lease_periods = v; },
+      "liveliness lease in team periods (default 3): a team-mate silent that long is lost");
+  app.add_option_function<int>(
+      "--lease-ms", [&o](const int& v) { if (v > 0) o.lease_ms = v; }, "liveliness lease in ms (overrides --lease-periods)");
 }
 
 }  // namespace reflex::team

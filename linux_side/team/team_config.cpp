@@ -13,6 +13,8 @@ namespace reflex::team {
 namespace fs = std::filesystem;
 
 namespace {
+constexpr const char* kTeamKeys = "name, domain, profile, interface, period_ms, lease_periods, lease_ms, max_clock_skew_ms";
+
 const char* env(const char* name) {
   const char* v = std::getenv(name);
   return v && *v ? v : nullptr;
@@ -54,6 +56,7 @@ Result<std::string> default_profile_path(const std::string& name) {
 
 Result<TeamConfig> resolve_team_config(const TeamOverrides& cli) {
   TeamConfig cfg;
+  std::optional<Duration> lease_ms;  // an explicit lease in ms, from any source
   // 1. Robot config (lowest precedence of the explicit sources).
   std::string robot = !cli.robot_config.empty() ? cli.robot_config : (env("REFLEX_ROBOT_CONFIG") ? env("REFLEX_ROBOT_CONFIG") : "");
   if (!robot.empty()) {
@@ -69,7 +72,7 @@ Result<TeamConfig> resolve_team_config(const TeamOverrides& cli) {
     try {
       if (root["agent"]) cfg.agent = root["agent"].as<std::string>();
       if (const auto t = root["team"]) {
-        if (!t.IsMap()) return fail(Errc::parse, where(t, "team") + ": expected a map {name, domain, profile, interface, period_ms, lease_ms}");
+        if (!t.IsMap()) return fail(Errc::parse, where(t, "team") + ": expected a map {" + std::string(kTeamKeys) + "}");
         for (const auto& kv : t) {
           const auto key = kv.first.as<std::string>();
           const auto& v = kv.second;
@@ -78,8 +81,10 @@ Result<TeamConfig> resolve_team_config(const TeamOverrides& cli) {
           else if (key == "profile") cfg.profile = v.as<std::string>();
           else if (key == "interface") cfg.interface = v.as<std::string>();
           else if (key == "period_ms") cfg.period = std::chrono::milliseconds(v.as<int>());
-          else if (key == "lease_ms") cfg.lease = std::chrono::milliseconds(v.as<int>());
-          else return fail(Errc::parse, where(kv.first, "team." + key) + ": unknown key (name, domain, profile, interface, period_ms, lease_ms)");
+          else if (key == "lease_ms") lease_ms = std::chrono::milliseconds(v.as<int>());
+          else if (key == "lease_periods") cfg.lease_periods = v.as<int>();
+          else if (key == "max_clock_skew_ms") cfg.max_clock_skew = std::chrono::milliseconds(v.as<int>());
+          else return fail(Errc::parse, where(kv.first, "team." + key) + ": unknown key (" + std::string(kTeamKeys) + ")");
         }
       }
     } catch (const YAML::Exception& ex) {
@@ -104,7 +109,12 @@ Result<TeamConfig> resolve_team_config(const TeamOverrides& cli) {
   if (env("REFLEX_TEAM_LEASE_MS")) {
     auto d = parse_int(env("REFLEX_TEAM_LEASE_MS"), "REFLEX_TEAM_LEASE_MS", 10, 60000);
     if (!d) return Unexpected<Error>{d.error()};
-    cfg.lease = std::chrono::milliseconds(*d);
+    lease_ms = std::chrono::milliseconds(*d);
+  }
+  if (env("REFLEX_TEAM_LEASE_PERIODS")) {
+    auto d = parse_int(env("REFLEX_TEAM_LEASE_PERIODS"), "REFLEX_TEAM_LEASE_PERIODS", 1, 100);
+    if (!d) return Unexpected<Error>{d.error()};
+    cfg.lease_periods = *d;
   }
   // 3. Command line.
   if (!cli.agent.empty()) cfg.agent = cli.agent;
@@ -113,11 +123,17 @@ Result<TeamConfig> resolve_team_config(const TeamOverrides& cli) {
   if (!cli.interface.empty()) cfg.interface = cli.interface;
   if (cli.domain) cfg.domain = *cli.domain;
   if (cli.period_ms) cfg.period = std::chrono::milliseconds(*cli.period_ms);
-  if (cli.lease_ms) cfg.lease = std::chrono::milliseconds(*cli.lease_ms);
+  if (cli.lease_ms) lease_ms = std::chrono::milliseconds(*cli.lease_ms);
+  if (cli.lease_periods) cfg.lease_periods = *cli.lease_periods;
+  if (cli.max_clock_skew_ms) cfg.max_clock_skew = std::chrono::milliseconds(*cli.max_clock_skew_ms);
 
   if (cfg.domain < 0 || cfg.domain > 230) return fail(Errc::invalid_argument, "team domain " + std::to_string(cfg.domain) + " is outside 0..230");
   if (cfg.team.empty() || cfg.team.size() > 31) return fail(Errc::invalid_argument, "team name '" + cfg.team + "' must have 1..31 characters");
   if (cfg.period < std::chrono::milliseconds(10)) return fail(Errc::invalid_argument, "team period must be >= 10 ms");
+  if (cfg.lease_periods < 1 || cfg.lease_periods > 100)
+    return fail(Errc::invalid_argument, "team lease_periods " + std::to_string(cfg.lease_periods) + " is outside 1..100");
+  if (cfg.max_clock_skew < std::chrono::milliseconds(1)) return fail(Errc::invalid_argument, "team max_clock_skew_ms must be >= 1");
+  cfg.lease = lease_ms ? *lease_ms : cfg.period * cfg.lease_periods;
   if (cfg.lease < cfg.period) return fail(Errc::invalid_argument, "lease (" + std::to_string(to_ms(cfg.lease)) + " ms) must be at least one team period: a live agent would be reported lost between bursts");
   if (cfg.profile.empty()) {
     auto p = default_profile_path("loopback.xml");

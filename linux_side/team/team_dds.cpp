@@ -15,12 +15,12 @@ std::string dds_error(const char* what, dds_return_t rc) {
   return std::string(what) + ": " + dds_strretcode(rc);
 }
 
-dds_qos_t* make_team_qos(Duration lease) {
+dds_qos_t* make_team_qos(Duration dds_lease) {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
   dds_qset_durability(q, DDS_DURABILITY_VOLATILE);
-  dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, std::chrono::duration_cast<std::chrono::nanoseconds>(lease).count());
+  dds_qset_liveliness(q, DDS_LIVELINESS_MANUAL_BY_TOPIC, std::chrono::duration_cast<std::chrono::nanoseconds>(dds_lease).count());
   dds_qset_destination_order(q, DDS_DESTINATIONORDER_BY_RECEPTION_TIMESTAMP);
   dds_qset_ignorelocal(q, DDS_IGNORELOCAL_PARTICIPANT);  // checked on readers and writers
   return q;
@@ -47,7 +47,7 @@ Result<std::unique_ptr<TeamDds>> TeamDds::create(const TeamConfig& cfg, TeamDdsO
   dds_guid_t g;
   if (dds_get_guid(t->participant_, &g) == DDS_RETCODE_OK) std::memcpy(t->self_.data(), g.v, 16);
 
-  dds_qos_t* q = make_team_qos(cfg.lease);
+  dds_qos_t* q = make_team_qos(2 * cfg.lease);
   t->item_topic_ = dds_create_topic(t->participant_, &reflex_team_RtdbItem_desc, kItemTopic, q, nullptr);
   t->beacon_topic_ = dds_create_topic(t->participant_, &reflex_team_Beacon_desc, kBeaconTopic, q, nullptr);
   if (t->item_topic_ < 0 || t->beacon_topic_ < 0) {
@@ -67,11 +67,13 @@ Result<std::unique_ptr<TeamDds>> TeamDds::create(const TeamConfig& cfg, TeamDdsO
       dds_delete_qos(pubsub);
       return fail(Errc::io, dds_error("dds_create_reader", t->item_reader_ < 0 ? t->item_reader_ : t->beacon_reader_));
     }
-    t->waitset_ = dds_create_waitset(t->participant_);
     dds_set_status_mask(t->item_reader_, DDS_DATA_AVAILABLE_STATUS);
     dds_set_status_mask(t->beacon_reader_, DDS_DATA_AVAILABLE_STATUS);
-    dds_waitset_attach(t->waitset_, t->item_reader_, t->item_reader_);
-    dds_waitset_attach(t->waitset_, t->beacon_reader_, t->beacon_reader_);
+    if (opt.waitset) {
+      t->waitset_ = dds_create_waitset(t->participant_);
+      dds_waitset_attach(t->waitset_, t->item_reader_, t->item_reader_);
+      dds_waitset_attach(t->waitset_, t->beacon_reader_, t->beacon_reader_);
+    }
   }
   if (opt.write) {
     const dds_entity_t pub = dds_create_publisher(t->participant_, pubsub, nullptr);
@@ -89,7 +91,34 @@ Result<std::unique_ptr<TeamDds>> TeamDds::create(const TeamConfig& cfg, TeamDdsO
 }
 
 TeamDds::~TeamDds() {
+  clear_listeners();
   if (participant_ > 0) dds_delete(participant_);
+}
+
+Result<void> TeamDds::set_listeners(void* arg, dds_on_data_available_fn on_items, dds_on_data_available_fn on_beacons) {
+  if (item_reader_ <= 0 || beacon_reader_ <= 0) return fail(Errc::invalid_argument, "set_listeners: no readers");
+  listener_items_ = dds_create_listener(arg);
+  listener_beacons_ = dds_create_listener(arg);
+  dds_lset_data_available(listener_items_, on_items);
+  dds_lset_data_available(listener_beacons_, on_beacons);
+  dds_return_t rc = dds_set_listener(item_reader_, listener_items_);
+  if (rc == DDS_RETCODE_OK) rc = dds_set_listener(beacon_reader_, listener_beacons_);
+  if (rc != DDS_RETCODE_OK) return fail(Errc::io, dds_error("dds_set_listener", rc));
+  return {};
+}
+
+void TeamDds::clear_listeners() noexcept {
+  // dds_set_listener(NULL) waits for a callback in progress on that reader to return.
+  if (listener_items_) {
+    dds_set_listener(item_reader_, nullptr);
+    dds_delete_listener(listener_items_);
+    listener_items_ = nullptr;
+  }
+  if (listener_beacons_) {
+    dds_set_listener(beacon_reader_, nullptr);
+    dds_delete_listener(listener_beacons_);
+    listener_beacons_ = nullptr;
+  }
 }
 
 std::optional<ParticipantId> TeamDds::participant_of(dds_instance_handle_t publication) {
@@ -107,8 +136,16 @@ std::optional<ParticipantId> TeamDds::participant_of(dds_instance_handle_t publi
   return std::nullopt;
 }
 
-std::optional<SampleMeta> TeamDds::meta_of(const reflex_team_Beacon& b, const dds_sample_info_t& info) {
+namespace {
+void stamp_skew(SampleMeta& m, const dds_sample_info_t& info, dds_time_t wall_rx) {
+  m.has_source_time = info.source_timestamp != DDS_TIME_INVALID;
+  if (m.has_source_time) m.source_skew = std::chrono::nanoseconds(info.source_timestamp - wall_rx);
+}
+}  // namespace
+
+std::optional<SampleMeta> TeamDds::meta_of(const reflex_team_Beacon& b, const dds_sample_info_t& info, dds_time_t wall_rx) {
   SampleMeta m;
+  stamp_skew(m, info, wall_rx);
   m.team = bounded(b.team, sizeof b.team);
   m.agent = b.agent;
   m.agent_name = bounded(b.agent_name, sizeof b.agent_name);
@@ -118,8 +155,12 @@ std::optional<SampleMeta> TeamDds::meta_of(const reflex_team_Beacon& b, const dd
   return m;
 }
 
-std::optional<SampleMeta> TeamDds::meta_of(const reflex_team_RtdbItem& s, const dds_sample_info_t& info) {
+std::optional<SampleMeta> TeamDds::meta_of(const reflex_team_RtdbItem& s, const dds_sample_info_t& info, dds_time_t wall_rx) {
   SampleMeta m;
+  stamp_skew(m, info, wall_rx);
+  m.has_age = true;
+  m.age_ms = s.age_ms;
+  m.age_us_rem = s.age_us_rem;
   m.team = bounded(s.team, sizeof s.team);
   m.agent = s.agent;
   m.is_item = true;

@@ -8,11 +8,15 @@
 //                              spend the shared Wi-Fi channel on them (CAMBADA never retransmitted).
 //   history KEEP_LAST 1      — per key (agent, item) only the latest value matters, as in the RTDB.
 //   durability VOLATILE      — a late joiner gets every item at the next burst; nothing to replay.
-//   liveliness MANUAL_BY_TOPIC, lease = TeamConfig::lease (3 team periods by default) — every write
-//                              asserts liveliness, so a team-mate whose bridge stops publishing
-//                              (killed, hung, out of range) is reported NOT_ALIVE within one lease,
-//                              even though its process or participant may linger; AUTOMATIC would
-//                              only notice a dead participant (SPDP lease, seconds).
+//   liveliness MANUAL_BY_TOPIC, lease = 2 x TeamConfig::lease — every write asserts liveliness, so
+//                              a writer that stops publishing (killed, hung, out of range) goes
+//                              NOT_ALIVE even though its participant may linger (AUTOMATIC would
+//                              only notice a dead participant: SPDP lease, seconds). The bridge
+//                              itself decides "lost" from signs of life (any valid beacon or item
+//                              within TeamConfig::lease), which tolerates a lost burst or a delayed
+//                              link; the DDS lease is twice that so it never fires first, and an
+//                              instance going NOT_ALIVE early means the writer was deleted (a clean
+//                              exit): the bridge then confirms after 1.5 cycles of silence.
 //   partition "reflex.team.<team>" — teams on the same network and domain never match; the team
 //                              name is also carried in each sample and checked (defence in depth).
 //   destination order BY_RECEPTION (default) — robots' clocks are not synchronised.
@@ -39,10 +43,16 @@ namespace reflex::team {
 
 inline constexpr const char* kItemTopic = "reflex_rtdb_item";
 inline constexpr const char* kBeaconTopic = "reflex_team_beacon";
+/// Largest shared item: the payload bound of RtdbItem in the IDL.
+inline constexpr std::size_t kMaxPayload = 8192;
+inline constexpr std::size_t kBeaconLinks = sizeof(reflex_team_Beacon{}.links) / sizeof(reflex_team_PeerLink);
+static_assert(kBeaconLinks == static_cast<std::size_t>(kMaxAgents), "IDL Beacon.links[] bound != kMaxAgents");
+static_assert(sizeof(reflex_team_Beacon{}.rejected) / sizeof(std::uint64_t) == kRejectKinds, "IDL Beacon.rejected[] bound != kRejectKinds");
 
 struct TeamDdsOptions {
   bool read = true;
   bool write = true;
+  bool waitset = true;    // attach the readers to a waitset (the monitor); false: set_listeners()
   std::string partition;  // empty: TeamConfig::partition(); tests may impersonate another team
 };
 
@@ -68,25 +78,34 @@ class TeamDds {
   std::optional<ParticipantId> participant_of(dds_instance_handle_t publication);
   /// [non-rt] Number of matched remote writers of the beacon topic (dds_get_matched_publications).
   int matched_beacon_writers() const;
+  /// [init-only] Deliver data-available on each reader to `on_items` / `on_beacons` with `arg`,
+  /// called on Cyclone's receive thread. clear_listeners() (also done by the destructor) returns
+  /// only once no callback runs any more.
+  Result<void> set_listeners(void* arg, dds_on_data_available_fn on_items, dds_on_data_available_fn on_beacons);
+  void clear_listeners() noexcept;
 
   /// [non-rt] (participant_of) What the SampleValidator checks of a received sample: team, agent
   /// (and, for beacons, its name, "?" when empty: a beacon must name one; for items, id and
-  /// payload size) and the publishing participant. The strings view into `sample`. nullopt for a
-  /// sample of our own participant (should ignore-local not apply): the caller drops it.
-  std::optional<SampleMeta> meta_of(const reflex_team_Beacon& sample, const dds_sample_info_t& info);
-  std::optional<SampleMeta> meta_of(const reflex_team_RtdbItem& sample, const dds_sample_info_t& info);
+  /// payload size, its age fields) and the publishing participant, the source timestamp against
+  /// `wall_rx` (dds_time() at reception). The strings view into `sample`. nullopt for a sample of
+  /// our own participant (should ignore-local not apply): the caller drops it.
+  std::optional<SampleMeta> meta_of(const reflex_team_Beacon& sample, const dds_sample_info_t& info, dds_time_t wall_rx);
+  std::optional<SampleMeta> meta_of(const reflex_team_RtdbItem& sample, const dds_sample_info_t& info, dds_time_t wall_rx);
 
  private:
   TeamDds() = default;
   dds_entity_t participant_ = 0, item_topic_ = 0, beacon_topic_ = 0;
   dds_entity_t item_reader_ = 0, beacon_reader_ = 0, item_writer_ = 0, beacon_writer_ = 0;
   dds_entity_t waitset_ = 0;
+  dds_listener_t* listener_items_ = nullptr;
+  dds_listener_t* listener_beacons_ = nullptr;
   ParticipantId self_{};
   std::unordered_map<dds_instance_handle_t, ParticipantId> pub_owner_;
 };
 
-/// [init-only] The team QoS described above (caller deletes with dds_delete_qos).
-dds_qos_t* make_team_qos(Duration lease);
+/// [init-only] The team QoS described above, `dds_lease` the DDS liveliness lease (TeamDds uses
+/// 2 x TeamConfig::lease) (caller deletes with dds_delete_qos).
+dds_qos_t* make_team_qos(Duration dds_lease);
 
 /// [rt-safe] The text of a fixed-size char field of a sample (e.g. Beacon.team): up to its first
 /// NUL, at most `cap` chars (a sender may fill the field without a terminator).
@@ -96,8 +115,9 @@ std::string_view bounded(const char* s, std::size_t cap) noexcept;
 std::string dds_error(const char* what, dds_return_t rc);
 
 /// Takes everything `reader` holds, in batches of 32 loaned samples, and calls
-/// on_sample(const Sample&, const dds_sample_info_t&, TimePoint rx) for each, valid or not
-/// (rx: Clock::now() when its batch was taken); each batch's loan is returned after its calls.
+/// on_sample(const Sample&, const dds_sample_info_t&, TimePoint rx, dds_time_t wall) for each, valid or not
+/// (rx: Clock::now() when its batch was taken, wall: dds_time() then); each batch's loan is
+/// returned after its calls. Takes only from `reader`: call it for the reader that fired.
 /// Allocates nothing itself; Sample is the reader's generated type.
 template <class Sample, class OnSample>
 void take_each(dds_entity_t reader, OnSample&& on_sample) {
@@ -108,7 +128,8 @@ void take_each(dds_entity_t reader, OnSample&& on_sample) {
     const dds_return_t n = dds_take(reader, samples, infos, kBatch, kBatch);
     if (n <= 0) break;
     const TimePoint rx = Clock::now();
-    for (dds_return_t i = 0; i < n; ++i) on_sample(*static_cast<const Sample*>(samples[i]), infos[i], rx);
+    const dds_time_t wall = dds_time();
+    for (dds_return_t i = 0; i < n; ++i) on_sample(*static_cast<const Sample*>(samples[i]), infos[i], rx, wall);
     dds_return_loan(reader, samples, n);
     if (static_cast<std::size_t>(n) < kBatch) break;
   }

@@ -158,6 +158,77 @@ typedef struct ReflexVisionHealth {
 REFLEX_STATIC_ASSERT(sizeof(ReflexVisionHealth) == 16 + 40 * REFLEX_MAX_VISION_TASKS + 56 * REFLEX_MAX_VISION_CAMERAS,
                      "ReflexVisionHealth layout");
 
+/* --- Team world state (written by the team side, linux_side/team; shown by the base station) ---
+ * Field frame: origin at the centre spot, x towards the yellow goal, y to its left, metres;
+ * headings radians counter-clockwise from +x. */
+
+/* Pose sources (ReflexPose.source). */
+#define REFLEX_POSE_NONE 0          /* not localised: the other fields are meaningless */
+#define REFLEX_POSE_LOCALISATION 1  /* the robot's own localisation */
+#define REFLEX_POSE_SIM_TRUTH 2     /* the synthetic field's truth (no localisation running) */
+
+/* POSE: where the robot believes it is. */
+typedef struct ReflexPose {
+  uint64_t frame_seq;   /* frame the estimate belongs to */
+  float x;              /* m, field frame */
+  float y;
+  float heading_rad;
+  float confidence;     /* 0..1 */
+  int32_t source;       /* REFLEX_POSE_* */
+  uint32_t reserved;
+} ReflexPose;
+REFLEX_STATIC_ASSERT(sizeof(ReflexPose) == 32, "ReflexPose layout");
+
+/* WORLD_BALL: the ball in field coordinates, from the robot's freshest sighting (BALL_FR or
+ * BALL_OM, robot frame) and its POSE. */
+typedef struct ReflexWorldBall {
+  uint64_t frame_seq;   /* frame of the sighting used */
+  int32_t found;        /* 1: x, y valid; 0: no camera has seen it within the limit */
+  int32_t camera;       /* REFLEX_CAMERA_* of the sighting */
+  float x;              /* m, field frame */
+  float y;
+  float confidence;     /* the tracker's, 0..1 */
+  uint32_t age_ms;      /* age of the sighting when this item was written */
+} ReflexWorldBall;
+REFLEX_STATIC_ASSERT(sizeof(ReflexWorldBall) == 32, "ReflexWorldBall layout");
+
+#define REFLEX_MAX_WORLD_OBSTACLES 16
+
+/* One obstacle in field coordinates (clustered from adjacent OBSTACLES sectors). */
+typedef struct ReflexWorldObstacle {
+  float x;              /* m, field frame: nearest point seen */
+  float y;
+  float width_m;        /* apparent width (arc of its sectors at its distance) */
+  int32_t camera;       /* REFLEX_CAMERA_* */
+} ReflexWorldObstacle;
+REFLEX_STATIC_ASSERT(sizeof(ReflexWorldObstacle) == 16, "ReflexWorldObstacle layout");
+
+/* WORLD_OBSTACLES: the robot's obstacles in field coordinates, nearest first. */
+typedef struct ReflexWorldObstacles {
+  uint64_t frame_seq;
+  uint32_t count;       /* valid entries of obstacles[] */
+  uint32_t age_ms;      /* age of the older of the two OBSTACLES items used */
+  ReflexWorldObstacle obstacles[REFLEX_MAX_WORLD_OBSTACLES];
+} ReflexWorldObstacles;
+REFLEX_STATIC_ASSERT(sizeof(ReflexWorldObstacles) == 16 + 16 * REFLEX_MAX_WORLD_OBSTACLES, "ReflexWorldObstacles layout");
+
+#define REFLEX_MAX_TRUTH_ROBOTS 8
+
+/* SIM_TRUTH: what the synthetic field knows (written only when the cameras are synthetic): the
+ * robot's true pose, the true ball and the other robots, so a base station can show estimate and
+ * truth side by side. */
+typedef struct ReflexSimTruth {
+  uint64_t frame_seq;
+  float robot_x;        /* m, field frame */
+  float robot_y;
+  float robot_heading_rad;
+  float ball_x;
+  float ball_y;
+  uint32_t robot_count; /* valid entries of robots_xy[] */
+  float robots_xy[REFLEX_MAX_TRUTH_ROBOTS][2];
+} ReflexSimTruth;
+REFLEX_STATIC_ASSERT(sizeof(ReflexSimTruth) == 32 + 8 * REFLEX_MAX_TRUTH_ROBOTS, "ReflexSimTruth layout");
+
 #ifdef __cplusplus
 }
 #endif
