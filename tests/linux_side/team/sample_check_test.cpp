@@ -108,3 +108,29 @@ TEST(TeamSampleCheck, CheckAllocatesNothingAcceptedOrRefused) {
   EXPECT_EQ(v.counters().accepted, 1001u);
   EXPECT_EQ(v.counters().total_rejected(), 3000u);
 }
+
+TEST(TeamSampleCheck, ImplausibleTimesAreMalformedAndNeverClaimAnId) {
+  auto s = schema();
+  SampleValidator v(s, 1, pid(1), 300ms, Plausibility{24h, 30s});
+  auto timed = [](std::uint32_t age_ms, std::uint32_t rem, std::optional<reflex::Duration> skew) {
+    SampleMeta m = item(0, 0, 48, 10);
+    m.has_age = true;
+    m.age_ms = age_ms;
+    m.age_us_rem = rem;
+    m.has_source_time = skew.has_value();
+    if (skew) m.source_skew = *skew;
+    return m;
+  };
+  EXPECT_EQ(v.check(timed(5, 0, 1h), at(0ms)), Reject::malformed);
+  EXPECT_NE(v.last_reject().find("source timestamp +3600.0 s"), std::string::npos) << v.last_reject();
+  EXPECT_EQ(v.check(timed(5, 0, -31s), at(0ms)), Reject::malformed);
+  EXPECT_EQ(v.check(timed(0xFFFFFFFFu, 0, 0s), at(0ms)), Reject::malformed);
+  EXPECT_NE(v.last_reject().find("age 4294967295 ms"), std::string::npos) << v.last_reject();
+  EXPECT_EQ(v.check(timed(5, 1000, 0s), at(0ms)), Reject::malformed);
+  EXPECT_NE(v.last_reject().find("remainder 1000 us"), std::string::npos) << v.last_reject();
+  EXPECT_EQ(v.counters()[Reject::malformed], 4u);
+  EXPECT_FALSE(v.owner(0)) << "an implausible sample must not claim the agent id";
+  // Within the bounds: accepted.
+  EXPECT_FALSE(v.check(timed(86'399'999, 999, 29s), at(0ms)));
+  EXPECT_EQ(v.counters().accepted, 1u);
+}

@@ -40,15 +40,23 @@ struct Rig {
   }
 };
 
-void write_item(dds_entity_t w, const std::string& team, int agent, int item, const std::vector<std::uint8_t>& bytes) {
+struct Times {
+  std::uint32_t age_ms = 0;
+  std::uint16_t age_us_rem = 0;
+  dds_duration_t clock_offset = 0;  // added to the DDS source timestamp (dds_write_ts)
+};
+
+void write_item(dds_entity_t w, const std::string& team, int agent, int item, const std::vector<std::uint8_t>& bytes, Times t = {}) {
   reflex_team_RtdbItem s;
   std::memset(&s, 0, sizeof s);
   s.agent = static_cast<std::uint8_t>(agent);
   s.item = static_cast<std::uint16_t>(item);
+  s.age_ms = t.age_ms;
+  s.age_us_rem = t.age_us_rem;
   std::snprintf(s.team, sizeof s.team, "%s", team.c_str());
   s.payload._buffer = const_cast<std::uint8_t*>(bytes.data());
   s.payload._length = s.payload._maximum = static_cast<std::uint32_t>(bytes.size());
-  ASSERT_EQ(dds_write(w, &s), DDS_RETCODE_OK);
+  ASSERT_EQ(dds_write_ts(w, &s, dds_time() + t.clock_offset), DDS_RETCODE_OK);
 }
 
 std::uint64_t rejected(const Child& b, const char* reason) {
@@ -125,6 +133,53 @@ TEST(TeamInject, BadAndForeignSamplesAreRefusedCountedAndNeverWritten) {
   ASSERT_TRUE(r1.is_object()) << snap.dump();
   EXPECT_TRUE(r1["alive"].get<bool>());
   for (const char* r : reasons) EXPECT_GE(r1["rejected"][r].get<std::uint64_t>(), 1u) << r;
+}
+
+TEST(TeamInject, ImplausibleTimesAreRefusedCountedAndNeverWritten) {
+  Rig st;
+  rtdb::OpenOptions o;
+  o.config_path = st.conf;
+  o.agent = "robot1";
+  o.region_name = st.region(st.team, "robot1");
+  auto db = rtdb::Rtdb::open(o);
+  ASSERT_TRUE(db.has_value()) << db.error().message;
+  const int ball = db->item_id("BALL_OM");
+  const std::size_t n = db->item_size(db->self(), ball);
+  const std::vector<std::uint8_t> good(n, 0x22), future(n, 0x61), ancient(n, 0x62), remainder(n, 0x63);
+  auto bridge = st.bridge(st.team, "robot1");
+  auto inj = team::TeamDds::create(st.cfg("injector"));
+  ASSERT_TRUE(inj.has_value());
+  const dds_entity_t w = (*inj)->item_writer();
+  std::vector<std::uint8_t> got(n);
+  ASSERT_TRUE(wait_for([&] {
+    write_item(w, st.team, 2, ball, good, {5, 0, 0});
+    return db->get_raw(2, ball, got.data(), n) && got == good;
+  }, 10s)) << "the valid sample never arrived";
+  // Each implausible kind, repeated (best effort) until the bridge names it as the last refusal.
+  struct Case {
+    const std::vector<std::uint8_t>* bytes;
+    Times t;
+    const char* says;
+  };
+  const Case cases[] = {{&future, {5, 0, DDS_SECS(3600)}, "source timestamp"},   // an hour ahead of our clock
+                        {&ancient, {0xFFFFFFFFu, 0, 0}, "age 4294967295 ms"},    // DB_get would say 2147483647
+                        {&remainder, {5, 1500, 0}, "remainder 1500"}};          // was clamped to 999
+  std::uint64_t malformed = 0;
+  for (const auto& k : cases) {
+    ASSERT_TRUE(wait_for([&] {
+      write_item(w, st.team, 2, ball, *k.bytes, k.t);
+      auto s = bridge->status();
+      return s && (*s)["rejected"]["malformed"].get<std::uint64_t>() > malformed &&
+             (*s)["last_reject"].get<std::string>().find(k.says) != std::string::npos;
+    }, 10s)) << k.says << ": " << (bridge->status() ? bridge->status()->dump() : "no status");
+    malformed = (*bridge->status())["rejected"]["malformed"];
+  }
+  EXPECT_GE(malformed, 3u);
+  // Nothing implausible reached the RTDB: the value is the good one, with a sane age.
+  auto r = db->get_raw(2, ball, got.data(), n);
+  ASSERT_TRUE(r.has_value());
+  EXPECT_EQ(got, good);
+  EXPECT_LT(r->age, 60s);
 }
 
 TEST(TeamInject, ASecondTeamOnTheSameDomainIsInvisible) {

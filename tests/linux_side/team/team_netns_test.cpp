@@ -3,9 +3,19 @@
 // private addresses are used), DDS over config/dds/team-wifi.xml on each namespace's eth0.
 // Discovery across the links; kill one agent -> reported lost, slots re-computed, its items go
 // stale; bring it back -> rejoins; a second team on the same links stays invisible.
+// The impaired case: three namespaces whose only link is tap-relay (a user-space hub that delays
+// every frame by 20 ms and drops 10 % of the UDP ones — netem in user space, this kernel has
+// none): the TDMA offsets converge, the bursts never overlap, nobody is falsely reported lost,
+// and ages count the transit.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
+#include <algorithm>
 #include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
 
 #include "linux_side/rtdb/rtdb.hpp"
 #include "team_harness.hpp"
@@ -164,4 +174,201 @@ TEST(TeamNetns, DiscoveryLossRejoinAndTeamIsolationAcrossNamespaces) {
     auto r = db1->get_raw(2, ball, got.data(), n);
     return r && got == v2 && r->age < 300ms;
   }, 5s));
+}
+
+namespace {
+// The bursts each member sent, as tap-relay saw them, found by their beacon datagram (a Beacon is
+// ~640 bytes on the wire; a burst's items travel batched in a datagram of their own): beacon
+// datagrams of one source closer than 3 ms (one per peer) are one burst. Discovery (SPDP ~430
+// bytes, multicast) and the items' datagrams are counted per burst but do not start one.
+struct RelayLog {
+  std::map<int, std::vector<double>> bursts_ms;  // source TAP -> burst start times
+  std::map<int, double> datagrams_per_burst;
+};
+RelayLog read_relay_log(const std::string& path, double from_ms) {
+  RelayLog r;
+  std::ifstream in(path);
+  std::string line;
+  std::map<int, std::vector<double>> unicast;  // source -> every unicast datagram's time
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream f(line);
+    long long t_ns;
+    int src;
+    std::string dst;
+    unsigned port;
+    std::size_t len;
+    if (!(f >> t_ns >> src >> dst >> port >> len)) continue;
+    const double t = static_cast<double>(t_ns) / 1e6;
+    if (std::atoi(dst.c_str()) >= 224 || t < from_ms) continue;
+    unicast[src].push_back(t);
+    if (len >= 560 && len < 1000) {  // a beacon
+      auto& b = r.bursts_ms[src];
+      if (b.empty() || t - b.back() > 3.0) b.push_back(t);
+    }
+  }
+  for (auto& [src, bursts] : r.bursts_ms) {
+    std::uint64_t in_burst = 0;
+    for (double t : unicast[src]) {
+      const auto it = std::lower_bound(bursts.begin(), bursts.end(), t - 3.0);
+      if (it != bursts.end() && *it - t <= 3.0) ++in_burst;
+    }
+    r.datagrams_per_burst[src] = static_cast<double>(in_burst) / static_cast<double>(bursts.size());
+  }
+  return r;
+}
+}  // namespace
+
+TEST(TeamNetns, ImpairedLinkConvergesWithoutOverlapOrFalseLoss) {
+  if (!netns_permitted()) GTEST_SKIP() << "'ip netns add' is not permitted here (needs root / CAP_SYS_ADMIN)";
+  struct stat st{};
+  if (stat("/dev/net/tun", &st) != 0) GTEST_SKIP() << "/dev/net/tun is missing: no TAP devices for the user-space relay";
+  const std::string tag = std::to_string(getpid() % 100000);
+  const std::vector<std::string> agents = {"robot1", "robot2", "robot3"};
+  const double delay_ms = 20;  // and 10 % loss (the relay arguments below)
+  const std::string log = "/tmp/rfx-relay-" + tag + ".log", ready = "/tmp/rfx-relay-" + tag + ".ready";
+  std::remove(ready.c_str());
+  std::vector<std::string> relay_argv = {bin_dir() + "/tap-relay", "--delay-ms", "20", "--loss", "0.1", "--seed", tag,
+                                         "--log", log, "--ready", ready, "--duration-s", "110"};
+  std::vector<std::string> spaces, taps;
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    taps.push_back("rfx" + tag + "t" + std::to_string(i + 1));
+    spaces.push_back("rfx" + tag + "i" + std::to_string(i + 1));
+    relay_argv.insert(relay_argv.end(), {"--tap", taps.back()});
+  }
+  struct Cleanup {
+    std::vector<std::string> spaces, regions;
+    std::string log, ready;
+    ~Cleanup() {
+      for (auto& s : spaces) sh("ip netns del " + s);
+      for (auto& r : regions) (void)rtdb::Rtdb::remove(r);
+      if (!std::getenv("REFLEX_KEEP_RELAY_LOG")) std::remove(log.c_str());  // kept for a look when asked
+      std::remove(ready.c_str());
+    }
+  } cleanup{spaces, {}, log, ready};
+  Child relay(relay_argv, {});
+  ASSERT_TRUE(wait_for([&] { struct stat s{}; return stat(ready.c_str(), &s) == 0; }, 5s)) << "tap-relay did not start";
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const auto& ns = spaces[i];
+    ASSERT_EQ(sh("ip netns add " + ns), 0);
+    ASSERT_EQ(sh("ip link set " + taps[i] + " netns " + ns), 0) << "cannot move TAP " << taps[i];
+    ASSERT_EQ(sh("ip -n " + ns + " link set " + taps[i] + " name eth0"), 0);
+    ASSERT_EQ(sh("ip -n " + ns + " addr add 10.202.0." + std::to_string(i + 1) + "/24 dev eth0"), 0);
+    ASSERT_EQ(sh("ip -n " + ns + " link set lo up"), 0);
+    ASSERT_EQ(sh("ip -n " + ns + " link set eth0 up"), 0);
+    ASSERT_EQ(sh("ip -n " + ns + " route add 224.0.0.0/4 dev eth0"), 0);
+  }
+  const std::string team = "imp" + tag;
+  const int domain = unique_domain(130);
+  const std::string conf = source_dir() + "/config/rtdb.conf", profile = source_dir() + "/config/dds/team-wifi.xml";
+  std::vector<rtdb::Rtdb> dbs;
+  for (const auto& a : agents) {
+    cleanup.regions.push_back(test_region(team, a));
+    rtdb::OpenOptions o;
+    o.config_path = conf;
+    o.agent = a;
+    o.region_name = test_region(team, a);
+    auto db = rtdb::Rtdb::open(o);
+    ASSERT_TRUE(db.has_value()) << db.error().message;
+    dbs.push_back(std::move(*db));
+  }
+  // robot2 shares a ball written once: its age grows at robot2 and, transit counted, at robot1.
+  const int ball = dbs[0].item_id("BALL_OM");
+  const std::size_t n = dbs[0].item_size(2, ball);
+  const std::vector<std::uint8_t> v(n, 0x5a);
+  ASSERT_TRUE(dbs[1].put_raw(ball, v.data(), n).has_value());
+  std::vector<std::unique_ptr<Child>> bridges;
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    auto argv = bridge_argv({team, agents[i], domain, profile, conf, 500, {"--interface", "eth0"}});
+    argv.insert(argv.begin(), {"ip", "netns", "exec", spaces[i]});
+    bridges.push_back(std::make_unique<Child>(std::move(argv), std::vector<std::string>{}));
+  }
+  auto all_three = [&] {
+    for (auto& b : bridges) {
+      auto s = b->status();
+      if (!s || (*s)["alive_count"] != 3) return false;
+    }
+    return true;
+  };
+  ASSERT_TRUE(wait_for(all_three, 30s)) << "the team did not form over the relay: "
+                                        << (bridges[0]->status() ? bridges[0]->status()->dump() : "no status");
+  // Settle (joins, the first round trips), then measure for 20 s.
+  std::this_thread::sleep_for(6s);  // settling time of the protocol under test, not synchronisation
+  const auto t0 = std::chrono::steady_clock::now();
+  std::vector<nlohmann::json> first;
+  for (auto& b : bridges) first.push_back(*b->status());
+  // Ages at robot1 of robot2's ball against robot2's own, sampled over the window.
+  std::vector<double> age_diff_ms;
+  std::vector<std::uint8_t> got(n);
+  while (std::chrono::steady_clock::now() - t0 < 20s) {
+    const auto own1 = dbs[1].get_raw(2, ball, got.data(), n);
+    const auto seen = dbs[0].get_raw(2, ball, got.data(), n);
+    const auto own2 = dbs[1].get_raw(2, ball, got.data(), n);
+    if (own1 && seen && own2) age_diff_ms.push_back(to_ms(seen->age - (own1->age + own2->age) / 2));
+    std::this_thread::sleep_for(200ms);  // sampling interval
+  }
+  std::vector<nlohmann::json> last;
+  for (auto& b : bridges) last.push_back(*b->status());
+  const double slot_ms = last[0]["slot_ms"], cycle_ms = last[0]["cycle_ms"];
+  for (auto& b : bridges) b->stop(SIGTERM);  // before the relay: its TAPs are their only link
+  relay.stop(SIGTERM);
+
+  // No false LOST: every member saw every other join once and never lose it.
+  for (std::size_t i = 0; i < agents.size(); ++i)
+    for (std::size_t j = 0; j < agents.size(); ++j) {
+      if (i == j) continue;
+      const auto e = agent_entry(last[i], agents[j]);
+      EXPECT_EQ(e["losses"].get<int>(), 0) << agents[i] << " falsely lost " << agents[j];
+      EXPECT_EQ(e["joins"].get<int>(), 1) << agents[i] << " saw " << agents[j] << " rejoin";
+      // Round trip: at least the emulated 2 x 20 ms, and the estimate (least of 8) close to it.
+      const double rtt = e["link"]["rtt_ms"].is_null() ? 0.0 : e["link"]["rtt_ms"].get<double>();
+      EXPECT_GE(rtt, 2 * delay_ms * 0.95) << agents[i] << " -> " << agents[j];
+      EXPECT_LT(rtt, 2 * delay_ms + slot_ms) << agents[i] << " -> " << agents[j];
+      // Converged: the recent |offset| of every team-mate is well inside a quarter slot.
+      EXPECT_LT(e["offset_ms"]["recent_abs"].get<double>(), slot_ms / 4) << agents[i] << " sees " << agents[j] << ": " << e.dump();
+      std::printf("%s -> %s: rtt %.1f ms, loss %.1f %%, offset recent |%.2f| ms\n", agents[i].c_str(), agents[j].c_str(), rtt,
+                  100 * e["link"]["loss_recent"].get<double>(), e["offset_ms"]["recent_abs"].get<double>());
+    }
+  // The team does not drift: what the followers corrected during the window is small against it.
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    const double drift = last[i]["adjust_net_ms"].get<double>() - first[i]["adjust_net_ms"].get<double>();
+    std::printf("%s: rank %d, net correction over the 20 s window %.2f ms, own lateness mean %.2f ms\n", agents[i].c_str(),
+                last[i]["rank"].get<int>(), drift, last[i]["own_late_ms"]["mean"].get<double>());
+    EXPECT_LT(std::abs(drift), slot_ms) << agents[i] << " kept moving";
+  }
+  // Ages count the transit: robot1's view of robot2's ball matches robot2's own to within a
+  // quarter of the one-way delay (it was 20.9 ms young before the transit was counted).
+  ASSERT_GT(age_diff_ms.size(), 20u);
+  std::sort(age_diff_ms.begin(), age_diff_ms.end());
+  const double median = age_diff_ms[age_diff_ms.size() / 2];
+  std::printf("age at robot1 - age at robot2 (median of %zu): %.2f ms (one-way delay %.0f ms)\n", age_diff_ms.size(), median, delay_ms);
+  EXPECT_LT(std::abs(median), delay_ms / 4);
+  // The relay's view: each member's bursts, one cycle apart (no stretched period), never on top
+  // of another member's (no slot overlap), a few datagrams each.
+  const auto rl = read_relay_log(log, 0);
+  std::vector<std::pair<double, int>> all;
+  for (const auto& [src, b] : rl.bursts_ms) {
+    for (double t : b) all.emplace_back(t, src);
+    std::printf("member %d: %zu bursts, %.2f datagrams per burst (%zu peers)\n", src, b.size(), rl.datagrams_per_burst.at(src), agents.size() - 1);
+  }
+  std::sort(all.begin(), all.end());
+  ASSERT_FALSE(all.empty());
+  const double window_start = all.back().first - 20000;  // the last 20 s the relay saw
+  int pairs = 0, close = 0;
+  std::map<int, int> in_window;
+  for (std::size_t k = 0; k < all.size(); ++k) {
+    if (all[k].first < window_start) continue;
+    ++in_window[all[k].second];
+    if (k == 0 || all[k - 1].first < window_start || all[k].second == all[k - 1].second) continue;
+    ++pairs;
+    if (all[k].first - all[k - 1].first < slot_ms / 2) ++close;
+  }
+  std::printf("bursts of different members closer than half a slot (%.1f ms): %d of %d\n", slot_ms / 2, close, pairs);
+  EXPECT_GT(pairs, 500);
+  EXPECT_LE(close * 50, pairs) << "more than 2 % of consecutive bursts overlap";
+  for (const auto& [src, count] : in_window) {
+    const double expected = 20000 / cycle_ms;
+    EXPECT_GT(count, expected * 0.95) << "member " << src << ": the cycle stretched";
+    EXPECT_LT(count, expected * 1.05) << "member " << src;
+  }
 }
