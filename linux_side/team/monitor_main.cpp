@@ -82,7 +82,8 @@ struct ReplayClock {
       speed = v;
     } else if (cmd == "seek") {
       if (!(v >= 0)) return "seek: seconds from the start, >= 0";
-      pos_ns = std::min(end_ns, begin_ns + static_cast<std::uint64_t>(v * 1e9));
+      const double span = static_cast<double>(end_ns - begin_ns);
+      pos_ns = v * 1e9 >= span ? end_ns : begin_ns + static_cast<std::uint64_t>(v * 1e9);
     } else {
       return "unknown command '" + cmd + "' (pause, play, speed, seek)";
     }
@@ -176,8 +177,8 @@ int main(int argc, char** argv) {
     player.emplace(std::move(*p));
     rclock.begin_ns = player->begin_ns();
     rclock.end_ns = player->end_ns();
-    rclock.pos_ns = std::min(rclock.end_ns, rclock.begin_ns + static_cast<std::uint64_t>(start_s * 1e9));
     rclock.speed = speed;
+    if (auto e = rclock.control("seek", std::max(0.0, start_s)); !e.empty()) return std::fprintf(stderr, "reflex-monitor: --start-s: %s\n", e.c_str()), 1;
     view = TeamView::create_offline(*cfg, schema_from_config(*rc, cfg->team), bounds);
   } else {
     auto v = TeamView::create(*cfg, schema_from_config(*rc, cfg->team), bounds);
@@ -231,7 +232,8 @@ int main(int argc, char** argv) {
   if (terminal && !once && !tty) std::printf("reflex-monitor: team %s, refresh every %d ms\n", cfg->team.c_str(), interval_ms);
   while (!g_stop) {
     if (player) {
-      player->advance_to(once ? rclock.end_ns : rclock.tick(), *view);
+      if (once) rclock.control("seek", 1e12);  // --once: the whole recording, then one snapshot
+      player->advance_to(rclock.tick(), *view);
       view->tick();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));  // replay pacing, not synchronisation
     } else {

@@ -19,19 +19,29 @@ std::uint32_t ms32(Duration d) {
 }
 
 // Cluster one camera's sectors into obstacles (robot frame -> field), appending to `out`.
+// An OBSTACLES item is used only if its geometry is sane: sectors within one turn, distances
+// within kMaxRange (a garbled item must not put a wall across the field).
+constexpr float kMaxRange = 25.0f;  // m: beyond the field's diagonal
+bool sane(const ReflexObstacles& o) {
+  const auto n = static_cast<float>(std::min<std::uint32_t>(o.sector_count, REFLEX_OBSTACLE_SECTORS));
+  return o.sector_width_rad > 0 && o.sector_width_rad * n <= 2 * static_cast<float>(M_PI) + 1e-3f && std::isfinite(o.first_sector_rad);
+}
+
 void cluster(const ReflexPose& pose, const ReflexObstacles& o, float join_m, ReflexWorldObstacle* out, std::uint32_t& n,
              std::uint32_t cap, float* dist) {
+  if (!sane(o)) return;
   const std::uint32_t sectors = std::min<std::uint32_t>(o.sector_count, REFLEX_OBSTACLE_SECTORS);
+  auto present = [&](std::uint32_t s) { return o.nearest_m[s] > 0 && o.nearest_m[s] <= kMaxRange; };
   std::uint32_t s = 0;
   while (s < sectors) {
-    if (!(o.nearest_m[s] > 0)) {  // REFLEX_OBSTACLE_NONE (or NaN): free sector
+    if (!present(s)) {  // REFLEX_OBSTACLE_NONE (or NaN, or out of range): free sector
       ++s;
       continue;
     }
     std::uint32_t e = s + 1;
     float nearest = o.nearest_m[s];
     std::uint32_t at = s;
-    while (e < sectors && o.nearest_m[e] > 0 && std::fabs(o.nearest_m[e] - o.nearest_m[e - 1]) < join_m) {
+    while (e < sectors && present(e) && std::fabs(o.nearest_m[e] - o.nearest_m[e - 1]) < join_m) {
       if (o.nearest_m[e] < nearest) {
         nearest = o.nearest_m[e];
         at = e;

@@ -31,7 +31,8 @@ ReflexWorldBall compose_ball(const ReflexPose& pose, BallSighting front, BallSig
 
 /// [rt-safe] Adjacent sectors with an obstacle whose distances differ by less than `join_m` are
 /// one obstacle (its nearest point, its width the arc it covers); both cameras' obstacles, nearest
-/// first, at most REFLEX_MAX_WORLD_OBSTACLES. `age` is written into the item.
+/// first, at most REFLEX_MAX_WORLD_OBSTACLES. `age` is written into the item. An item whose
+/// sectors span more than one turn is ignored, and so are distances beyond 25 m.
 ReflexWorldObstacles compose_obstacles(const ReflexPose& pose, const ReflexObstacles* front, const ReflexObstacles* omni,
                                        Duration age, float join_m = 0.3f) noexcept;
 

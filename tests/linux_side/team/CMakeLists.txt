@@ -18,3 +18,18 @@ reflex_target(tap-relay)
 reflex_test(NAME team_netns_test SOURCES team_netns_test.cpp LIBS reflex_team_rtdb LABELS integration TIMEOUT 180)
 target_compile_definitions(team_netns_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(team_netns_test reflex-bridge tap-relay)
+
+# The browser test of reflex-monitor --web and the MCAP round trip: node tests (node's own runner)
+# with npm packages from tests/linux_side/team/js (installed by ./run.sh test), Chromium from
+# Debian. team-world-probe writes the robots' world-state inputs into their RTDBs.
+add_executable(team-world-probe world_probe.cpp)
+target_link_libraries(team-world-probe PRIVATE reflex_rtdb CLI11::CLI11)
+reflex_target(team-world-probe)
+find_program(REFLEX_NODE node)
+if(REFLEX_NODE)
+  foreach(t web_view mcap_record)
+    add_test(NAME team_${t}_test COMMAND ${REFLEX_NODE} --test ${CMAKE_CURRENT_SOURCE_DIR}/js/${t}.test.mjs)
+    set_tests_properties(team_${t}_test PROPERTIES TIMEOUT 150 LABELS integration
+      ENVIRONMENT "REFLEX_BIN=$<TARGET_FILE_DIR:reflex-monitor>;REFLEX_SOURCE=${PROJECT_SOURCE_DIR};REFLEX_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/team")
+  endforeach()
+endif()
