@@ -29,6 +29,21 @@ install_deps() {
   fi
 }
 
+# npm packages of the team's browser and MCAP tests (tests/linux_side/team/js: puppeteer-core,
+# @mcap/core, @foxglove/omgidl-*; versions locked in its package-lock.json), installed into that
+# folder when missing or older than the lock. Debian's npm is installed only when there is none.
+install_npm() {
+  local dir=tests/linux_side/team/js
+  if ! command -v npm >/dev/null; then
+    [[ $EUID -eq 0 ]] || { echo "run.sh: npm missing — the team's browser and MCAP tests will skip (sudo apt-get install npm)" >&2; return 0; }
+    DEBIAN_FRONTEND=noninteractive apt-get install -y -qq --no-install-recommends npm
+  fi
+  if [[ ! -d $dir/node_modules || $dir/package-lock.json -nt $dir/node_modules ]]; then
+    echo "run.sh: installing the npm packages of $dir"
+    (cd "$dir" && npm ci --no-audit --no-fund --loglevel=error) && touch "$dir/node_modules"
+  fi
+}
+
 # Line tables only (-g1): stack traces keep file:line, compile and link stay fast on 2 cores.
 release_flags=(-DCMAKE_BUILD_TYPE=RelWithDebInfo "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG"
                "-DCMAKE_C_FLAGS_RELWITHDEBINFO=-O2 -g1 -DNDEBUG")
@@ -53,11 +68,13 @@ case "$cmd" in
     ;;
   vision)
     install_deps
+    install_npm
     configure_build build/release "${release_flags[@]}" -DREFLEX_WERROR=ON
     exec build/release/bin/reflex-vision --config config/robot.yaml "$@"
     ;;
   test)
     install_deps
+    install_npm
     SECONDS=0
     echo "== normal build (-Werror) =="
     configure_build build/release "${release_flags[@]}" -DREFLEX_WERROR=ON

@@ -33,3 +33,9 @@ if(REFLEX_NODE)
       ENVIRONMENT "REFLEX_BIN=$<TARGET_FILE_DIR:reflex-monitor>;REFLEX_SOURCE=${PROJECT_SOURCE_DIR};REFLEX_ARTIFACTS=${CMAKE_BINARY_DIR}/artifacts/team")
   endforeach()
 endif()
+
+# Portability of the IDL: eProsima's fastddsgen output must compile and work (skips without it).
+add_test(NAME team_idl_fastddsgen_test
+         COMMAND ${CMAKE_CURRENT_SOURCE_DIR}/fastddsgen_test.sh ${PROJECT_SOURCE_DIR}/linux_side/team/idl/reflex_team.idl
+                 ${CMAKE_CURRENT_SOURCE_DIR}/fastddsgen_check.cpp ${CMAKE_CURRENT_BINARY_DIR}/fastddsgen)
+set_tests_properties(team_idl_fastddsgen_test PROPERTIES TIMEOUT 240 LABELS unit SKIP_RETURN_CODE 77)
