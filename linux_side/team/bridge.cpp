@@ -71,6 +71,7 @@ Result<std::unique_ptr<Bridge>> Bridge::create(const TeamConfig& cfg, TeamSchema
                                                 "): keep it local or raise the bound in reflex_team.idl and kMaxPayload");
   TeamDdsOptions dopt;
   dopt.waitset = false;
+  dopt.write_batch = true;
   auto dds = TeamDds::create(cfg, dopt);
   if (!dds) return Unexpected<Error>{dds.error()};
   const Duration cycle = tdma_cycle(cfg.period, schema);
@@ -135,8 +136,9 @@ void Bridge::poll(Duration max_wait) {
   const TimePoint now = Clock::now();
   check_timeouts(now);
   const bool due = now >= tdma_.next_send();
+  if (due) stats_.wake_late.add(now - tdma_.next_send());
   lk.unlock();
-  if (due) send_burst();
+  if (due) send_burst(now);
 }
 
 void Bridge::update_alive() {
@@ -263,7 +265,7 @@ void Bridge::fill_beacon(reflex_team_Beacon& b) const {
   for (std::size_t r = 0; r < kRejectKinds; ++r) b.rejected[r] = c.by_reason[r];
 }
 
-void Bridge::send_burst() {
+void Bridge::send_burst(TimePoint woke) {
   if (opt_.before_burst) opt_.before_burst();
   reflex_team_RtdbItem s;
   std::memset(&s, 0, sizeof s);
@@ -311,8 +313,7 @@ void Bridge::send_burst() {
     if (b.links[a].echo_tx_us != 0) b.links[a].echo_hold_us = to_us32u(tx - echo_rx[static_cast<std::size_t>(a)]);
   b.own_late_us = to_us32(tx - ideal);
   if (dds_write(dds_->beacon_writer(), &b) != DDS_RETCODE_OK) ++failures;
-  // One burst on the wire: the items batched by the writer (profile Internal/WriteBatch), then
-  // the beacon.
+  // One burst on the wire: the items batched (TeamDdsOptions::write_batch), then the beacon.
   dds_write_flush(dds_->item_writer());
   dds_write_flush(dds_->beacon_writer());
   std::lock_guard lk(mu_);
@@ -321,6 +322,7 @@ void Bridge::send_burst() {
   ++stats_.bursts;
   stats_.items_sent += items;
   stats_.write_failures += failures;
+  stats_.compose.add(tx - woke);
 }
 
 TdmaScheduler Bridge::tdma() const {
@@ -395,6 +397,8 @@ nlohmann::json Bridge::status_json() const {
   j["store_failures"] = stats_.store_failures;
   j["write_failures"] = stats_.write_failures;
   j["wakeups"] = stats_.wakeups;
+  j["wake_late_ms"] = {{"mean", stats_.wake_late.mean_ns() / 1e6}, {"max", stats_.wake_late.max_ns() / 1e6}};
+  j["compose_ms"] = {{"mean", stats_.compose.mean_ns() / 1e6}, {"max", stats_.compose.max_ns() / 1e6}};
   return j;
 }
 

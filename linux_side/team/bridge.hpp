@@ -49,6 +49,8 @@ struct BridgeStats {
   std::uint64_t beacons_received = 0;
   std::uint64_t write_failures = 0;   // dds_write returned an error
   std::uint64_t wakeups = 0;          // times poll() woke up (deadline or listener event)
+  OnlineStats wake_late;              // poll()'s wake-up after the send deadline (this host's scheduling)
+  OnlineStats compose;                // deadline wake-up -> beacon written (composer, items, writes)
 };
 
 /// How one of our items is scheduled: sent in the bursts where burst % every == 0.
@@ -114,7 +116,7 @@ class Bridge {
   void take_beacons();
   void take_items();
   void on_beacon(const reflex_team_Beacon& b, const dds_sample_info_t& info, TimePoint rx, dds_time_t wall);
-  void send_burst();
+  void send_burst(TimePoint woke);
   void fill_beacon(reflex_team_Beacon& b) const;
   void check_timeouts(TimePoint now);
   TimePoint next_deadline(TimePoint now, Duration max_wait) const;

@@ -105,7 +105,7 @@ void TdmaScheduler::replan(TimePoint latest) noexcept {
 
 Duration TdmaScheduler::on_sent(TimePoint actual) noexcept {
   const Duration late = actual - next_;
-  own_late_.add(late);
+  if (sent_ > 0) own_late_.add(late);  // the first send comes after start-up (DDS discovery...)
   ++sent_;
   ref_ = next_;
   next_ = ref_ + cfg_.period;

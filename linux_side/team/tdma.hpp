@@ -88,7 +88,8 @@ class TdmaScheduler {
   Duration total_adjustment() const noexcept { return total_abs_adjust_; }
   Duration net_adjustment() const noexcept { return net_adjust_; }
   const SlotOffsetStats& offsets(int agent) const noexcept { return offsets_[static_cast<std::size_t>(agent)]; }
-  /// Our own lateness against our ideal instants (scheduling jitter of this process).
+  /// Our own lateness against our ideal instants (scheduling jitter of this process), from the
+  /// second send on.
   const OnlineStats& own_lateness() const noexcept { return own_late_; }
 
   /// [rt-safe] The signed offset of `agent` sending at `ideal` from its expected instant,

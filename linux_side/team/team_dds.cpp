@@ -29,6 +29,11 @@ dds_qos_t* make_team_qos(Duration dds_lease) {
 Result<std::unique_ptr<TeamDds>> TeamDds::create(const TeamConfig& cfg, TeamDdsOptions opt) {
   auto xml = load_profile(cfg);
   if (!xml) return Unexpected<Error>{xml.error()};
+  if (opt.write_batch && xml->find("WriteBatch") == std::string::npos) {
+    const auto end = xml->find("</Domain>");
+    if (end == std::string::npos) return fail(Errc::parse, cfg.profile + ": no </Domain> element (a Cyclone DDS profile has one)");
+    xml->insert(end, "<Internal><WriteBatch>true</WriteBatch></Internal>");
+  }
   const auto domain = static_cast<dds_domainid_t>(cfg.domain);
   const dds_entity_t dom = dds_create_domain(domain, xml->c_str());
   // PRECONDITION_NOT_MET: this process already created the domain (e.g. a test with several

@@ -53,6 +53,10 @@ struct TeamDdsOptions {
   bool read = true;
   bool write = true;
   bool waitset = true;    // attach the readers to a waitset (the monitor); false: set_listeners()
+  /// Batch this process's writes until dds_write_flush() (Cyclone's Internal/WriteBatch, added to
+  /// the profile as loaded, so other programs using the same file are unaffected): the bridge's
+  /// burst leaves as one batch. Only for the first TeamDds of a process (it creates the domain).
+  bool write_batch = false;
   std::string partition;  // empty: TeamConfig::partition(); tests may impersonate another team
 };
 

@@ -5,6 +5,10 @@
 //            age B reports at that instant (age at A's send + time since B's reception), i.e.
 //            from A's DDS write to B's RTDB write — the part comparable with ddsperf.
 //   fill:    write every shared item of an agent once (the bridges then publish them each period).
+//   cold-pub / cold-sub: the honest reference — plain Cyclone (TeamDds: the team's type, QoS and
+//            profile, no bridge), one RtdbItem every 100 ms (the team's rate, so every sample
+//            finds cold caches and sleeping threads), received in a listener; one-way latency
+//            from the CLOCK_MONOTONIC stamp in the payload (same host).
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
@@ -17,6 +21,11 @@
 
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "linux_side/rtdb/rtdb.hpp"
+#include "linux_side/team/team_dds.hpp"
+
+#include <atomic>
+#include <mutex>
+#include <time.h>
 
 using namespace reflex;
 
@@ -28,6 +37,29 @@ Result<rtdb::Rtdb> open(const std::string& conf, const std::string& agent, const
   o.region_name = region;
   return rtdb::Rtdb::open(o);
 }
+std::int64_t mono_ns() {
+  timespec ts;
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
+}
+
+struct ColdSub {
+  std::mutex mu;
+  std::vector<double> us;
+};
+void on_cold(dds_entity_t reader, void* arg) {
+  auto* sub = static_cast<ColdSub*>(arg);
+  team::take_each<reflex_team_RtdbItem>(reader, [&](const reflex_team_RtdbItem& s, const dds_sample_info_t& info, TimePoint, dds_time_t) {
+    if (!info.valid_data || s.payload._length < sizeof(std::int64_t)) return;
+    std::int64_t sent;
+    std::memcpy(&sent, s.payload._buffer, sizeof sent);
+    const double us = static_cast<double>(mono_ns() - sent) / 1000.0;
+    std::lock_guard lk(sub->mu);
+    sub->us.push_back(us);
+  });
+}
+void nothing(dds_entity_t, void*) {}
+
 double pct(std::vector<double> v, double p) {
   if (v.empty()) return 0;
   std::sort(v.begin(), v.end());
@@ -53,9 +85,76 @@ int main(int argc, char** argv) {
   fill->add_option("--conf", conf)->required();
   fill->add_option("--agent", agent)->required();
   fill->add_option("--region", region)->required();
+  std::string team = "coldref", profile;
+  int domain = 0, hz = 10;
+  double wait_s = 20;
+  auto* cpub = app.add_subcommand("cold-pub", "plain Cyclone writer, one RtdbItem per 1/hz");
+  auto* csub = app.add_subcommand("cold-sub", "plain Cyclone reader (listener); prints one-way latency percentiles");
+  for (auto* s : {cpub, csub}) {
+    s->add_option("--team", team);
+    s->add_option("--domain", domain);
+    s->add_option("--profile", profile)->required();
+    s->add_option("-n", n, "samples");
+  }
+  cpub->add_option("--hz", hz);
+  csub->add_option("--wait-s", wait_s, "give up after this long");
   app.require_subcommand(1);
   CLI11_PARSE(app, argc, argv);
 
+  if (*cpub || *csub) {
+    team::TeamConfig cfg;
+    cfg.agent = *cpub ? "coldpub" : "coldsub";
+    cfg.team = team;
+    cfg.domain = domain;
+    cfg.profile = profile;
+    team::TeamDdsOptions o;
+    o.read = static_cast<bool>(*csub);
+    o.write = static_cast<bool>(*cpub);
+    o.waitset = false;
+    auto dds = team::TeamDds::create(cfg, o);
+    if (!dds) return std::fprintf(stderr, "%s\n", dds.error().message.c_str()), 1;
+    if (*cpub) {
+      // Wait for the reader to match, then one sample per period.
+      const TimePoint give_up = Clock::now() + std::chrono::seconds(10);
+      dds_publication_matched_status_t m{};
+      while (Clock::now() < give_up && (dds_get_publication_matched_status((*dds)->item_writer(), &m), m.current_count == 0))
+        std::this_thread::sleep_for(std::chrono::milliseconds(20));  // discovery
+      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // let the match settle
+      std::vector<std::uint8_t> payload(48);
+      reflex_team_RtdbItem s;
+      std::memset(&s, 0, sizeof s);
+      s.agent = 1;
+      s.item = 3;
+      std::snprintf(s.team, sizeof s.team, "%s", team.c_str());
+      s.payload._buffer = payload.data();
+      s.payload._length = s.payload._maximum = static_cast<std::uint32_t>(payload.size());
+      for (int i = 0; i < n; ++i) {
+        const std::int64_t now = mono_ns();
+        std::memcpy(payload.data(), &now, sizeof now);
+        s.version = static_cast<std::uint64_t>(i);
+        dds_write((*dds)->item_writer(), &s);
+        std::this_thread::sleep_for(std::chrono::microseconds(1'000'000 / std::max(hz, 1)));
+      }
+      return 0;
+    }
+    ColdSub sub;
+    if (auto r = (*dds)->set_listeners(&sub, &on_cold, &nothing); !r) return std::fprintf(stderr, "%s\n", r.error().message.c_str()), 1;
+    const TimePoint give_up = Clock::now() + std::chrono::duration_cast<Duration>(std::chrono::duration<double>(wait_s));
+    for (;;) {
+      {
+        std::lock_guard lk(sub.mu);
+        if (static_cast<int>(sub.us.size()) >= n) break;
+      }
+      if (Clock::now() > give_up) break;
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));  // polling the count
+    }
+    (*dds)->clear_listeners();
+    std::lock_guard lk(sub.mu);
+    nlohmann::json j{{"n", sub.us.size()}, {"hz", hz},
+                     {"one_way_us", {{"p50", pct(sub.us, 0.5)}, {"p90", pct(sub.us, 0.9)}, {"p99", pct(sub.us, 0.99)}, {"max", pct(sub.us, 1)}}}};
+    std::printf("%s\n", j.dump().c_str());
+    return 0;
+  }
   if (*fill) {
     auto db = open(conf, agent, region);
     if (!db) return std::fprintf(stderr, "%s\n", db.error().message.c_str()), 1;
