@@ -114,6 +114,7 @@ void Bridge::wake() {
 
 TimePoint Bridge::next_deadline(TimePoint now, Duration max_wait) const {
   TimePoint t = std::min(now + max_wait, tdma_.next_send());
+  if (grace_until_ > now) t = std::min(t, grace_until_);
   const Duration confirm = cycle_ * 3 / 2;
   for (int a = 0; a < kMaxAgents; ++a) {
     const auto& st = agents_[static_cast<std::size_t>(a)];
@@ -134,7 +135,14 @@ void Bridge::poll(Duration max_wait) {
   }
   ++stats_.wakeups;
   const TimePoint now = Clock::now();
-  check_timeouts(now);
+  // Stalled for more than two cycles (descheduled, suspended)? What team-mates sent meanwhile may
+  // still wait in the socket for the receive thread: no "lost" before it has had a moment.
+  if (last_poll_.time_since_epoch().count() != 0 && now - last_poll_ > 2 * cycle_) {
+    ++stats_.stalls;
+    grace_until_ = now + cycle_ / 4;
+  }
+  last_poll_ = now;
+  if (now >= grace_until_) check_timeouts(now);
   const bool due = now >= tdma_.next_send();
   if (due) stats_.wake_late.add(now - tdma_.next_send());
   lk.unlock();
@@ -397,6 +405,7 @@ nlohmann::json Bridge::status_json() const {
   j["store_failures"] = stats_.store_failures;
   j["write_failures"] = stats_.write_failures;
   j["wakeups"] = stats_.wakeups;
+  j["stalls"] = stats_.stalls;
   j["wake_late_ms"] = {{"mean", stats_.wake_late.mean_ns() / 1e6}, {"max", stats_.wake_late.max_ns() / 1e6}};
   j["compose_ms"] = {{"mean", stats_.compose.mean_ns() / 1e6}, {"max", stats_.compose.max_ns() / 1e6}};
   return j;

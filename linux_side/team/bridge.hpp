@@ -51,6 +51,7 @@ struct BridgeStats {
   std::uint64_t wakeups = 0;          // times poll() woke up (deadline or listener event)
   OnlineStats wake_late;              // poll()'s wake-up after the send deadline (this host's scheduling)
   OnlineStats compose;                // deadline wake-up -> beacon written (composer, items, writes)
+  std::uint64_t stalls = 0;           // poll() ran more than two cycles late (this process was stalled)
 };
 
 /// How one of our items is scheduled: sent in the bursts where burst % every == 0.
@@ -137,6 +138,8 @@ class Bridge {
   mutable std::mutex mu_;  // guards everything below (and is never held across a DDS write)
   std::condition_variable cv_;
   bool woken_ = false;
+  TimePoint last_poll_{};    // when poll() last ran its checks
+  TimePoint grace_until_{};  // after a stall of this process: no timeouts until the listener has drained
   TdmaScheduler tdma_;
   SampleValidator validator_;
   std::array<AgentState, kMaxAgents> agents_{};

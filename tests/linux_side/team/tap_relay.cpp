@@ -6,12 +6,15 @@
 // dropped, so the namespaces come up). It logs every IPv4 UDP frame it reads (when, from which
 // TAP, to which address and port, how long) for the test to find each member's bursts.
 //   tap-relay --tap NAME... --delay-ms 20 [--jitter-ms 0] [--loss 0.1] [--seed 1] --log FILE
-//             --ready FILE [--duration-s 120]
+//             --ready FILE [--duration-s 120] [--rt-priority 50]
+// With --rt-priority it runs SCHED_FIFO: it stands for a link, which does not stall when this
+// shared VM is loaded (a warning, not a failure, where that is not permitted).
 // Writes FILE given by --ready once every TAP exists; exits on SIGTERM or after --duration-s.
 #include <fcntl.h>
 #include <linux/if.h>
 #include <linux/if_tun.h>
 #include <poll.h>
+#include <sched.h>
 #include <sys/ioctl.h>
 #include <unistd.h>
 
@@ -65,6 +68,7 @@ int main(int argc, char** argv) {
   std::vector<std::string> taps;
   double delay_ms = 20, jitter_ms = 0, loss = 0, duration_s = 120;
   unsigned seed = 1;
+  int rt_priority = 0;
   std::string log_path, ready;
   app.add_option("--tap", taps, "TAP device to create (one per member)")->required();
   app.add_option("--delay-ms", delay_ms, "one-way delay");
@@ -74,8 +78,15 @@ int main(int argc, char** argv) {
   app.add_option("--log", log_path, "log of the UDP frames read")->required();
   app.add_option("--ready", ready, "file written once the TAPs exist")->required();
   app.add_option("--duration-s", duration_s, "exit after this long");
+  app.add_option("--rt-priority", rt_priority, "SCHED_FIFO priority (0: normal scheduling)");
   CLI11_PARSE(app, argc, argv);
 
+  if (rt_priority > 0) {
+    sched_param sp{};
+    sp.sched_priority = rt_priority;
+    if (sched_setscheduler(0, SCHED_FIFO, &sp) != 0)
+      std::fprintf(stderr, "tap-relay: SCHED_FIFO %d: %s (running at normal priority)\n", rt_priority, std::strerror(errno));
+  }
   std::vector<int> fds;
   for (const auto& t : taps) {
     const int fd = open_tap(t);

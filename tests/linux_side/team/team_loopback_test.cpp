@@ -168,9 +168,10 @@ namespace {
 struct CloseCount {
   int sends = 0, pairs = 0, close = 0;
 };
-// Five bridges; a passive observer (no writer, no slot) records every beacon's send instant (its
-// DDS source timestamp: all processes share this host's clock, so this measures the senders, not
-// the observer's own scheduling — the protocol itself never uses it), after the team has settled.
+// Five bridges; a passive observer (no writer, no slot) records every beacon's scheduled send
+// instant (its DDS source timestamp minus the lateness the beacon reports: all processes share this
+// host's clock, so this measures the senders' schedules, not the observer's nor this loaded VM's
+// scheduling of the senders — the protocol itself never uses it), after the team has settled.
 // Counts consecutive sends of different agents closer than a quarter of the slot (TDMA cycle 50 ms
 // with rtdb.conf's 50 ms items, 5 slots of 10 ms: 2.5 ms).
 CloseCount measure_tdma(bool adaptive) {
@@ -207,7 +208,8 @@ CloseCount measure_tdma(bool adaptive) {
     const bool counting = Clock::now() >= settle;
     for (dds_return_t i = 0; i < n; ++i)
       if (infos[i].valid_data && counting)
-        sends.emplace_back(infos[i].source_timestamp, static_cast<const reflex_team_Beacon*>(samples[i])->agent);
+        sends.emplace_back(infos[i].source_timestamp - DDS_USECS(static_cast<const reflex_team_Beacon*>(samples[i])->own_late_us),
+                           static_cast<const reflex_team_Beacon*>(samples[i])->agent);
     if (n > 0) dds_return_loan((*obs)->beacon_reader(), samples, n);
     const dds_return_t m = dds_take((*obs)->item_reader(), samples, infos, 16, 16);  // drain, unused
     if (m > 0) dds_return_loan((*obs)->item_reader(), samples, m);

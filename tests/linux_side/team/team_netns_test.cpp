@@ -229,7 +229,7 @@ TEST(TeamNetns, ImpairedLinkConvergesWithoutOverlapOrFalseLoss) {
   const std::string log = "/tmp/rfx-relay-" + tag + ".log", ready = "/tmp/rfx-relay-" + tag + ".ready";
   std::remove(ready.c_str());
   std::vector<std::string> relay_argv = {bin_dir() + "/tap-relay", "--delay-ms", "20", "--loss", "0.1", "--seed", tag,
-                                         "--log", log, "--ready", ready, "--duration-s", "110"};
+                                         "--log", log, "--ready", ready, "--duration-s", "110", "--rt-priority", "50"};
   std::vector<std::string> spaces, taps;
   for (std::size_t i = 0; i < agents.size(); ++i) {
     taps.push_back("rfx" + tag + "t" + std::to_string(i + 1));

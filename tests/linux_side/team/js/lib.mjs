@@ -49,14 +49,16 @@ export async function stop(c, signal = "SIGTERM") {
 }
 
 /** Poll `cond` every 50 ms until it returns a truthy value or `ms` pass. */
-export async function waitFor(cond, ms, what) {
+export async function waitFor(cond, ms, what, show) {
   const end = Date.now() + ms;
   let last;
   while (Date.now() < end) {
     try { last = await cond(); if (last) return last; } catch (e) { last = e; }
     await sleep(50);  // polling interval, not synchronisation
   }
-  throw new Error(`timed out after ${ms} ms waiting for ${what}${last instanceof Error ? ": " + last.message : ""}`);
+  const seen = show ? await show().catch((e) => e.message) : undefined;
+  throw new Error(`timed out after ${ms} ms waiting for ${what}${last instanceof Error ? ": " + last.message : ""}` +
+                  (seen !== undefined ? ` (seen: ${JSON.stringify(seen)})` : ""));
 }
 
 export function region(team, agent) { return `reflex.test.${team}.${agent}`; }

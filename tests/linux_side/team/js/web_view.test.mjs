@@ -44,8 +44,8 @@ test("the web view shows the team and follows its data", { skip: why ?? false, t
 
     // Both robots alive, their balls in field coordinates (pose + robot-frame sighting).
     await L.waitFor(async () => (await alive("robot1")) && (await alive("robot2")), 20_000, "both robots alive on the page");
-    await L.waitFor(async () => (await text("#ball-robot1")) === "3.50, 1.50", 10_000, "robot1's ball at (3.5, 1.5)");
-    await L.waitFor(async () => (await text("#ball-robot2")) === "-3.00, -1.00", 10_000, "robot2's ball at (-3, -1)");
+    await L.waitFor(async () => (await text("#ball-robot1")) === "3.50, 1.50", 10_000, "robot1's ball at (3.5, 1.5)", () => text("#agent-robot1"));
+    await L.waitFor(async () => (await text("#ball-robot2")) === "-3.00, -1.00", 10_000, "robot2's ball at (-3, -1)", () => text("#agent-robot2"));
     assert.equal(await text("#team"), team);
     assert.match(await text("#agent-robot1"), /Avoid_Fr/, "vision health tasks shown");
     assert.match(await text("#agent-robot1"), /sim_truth/, "the pose's source shown");
@@ -64,7 +64,7 @@ test("the web view shows the team and follows its data", { skip: why ?? false, t
     await L.stop(tracker1);
     tracker1 = L.probeLoop(team, "robot1", ["--pose", "2,1,0", "--ball-fr", "-1,0,0.7"]);
     procs.push(tracker1);
-    await L.waitFor(async () => (await text("#ball-robot1")) === "1.00, 1.00", 10_000, "robot1's ball moving to (1, 1)");
+    await L.waitFor(async () => (await text("#ball-robot1")) === "1.00, 1.00", 10_000, "robot1's ball moving to (1, 1)", () => text("#agent-robot1"));
     // robot2's bridge is killed -> LOST on the page within a few leases.
     await L.stop(bridges[1], "SIGKILL");
     await L.waitFor(async () => (await text("#agent-robot2 [data-role=state]")) === "LOST", 10_000, "robot2 shown LOST");
