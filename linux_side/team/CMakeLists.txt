@@ -5,7 +5,6 @@
 find_package(CycloneDDS REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
-find_package(yaml-cpp REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
@@ -33,7 +32,7 @@ add_library(reflex_team STATIC
   bridge.cpp)
 target_include_directories(reflex_team PUBLIC $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>)
 target_link_libraries(reflex_team PUBLIC reflex_shared reflex_team_idl CycloneDDS::ddsc nlohmann_json::nlohmann_json
-                                   PRIVATE yaml-cpp)
+                                   PRIVATE reflex_pipeline_core)
 target_compile_definitions(reflex_team PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 reflex_target(reflex_team)
 
@@ -53,7 +52,7 @@ add_executable(reflex-bridge bridge_main.cpp)
 target_link_libraries(reflex-bridge PRIVATE reflex_team_rtdb CLI11::CLI11)
 reflex_target(reflex-bridge)
 add_executable(reflex-monitor monitor_main.cpp)
-target_link_libraries(reflex-monitor PRIVATE reflex_team_rtdb reflex_team_web CLI11::CLI11 yaml-cpp)
+target_link_libraries(reflex-monitor PRIVATE reflex_team_rtdb reflex_team_web reflex_pipeline_core reflex_config CLI11::CLI11)
 target_compile_definitions(reflex-monitor PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 reflex_target(reflex-monitor)
 install(TARGETS reflex-bridge reflex-monitor RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})

@@ -2,6 +2,7 @@
 #include "linux_side/team/item_json.hpp"
 
 #include <cstring>
+#include <utility>
 #include <string>
 
 #include "linux_side/rtdb/include/reflex_items.h"
@@ -32,19 +33,29 @@ json obstacles(const ReflexObstacles& o) {
 }
 json health(const ReflexVisionHealth& h) {
   static const char* const kCamStates[] = {"off", "streaming", "lost", "ended"};
-  json tasks = json::array(), cams = json::array();
+  static const char* const kTaskStates[] = {"starting", "running", "restarting", "dead", "stalled"};
+  static const std::pair<std::uint32_t, const char*> kDegraded[] = {
+      {REFLEX_DEGRADED_HARD_MISS, "hard_miss"},     {REFLEX_DEGRADED_EXEC_STALLED, "exec_stalled"},
+      {REFLEX_DEGRADED_TRACKER_DEAD, "tracker_dead"}, {REFLEX_DEGRADED_RTDB_WRITES, "rtdb_writes"},
+      {REFLEX_DEGRADED_CAMERA, "camera"},           {REFLEX_DEGRADED_TRACE, "trace"}};
+  json tasks = json::array(), cams = json::array(), degraded = json::array();
   for (std::uint32_t t = 0; t < std::min<std::uint32_t>(h.task_count, REFLEX_MAX_VISION_TASKS); ++t) {
     const auto& x = h.tasks[t];
-    tasks.push_back({{"name", text(x.name, sizeof x.name)}, {"activations", x.activations}, {"overruns", x.overruns},
-                     {"skipped_frames", x.skipped_frames}, {"deadline_misses", x.deadline_misses},
-                     {"max_interval_ms", x.max_interval_us / 1000.0}, {"last_response_ms", x.last_response_us / 1000.0}});
+    tasks.push_back({{"name", text(x.name, sizeof x.name)}, {"hard", x.hard != 0},
+                     {"state", x.state < 5 ? kTaskStates[x.state] : "?"}, {"activations", x.activations},
+                     {"overruns", x.overruns}, {"skipped_frames", x.skipped_frames}, {"deadline_misses", x.deadline_misses},
+                     {"watchdog", x.watchdog}, {"restarts", x.restarts}, {"max_interval_ms", x.max_interval_us / 1000.0},
+                     {"last_response_ms", x.last_response_us / 1000.0}, {"worst_response_ms", x.worst_response_us / 1000.0}});
   }
+  for (const auto& [bit, name] : kDegraded)
+    if (h.degraded & bit) degraded.push_back(name);
   for (std::uint32_t c = 0; c < std::min<std::uint32_t>(h.camera_count, REFLEX_MAX_VISION_CAMERAS); ++c) {
     const auto& x = h.cameras[c];
     cams.push_back({{"name", text(x.name, sizeof x.name)}, {"state", x.state < 4 ? kCamStates[x.state] : "?"},
                     {"frames", x.frames}, {"dropped", x.dropped}, {"lost", x.lost}, {"source_errors", x.source_errors}});
   }
-  return {{"frame_seq", h.frame_seq}, {"tasks", std::move(tasks)}, {"cameras", std::move(cams)}};
+  return {{"frame_seq", h.frame_seq}, {"degraded", std::move(degraded)}, {"hard_misses", h.hard_misses},
+          {"exec_stalls", h.exec_stalls}, {"tasks", std::move(tasks)}, {"cameras", std::move(cams)}};
 }
 json pose(const ReflexPose& p) {
   static const char* const kSources[] = {"none", "localisation", "sim_truth"};

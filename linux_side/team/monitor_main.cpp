@@ -7,7 +7,6 @@
 //   reflex-monitor --replay F.mcap [--speed 2] [--start-s 10] [--web ...]
 // Exit 1: bad configuration; 2: the recording or replay lost samples (counted and printed).
 #include <CLI/CLI.hpp>
-#include <yaml-cpp/yaml.h>
 
 #include <csignal>
 #include <cstdio>
@@ -17,6 +16,8 @@
 #include <thread>
 #include <unistd.h>
 
+#include "linux_side/pipeline/config.hpp"
+#include "linux_side/config/yaml_reader.hpp"
 #include "linux_side/team/rtdb_store.hpp"
 #include "linux_side/team/team_cli.hpp"
 #include "linux_side/team/team_log.hpp"
@@ -30,19 +31,26 @@ void on_signal(int) { g_stop = 1; }
 using namespace reflex;
 using namespace reflex::team;
 
-// The field's dimensions for the page (config/field.yaml, the synthetic field's own file).
+// The field's dimensions for the page (config/field.yaml, the synthetic field's own file), read
+// with the project's one YAML reader. A bad file is reported (file:line:key) and the page draws
+// the default 18 x 12 m field.
 nlohmann::json load_field(const std::string& path) {
   nlohmann::json f;
   std::error_code ec;
   if (path.empty() || !std::filesystem::is_regular_file(path, ec)) return f;
-  try {
-    const auto root = YAML::LoadFile(path);
-    for (const char* k : {"length", "width", "margin", "centre_circle_radius", "goal_area_depth", "goal_area_width",
-                          "penalty_area_depth", "penalty_area_width"})
-      if (root["field"] && root["field"][k]) f[k] = root["field"][k].as<double>();
-    if (root["goals"] && root["goals"]["width"]) f["goal_width"] = root["goals"]["width"].as<double>();
-  } catch (const YAML::Exception& ex) {
-    std::fprintf(stderr, "reflex-monitor: %s:%d: %s (the page draws the default 18 x 12 m field)\n", path.c_str(), ex.mark.line + 1, ex.msg.c_str());
+  auto doc = config::Document::load_file(path);
+  auto r = doc ? config::guard(path, [&] {
+    const auto root = doc->root();
+    if (const auto field = root["field"])
+      for (const char* k : {"length", "width", "margin", "centre_circle_radius", "goal_area_depth", "goal_area_width",
+                            "penalty_area_depth", "penalty_area_width"})
+        if (const auto v = field[k]) f[k] = v.number(0, 1000);
+    if (const auto goals = root["goals"])
+      if (const auto w = goals["width"]) f["goal_width"] = w.number(0, 100);
+  }) : Result<void>(Unexpected<Error>{doc.error()});
+  if (!r) {
+    std::fprintf(stderr, "reflex-monitor: %s (the page draws the default 18 x 12 m field)\n", r.error().message.c_str());
+    return nlohmann::json{};
   }
   return f;
 }
@@ -154,15 +162,12 @@ int main(int argc, char** argv) {
   // Task periods for the max-interval bound: the robot config's process table, when given.
   std::string robot = !o.robot_config.empty() ? o.robot_config : (std::getenv("REFLEX_ROBOT_CONFIG") ? std::getenv("REFLEX_ROBOT_CONFIG") : "");
   if (!robot.empty()) {
-    try {
-      const auto root = YAML::LoadFile(robot);
-      if (const auto procs = root["processes"])
-        for (const auto& p : procs)
-          if (p["name"] && p["period_ms"]) bounds.task_period[p["name"].as<std::string>()] = std::chrono::milliseconds(p["period_ms"].as<int>());
-    } catch (const YAML::Exception& ex) {
-      std::fprintf(stderr, "reflex-monitor: %s:%d: %s\n", robot.c_str(), ex.mark.line + 1, ex.msg.c_str());
+    auto rcfg = reflex::pipeline::load_config(robot);
+    if (!rcfg) {
+      std::fprintf(stderr, "reflex-monitor: %s\n", rcfg.error().message.c_str());
       return 1;
     }
+    for (const auto& p : rcfg->processes) bounds.task_period[p.name] = p.period;
   }
   // The view: live from DDS, or offline fed by the replay.
   std::unique_ptr<TeamView> view;

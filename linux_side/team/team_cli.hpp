@@ -16,7 +16,7 @@ struct TeamOptionHelp {
 };
 
 /// [init-only] Adds --team, --domain, --profile, --interface, --robot-config, --period-ms,
-/// --lease-periods and --lease-ms to
+/// --lease-periods, --lease-ms and --max-clock-skew-ms to
 /// `app`, writing into `o` (which must outlive the parse).
 inline void add_team_options(CLI::App& app, TeamOverrides& o, const TeamOptionHelp& help) {
   app.add_option("--team", o.team, help.team);
@@ -33,6 +33,9 @@ inline void add_team_options(CLI::App& app, TeamOverrides& o, const TeamOptionHe
       "liveliness lease in team periods (default 3): a team-mate silent that long is lost");
   app.add_option_function<int>(
       "--lease-ms", [&o](const int& v) { if (v > 0) o.lease_ms = v; }, "liveliness lease in ms (overrides --lease-periods)");
+  app.add_option_function<int>(
+      "--max-clock-skew-ms", [&o](const int& v) { if (v > 0) o.max_clock_skew_ms = v; },
+      "samples whose DDS source timestamp is further from our clock are refused (default 30000)");
 }
 
 }  // namespace reflex::team

@@ -117,16 +117,25 @@ void items_table(std::ostringstream& o, const nlohmann::json& j, const Painter& 
   }
 }
 
-void health_tables(std::ostringstream& o, const nlohmann::json& j, const Painter& paint) {
+void health_tables(std::ostringstream& o, const nlohmann::json& j, const Painter& paint, bool wide) {
   char b[200];
   bool header = false;
   for (const auto& a : j["agents"]) {
     if (!a.contains("vision_health")) continue;
+    const auto& vh = a["vision_health"];
     if (!header) {
-      o << "\n" << paint(kBold, "AGENT        TASK            ACTIVATN OVERRUNS SKIPPED MISSES MAX INT RESP ms\n");
+      o << "\n" << paint(kBold, wide ? "AGENT        TASK            ACTIVATN OVERRUNS SKIPPED MISSES MAX INT WORST ms  STATE      RESTARTS WATCHDOG LAST ms\n"
+                                     : "AGENT        TASK            ACTIVATN OVERRUNS SKIPPED MISSES MAX INT WORST ms\n");
       header = true;
     }
     const std::string name = a["name"];
+    if (vh.contains("degraded") && (!vh["degraded"].empty() || vh.value("hard_misses", 0u) || vh.value("exec_stalls", 0u))) {
+      std::string d;
+      for (const auto& x : vh["degraded"]) d += (d.empty() ? "" : ",") + x.get<std::string>();
+      std::snprintf(b, sizeof b, "%-12s DEGRADED %s  hard misses %u  executive stalls %u\n", name.c_str(), d.empty() ? "-" : d.c_str(),
+                    vh.value("hard_misses", 0u), vh.value("exec_stalls", 0u));
+      o << paint(kRed, b);
+    }
     for (const auto& t : a["vision_health"]["tasks"]) {
       const std::string task = t["name"];
       std::snprintf(b, sizeof b, "%-12s %-15s %8u ", name.c_str(), task.c_str(), t["activations"].get<unsigned>());
@@ -140,8 +149,15 @@ void health_tables(std::ostringstream& o, const nlohmann::json& j, const Painter
       cell("deadline_misses", t["deadline_misses"].get<unsigned>(), 6);
       std::snprintf(b, sizeof b, "%7.1f", t["max_interval_ms"].get<double>());
       o << (flagged(j, name, "max_interval", "task", task) ? paint(kRed, b) : std::string(b));
-      std::snprintf(b, sizeof b, " %7.1f\n", t["last_response_ms"].get<double>());
+      std::snprintf(b, sizeof b, " %8.1f", t.value("worst_response_ms", t["last_response_ms"].get<double>()));
       o << b;
+      if (wide) {
+        const std::string st = t.value("state", std::string("-"));
+        std::snprintf(b, sizeof b, "  %-10s %8u %8u %7.1f", st.c_str(), t.value("restarts", 0u), t.value("watchdog", 0u),
+                      t["last_response_ms"].get<double>());
+        o << (st == "running" || st == "-" ? std::string(b) : paint(kRed, b));
+      }
+      o << "\n";
     }
   }
   header = false;
@@ -178,7 +194,7 @@ std::string TeamView::render(RenderOptions opt) const {
   agents_table(o, j, paint, opt.wide);
   links_table(o, j, paint);
   items_table(o, j, paint, opt.wide);
-  health_tables(o, j, paint);
+  health_tables(o, j, paint, opt.wide);
   if (validator_.counters().total_rejected()) {
     std::snprintf(b, sizeof b, "\nmonitor refused %llu samples; last:\n  ", static_cast<unsigned long long>(validator_.counters().total_rejected()));
     o << b << validator_.last_reject().substr(0, opt.wide ? std::string::npos : 76) << "\n";
