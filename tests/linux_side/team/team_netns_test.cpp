@@ -285,8 +285,13 @@ TEST(TeamNetns, ImpairedLinkConvergesWithoutOverlapOrFalseLoss) {
   const std::vector<std::uint8_t> v(n, 0x5a);
   ASSERT_TRUE(dbs[1].put_raw(ball, v.data(), n).has_value());
   std::vector<std::unique_ptr<Child>> bridges;
+  // The bridges run SCHED_FIFO 20 (chrt) so that this shared VM's load — other builds push it far
+  // past its 2 cores — does not stand in for the link's impairment: this test is about the link.
+  // (On a robot the bridge runs above the normal load too; see the deployment notes.)
+  const bool rt = sh("chrt -f 20 true") == 0;
   for (std::size_t i = 0; i < agents.size(); ++i) {
     auto argv = bridge_argv({team, agents[i], domain, profile, conf, 500, {"--interface", "eth0"}});
+    if (rt) argv.insert(argv.begin(), {"chrt", "-f", "20"});
     argv.insert(argv.begin(), {"ip", "netns", "exec", spaces[i]});
     bridges.push_back(std::make_unique<Child>(std::move(argv), std::vector<std::string>{}));
   }

@@ -59,7 +59,7 @@ test("a recording holds every team sample, readable by @mcap/core, and replays",
       ch.decode = new MessageReader(type, parseIDL(new TextDecoder().decode(s.data)));
     }
     // Every message, decoded from the IDL alone.
-    const sizes = { BALL_OM: 48, BALL_FR: 48, OBSTACLES_FR: 168, OBSTACLES_OM: 168, VISION_HEALTH: 880, POSE: 32, WORLD_BALL: 32,
+    const sizes = { BALL_OM: 48, BALL_FR: 48, OBSTACLES_FR: 168, OBSTACLES_OM: 168, VISION_HEALTH: 1152, POSE: 32, WORLD_BALL: 32,
                     WORLD_OBSTACLES: 272, SIM_TRUTH: 96 };
     const ids = { OBSTACLES_FR: 1, OBSTACLES_OM: 2, BALL_OM: 3, BALL_FR: 4, VISION_HEALTH: 11, POSE: 12, WORLD_BALL: 13, WORLD_OBSTACLES: 14, SIM_TRUTH: 15 };
     const nameOf = Object.fromEntries(Object.entries(ids).map(([k, v]) => [v, k]));
