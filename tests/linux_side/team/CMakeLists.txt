@@ -6,6 +6,8 @@ reflex_test(NAME team_tdma_test SOURCES tdma_test.cpp LIBS reflex_team LABELS un
 reflex_test(NAME team_sample_check_test SOURCES sample_check_test.cpp LIBS reflex_team LABELS unit TIMEOUT 30)
 reflex_test(NAME team_bridge_concurrency_test SOURCES bridge_concurrency_test.cpp LIBS reflex_team LABELS unit concurrency TIMEOUT 60)
 target_compile_definitions(team_bridge_concurrency_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+reflex_test(NAME team_view_test SOURCES team_view_test.cpp LIBS reflex_team_rtdb LABELS unit TIMEOUT 30)
+target_compile_definitions(team_view_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 reflex_test(NAME team_config_test SOURCES team_config_test.cpp LIBS reflex_team LABELS unit TIMEOUT 30)
 target_compile_definitions(team_config_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 reflex_test(NAME team_loopback_test SOURCES team_loopback_test.cpp LIBS reflex_team_rtdb LABELS integration TIMEOUT 90)
