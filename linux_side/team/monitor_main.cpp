@@ -104,183 +104,193 @@ struct ReplayClock {
             {"ended", pos_ns >= end_ns}};
   }
 };
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"reflex-monitor: watch a team's agents, shared RTDB items and vision health over DDS"};
+struct Args {
   TeamOverrides o;
   std::string rtdb_conf, web, web_token, record, replay, field_path = default_field_path();
   int interval_ms = 500, wait_ms = 1500;
   double duration_s = 0, speed = 1, start_s = 0;
-  bool json = false, once = false, color_flag = false, no_color = false, wide = false, quiet = false;
-  add_team_options(app, o,
+  bool json = false, once = false, color_flag = false, no_color = false, wide = false, quiet = false, web_on = false;
+};
+
+void add_options(CLI::App& app, Args& a) {
+  add_team_options(app, a.o,
                    {"team to watch (default: robot config, $REFLEX_TEAM, 'reflex')",
                     "robot config: team: {...} and the process table (task periods)"});
-  app.add_option("--rtdb-conf", rtdb_conf, "rtdb.conf with the team's items (default: $REFLEX_RTDB_CONF or the installed one)");
-  app.add_option("--interval-ms", interval_ms, "refresh interval");
-  app.add_option("--wait-ms", wait_ms, "with --once: how long to listen before the snapshot");
-  app.add_option("--duration-s", duration_s, "stop after this many seconds (0: until Ctrl-C)");
-  app.add_flag("--json", json, "one JSON object per refresh");
-  app.add_flag("--once", once, "one snapshot, then exit");
-  app.add_flag("--wide", wide, "every column (the default table fits 80 columns)");
-  app.add_flag("--quiet", quiet, "no terminal table (with --web or --record)");
-  app.add_flag("--color", color_flag, "ANSI colours even when stdout is not a terminal");
-  app.add_flag("--no-color", no_color, "no ANSI colours");
-  app.add_option("--web", web, "serve the live page on [ADDR:]PORT (default 127.0.0.1:8765; other addresses need the printed token)")
+  app.add_option("--rtdb-conf", a.rtdb_conf, "rtdb.conf with the team's items (default: $REFLEX_RTDB_CONF or the installed one)");
+  app.add_option("--interval-ms", a.interval_ms, "refresh interval");
+  app.add_option("--wait-ms", a.wait_ms, "with --once: how long to listen before the snapshot");
+  app.add_option("--duration-s", a.duration_s, "stop after this many seconds (0: until Ctrl-C)");
+  app.add_flag("--json", a.json, "one JSON object per refresh");
+  app.add_flag("--once", a.once, "one snapshot, then exit");
+  app.add_flag("--wide", a.wide, "every column (the default table fits 80 columns)");
+  app.add_flag("--quiet", a.quiet, "no terminal table (with --web or --record)");
+  app.add_flag("--color", a.color_flag, "ANSI colours even when stdout is not a terminal");
+  app.add_flag("--no-color", a.no_color, "no ANSI colours");
+  app.add_option("--web", a.web, "serve the live page on [ADDR:]PORT (default 127.0.0.1:8765; other addresses need the printed token)")
       ->expected(0, 1)
       ->default_str("127.0.0.1:8765");
-  app.add_option("--web-token", web_token, "token for --web (generated when the address is not loopback)");
-  app.add_option("--field", field_path, "field dimensions for the page (config/field.yaml)");
-  app.add_option("--record", record, "write every team sample with its reception time to this MCAP file");
-  app.add_option("--replay", replay, "replay an MCAP recording instead of listening");
-  app.add_option("--speed", speed, "replay speed (1 = as recorded)")->check(CLI::Range(0.01, 100.0));
-  app.add_option("--start-s", start_s, "replay from this many seconds into the recording");
-  CLI11_PARSE(app, argc, argv);
-  const bool web_on = app.count("--web") > 0;
-  if (web_on && web.empty()) web = "127.0.0.1:8765";
-  o.agent = "monitor";
-  auto cfg = resolve_team_config(o);
-  if (!cfg) {
-    std::fprintf(stderr, "reflex-monitor: %s\n", cfg.error().message.c_str());
-    return 1;
-  }
-  std::string conf_path = rtdb_conf;
-  if (conf_path.empty()) {
-    auto p = rtdb::default_config_path();
-    if (!p) {
-      std::fprintf(stderr, "reflex-monitor: %s\n", p.error().message.c_str());
-      return 1;
-    }
-    conf_path = *p;
-  }
-  auto rc = rtdb::load_config(conf_path, rtdb::TypeRegistry::builtin());
-  if (!rc) {
-    std::fprintf(stderr, "reflex-monitor: %s\n", rc.error().message.c_str());
-    return 1;
-  }
-  ViewBounds bounds;
-  // Task periods for the max-interval bound: the robot config's process table, when given.
-  std::string robot = !o.robot_config.empty() ? o.robot_config : (std::getenv("REFLEX_ROBOT_CONFIG") ? std::getenv("REFLEX_ROBOT_CONFIG") : "");
-  if (!robot.empty()) {
-    auto rcfg = reflex::pipeline::load_config(robot);
-    if (!rcfg) {
-      std::fprintf(stderr, "reflex-monitor: %s\n", rcfg.error().message.c_str());
-      return 1;
-    }
-    for (const auto& p : rcfg->processes) bounds.task_period[p.name] = p.period;
-  }
-  // The view: live from DDS, or offline fed by the replay.
+  app.add_option("--web-token", a.web_token, "token for --web (generated when the address is not loopback)");
+  app.add_option("--field", a.field_path, "field dimensions for the page (config/field.yaml)");
+  app.add_option("--record", a.record, "write every team sample with its reception time to this MCAP file");
+  app.add_option("--replay", a.replay, "replay an MCAP recording instead of listening");
+  app.add_option("--speed", a.speed, "replay speed (1 = as recorded)")->check(CLI::Range(0.01, 100.0));
+  app.add_option("--start-s", a.start_s, "replay from this many seconds into the recording");
+}
+
+// Everything the loop runs with. Members are destroyed in reverse order: the web server first,
+// then the recorder (its file closed by finish()), then the view.
+struct Monitor {
+  TeamConfig cfg;
   std::unique_ptr<TeamView> view;
   std::optional<Replayer> player;
   ReplayClock rclock;
-  if (!replay.empty()) {
-    auto p = Replayer::open(replay);
-    if (!p) {
-      std::fprintf(stderr, "reflex-monitor: %s\n", p.error().message.c_str());
-      return 1;
-    }
-    player.emplace(std::move(*p));
-    rclock.begin_ns = player->begin_ns();
-    rclock.end_ns = player->end_ns();
-    rclock.speed = speed;
-    if (auto e = rclock.control("seek", std::max(0.0, start_s)); !e.empty()) return std::fprintf(stderr, "reflex-monitor: --start-s: %s\n", e.c_str()), 1;
-    view = TeamView::create_offline(*cfg, schema_from_config(*rc, cfg->team), bounds);
-  } else {
-    auto v = TeamView::create(*cfg, schema_from_config(*rc, cfg->team), bounds);
-    if (!v) {
-      std::fprintf(stderr, "reflex-monitor: %s\n", v.error().message.c_str());
-      return 1;
-    }
-    view = std::move(*v);
-  }
   std::unique_ptr<Recorder> recorder;
-  if (!record.empty()) {
-    if (player) {
-      std::fprintf(stderr, "reflex-monitor: --record and --replay together: record while listening, replay a recording\n");
-      return 1;
-    }
-    auto r = Recorder::create(record, *cfg);
-    if (!r) {
-      std::fprintf(stderr, "reflex-monitor: --record: %s\n", r.error().message.c_str());
-      return 1;
-    }
-    recorder = std::move(*r);
-    view->set_sink(recorder.get());
+  std::unique_ptr<WebView> web;
+  nlohmann::json field;
+};
+
+// The team configuration, rtdb.conf and the robot config's task periods -> the view (live or
+// offline for a replay). An error message names what to fix.
+Result<void> open_view(const Args& a, Monitor& m) {
+  TeamOverrides o = a.o;
+  o.agent = "monitor";
+  auto cfg = resolve_team_config(o);
+  if (!cfg) return Unexpected<Error>{cfg.error()};
+  m.cfg = *cfg;
+  std::string conf_path = a.rtdb_conf;
+  if (conf_path.empty()) {
+    auto p = rtdb::default_config_path();
+    if (!p) return Unexpected<Error>{p.error()};
+    conf_path = *p;
   }
-  std::unique_ptr<WebView> webview;
-  if (web_on) {
-    auto wo = parse_web_address(web);
-    if (!wo) {
-      std::fprintf(stderr, "reflex-monitor: %s\n", wo.error().message.c_str());
-      return 1;
-    }
-    wo->token = web_token;
-    if (player) wo->control = [&rclock](const std::string& cmd, double v) { return rclock.control(cmd, v); };
+  auto rc = rtdb::load_config(conf_path, rtdb::TypeRegistry::builtin());
+  if (!rc) return Unexpected<Error>{rc.error()};
+  ViewBounds bounds;
+  // Task periods for the max-interval bound: the robot config's process table, when given.
+  const char* env_robot = std::getenv("REFLEX_ROBOT_CONFIG");
+  const std::string robot = !o.robot_config.empty() ? o.robot_config : (env_robot ? env_robot : "");
+  if (!robot.empty()) {
+    auto rcfg = reflex::pipeline::load_config(robot);
+    if (!rcfg) return Unexpected<Error>{rcfg.error()};
+    for (const auto& p : rcfg->processes) bounds.task_period[p.name] = p.period;
+  }
+  if (a.replay.empty()) {
+    auto v = TeamView::create(m.cfg, schema_from_config(*rc, m.cfg.team), bounds);
+    if (!v) return Unexpected<Error>{v.error()};
+    m.view = std::move(*v);
+    return {};
+  }
+  auto p = Replayer::open(a.replay);
+  if (!p) return Unexpected<Error>{p.error()};
+  m.player.emplace(std::move(*p));
+  m.rclock.begin_ns = m.player->begin_ns();
+  m.rclock.end_ns = m.player->end_ns();
+  m.rclock.speed = a.speed;
+  if (auto e = m.rclock.control("seek", std::max(0.0, a.start_s)); !e.empty()) return fail(Errc::invalid_argument, "--start-s: " + e);
+  m.view = TeamView::create_offline(m.cfg, schema_from_config(*rc, m.cfg.team), bounds);
+  return {};
+}
+
+// The recorder and the web server, when asked for.
+Result<void> open_outputs(const Args& a, Monitor& m) {
+  if (!a.record.empty()) {
+    if (m.player) return fail(Errc::invalid_argument, "--record and --replay together: record while listening, replay a recording");
+    auto r = Recorder::create(a.record, m.cfg);
+    if (!r) return fail(Errc::io, "--record: " + r.error().message);
+    m.recorder = std::move(*r);
+    m.view->set_sink(m.recorder.get());
+  }
+  if (a.web_on) {
+    auto wo = parse_web_address(a.web.empty() ? "127.0.0.1:8765" : a.web);
+    if (!wo) return Unexpected<Error>{wo.error()};
+    wo->token = a.web_token;
+    if (m.player) wo->control = [&m](const std::string& cmd, double v) { return m.rclock.control(cmd, v); };
     auto w = WebView::start(*wo);
-    if (!w) {
-      std::fprintf(stderr, "reflex-monitor: %s\n", w.error().message.c_str());
-      return 1;
-    }
-    webview = std::move(*w);
-    std::fprintf(stderr, "reflex-monitor: web view at %s\n", webview->url().c_str());
+    if (!w) return Unexpected<Error>{w.error()};
+    m.web = std::move(*w);
+    std::fprintf(stderr, "reflex-monitor: web view at %s\n", m.web->url().c_str());
   }
-  const nlohmann::json field = load_field(field_path);
+  m.field = load_field(a.field_path);
+  return {};
+}
+
+// Refresh loop: take (or replay) samples, publish a snapshot to the page every refresh and print
+// the table / JSON every interval, until SIGINT/SIGTERM, --duration-s, --once or the replay's end.
+void run(const Args& a, Monitor& m) {
   const bool tty = isatty(STDOUT_FILENO);
-  const bool color = !no_color && (color_flag || tty);
-  const bool terminal = !quiet && !json;
-  std::signal(SIGINT, on_signal);
-  std::signal(SIGTERM, on_signal);
+  const bool color = !a.no_color && (a.color_flag || tty);
+  const bool terminal = !a.quiet && !a.json;
   const TimePoint start = Clock::now();
-  TimePoint next = start + std::chrono::milliseconds(once && !player ? wait_ms : (web_on ? std::min(interval_ms, 250) : interval_ms));
-  const auto refresh = std::chrono::milliseconds(web_on ? std::min(interval_ms, 250) : interval_ms);
+  const auto refresh = std::chrono::milliseconds(m.web ? std::min(a.interval_ms, 250) : a.interval_ms);
+  TimePoint next = start + (a.once && !m.player ? std::chrono::milliseconds(a.wait_ms) : refresh);
   TimePoint next_print = start;
-  if (terminal && !once && !tty) std::printf("reflex-monitor: team %s, refresh every %d ms\n", cfg->team.c_str(), interval_ms);
+  if (terminal && !a.once && !tty) std::printf("reflex-monitor: team %s, refresh every %d ms\n", m.cfg.team.c_str(), a.interval_ms);
   while (!g_stop) {
-    if (player) {
-      if (once) rclock.control("seek", 1e12);  // --once: the whole recording, then one snapshot
-      player->advance_to(rclock.tick(), *view);
-      view->tick();
+    if (m.player) {
+      if (a.once) m.rclock.control("seek", 1e12);  // --once: the whole recording, then one snapshot
+      m.player->advance_to(m.rclock.tick(), *m.view);
+      m.view->tick();
       std::this_thread::sleep_for(std::chrono::milliseconds(10));  // replay pacing, not synchronisation
     } else {
-      view->poll(std::clamp<Duration>(next - Clock::now(), Duration{0}, std::chrono::milliseconds(100)));
+      m.view->poll(std::clamp<Duration>(next - Clock::now(), Duration{0}, std::chrono::milliseconds(100)));
     }
     const TimePoint now = Clock::now();
-    if (now < next && !(player && once)) continue;
-    nlohmann::json snap = view->snapshot();
-    if (!field.empty()) snap["field"] = field;
-    if (player) snap["replay"] = rclock.json();
-    if (recorder) snap["recording"] = {{"file", record}, {"messages", recorder->messages()}, {"failures", recorder->failures()}};
-    if (webview) webview->publish(snap.dump());
-    if (now >= next_print || once) {
-      if (json) {
+    if (now < next && !(m.player && a.once)) continue;
+    nlohmann::json snap = m.view->snapshot();
+    if (!m.field.empty()) snap["field"] = m.field;
+    if (m.player) snap["replay"] = m.rclock.json();
+    if (m.recorder) snap["recording"] = {{"file", a.record}, {"messages", m.recorder->messages()}, {"failures", m.recorder->failures()}};
+    if (m.web) m.web->publish(snap.dump());
+    if (now >= next_print || a.once) {
+      if (a.json) {
         std::cout << snap.dump() << std::endl;
       } else if (terminal) {
-        if (tty && !once) std::cout << "\x1b[H\x1b[2J";  // like top: redraw from the top-left
-        std::cout << view->render({color, wide}) << std::flush;
-        if (!tty && !once) std::cout << "\n";
+        if (tty && !a.once) std::cout << "\x1b[H\x1b[2J";  // like top: redraw from the top-left
+        std::cout << m.view->render({color, a.wide}) << std::flush;
+        if (!tty && !a.once) std::cout << "\n";
       }
-      next_print = now + std::chrono::milliseconds(interval_ms);
+      next_print = now + std::chrono::milliseconds(a.interval_ms);
     }
-    if (once) break;
-    if (duration_s > 0 && now - start >= std::chrono::duration<double>(duration_s)) break;
-    if (player && !webview && rclock.json()["ended"].get<bool>()) break;  // terminal replay: done at the end
+    if (a.once) break;
+    if (a.duration_s > 0 && now - start >= std::chrono::duration<double>(a.duration_s)) break;
+    if (m.player && !m.web && m.rclock.json()["ended"].get<bool>()) break;  // terminal replay: done at the end
     next += refresh;
     if (next < now) next = now + refresh;
   }
-  int rc_exit = 0;
-  if (recorder) {
-    auto r = recorder->close();
-    std::fprintf(stderr, "reflex-monitor: recorded %llu samples to %s\n", static_cast<unsigned long long>(recorder->messages()), record.c_str());
-    if (!r || recorder->failures()) {
-      std::fprintf(stderr, "reflex-monitor: --record: %llu samples not written (%s)\n", static_cast<unsigned long long>(recorder->failures()),
-                   !r ? r.error().message.c_str() : recorder->first_error().c_str());
-      rc_exit = 2;
+}
+
+// Close the recording; the exit code says whether samples were lost on the way.
+int finish(const Args& a, Monitor& m) {
+  int rc = 0;
+  if (m.recorder) {
+    auto r = m.recorder->close();
+    std::fprintf(stderr, "reflex-monitor: recorded %llu samples to %s\n", static_cast<unsigned long long>(m.recorder->messages()), a.record.c_str());
+    if (!r || m.recorder->failures()) {
+      std::fprintf(stderr, "reflex-monitor: --record: %llu samples not written (%s)\n", static_cast<unsigned long long>(m.recorder->failures()),
+                   !r ? r.error().message.c_str() : m.recorder->first_error().c_str());
+      rc = 2;
     }
   }
-  if (player && player->decode_failures()) {
+  if (m.player && m.player->decode_failures()) {
     std::fprintf(stderr, "reflex-monitor: --replay: %llu of %zu messages could not be decoded\n",
-                 static_cast<unsigned long long>(player->decode_failures()), player->size());
-    rc_exit = 2;
+                 static_cast<unsigned long long>(m.player->decode_failures()), m.player->size());
+    rc = 2;
   }
-  return rc_exit;
+  return rc;
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reflex-monitor: watch a team's agents, shared RTDB items and vision health over DDS"};
+  Args a;
+  add_options(app, a);
+  CLI11_PARSE(app, argc, argv);
+  a.web_on = app.count("--web") > 0;
+  Monitor m;
+  if (auto r = open_view(a, m); !r) return std::fprintf(stderr, "reflex-monitor: %s\n", r.error().message.c_str()), 1;
+  if (auto r = open_outputs(a, m); !r) return std::fprintf(stderr, "reflex-monitor: %s\n", r.error().message.c_str()), 1;
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  run(a, m);
+  return finish(a, m);
 }

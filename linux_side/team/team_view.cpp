@@ -271,21 +271,26 @@ nlohmann::json TeamView::agent_json(std::size_t a, TimePoint now, nlohmann::json
   }
   x["items"] = std::move(items);
   if (!world.empty()) x["world"] = std::move(world);
-  if (x.contains("vision_health")) {
-    for (auto& t : x["vision_health"]["tasks"]) {
+  if (x.contains("vision_health")) flag_health(sa.name, x["vision_health"], oob);
+  return x;
+}
+
+void TeamView::flag_health(const std::string& agent, nlohmann::json& vh, nlohmann::json& oob) const {
+  const auto& sa_name = agent;
+  {
+    for (auto& t : vh["tasks"]) {
       const std::string name = t["name"];
-      if (t["deadline_misses"].get<unsigned>()) oob.push_back({{"agent", sa.name}, {"what", "deadline_misses"}, {"task", name}, {"value", t["deadline_misses"]}});
-      if (t["overruns"].get<unsigned>()) oob.push_back({{"agent", sa.name}, {"what", "overruns"}, {"task", name}, {"value", t["overruns"]}});
-      if (t["skipped_frames"].get<unsigned>()) oob.push_back({{"agent", sa.name}, {"what", "skipped_frames"}, {"task", name}, {"value", t["skipped_frames"]}});
+      if (t["deadline_misses"].get<unsigned>()) oob.push_back({{"agent", sa_name}, {"what", "deadline_misses"}, {"task", name}, {"value", t["deadline_misses"]}});
+      if (t["overruns"].get<unsigned>()) oob.push_back({{"agent", sa_name}, {"what", "overruns"}, {"task", name}, {"value", t["overruns"]}});
+      if (t["skipped_frames"].get<unsigned>()) oob.push_back({{"agent", sa_name}, {"what", "skipped_frames"}, {"task", name}, {"value", t["skipped_frames"]}});
       if (auto p = bounds_.task_period.find(name); p != bounds_.task_period.end()) {
         const double lim = bounds_.interval_periods * to_ms(p->second);
         t["max_interval_limit_ms"] = lim;
         if (t["max_interval_ms"].get<double>() > lim)
-          oob.push_back({{"agent", sa.name}, {"what", "max_interval"}, {"task", name}, {"value_ms", t["max_interval_ms"]}, {"limit_ms", lim}});
+          oob.push_back({{"agent", sa_name}, {"what", "max_interval"}, {"task", name}, {"value_ms", t["max_interval_ms"]}, {"limit_ms", lim}});
       }
     }
   }
-  return x;
 }
 
 nlohmann::json TeamView::snapshot() const {

@@ -123,6 +123,7 @@ class TeamView {
   void accept_item(const reflex_team_RtdbItem& s, TimePoint rx);
   void accept_beacon(const reflex_team_Beacon& b, TimePoint rx);
   nlohmann::json agent_json(std::size_t a, TimePoint now, nlohmann::json& oob) const;
+  void flag_health(const std::string& agent, nlohmann::json& vision_health, nlohmann::json& oob) const;
   TeamConfig cfg_;
   TeamSchema schema_;
   ViewBounds bounds_;
