@@ -59,7 +59,7 @@ constexpr const char* kConf = REFLEX_SOURCE_DIR "/config/rtdb.conf";
 TEST_F(RtdbTool, CheckPrintsAgentsItemsAndAssignments) {
   auto r = run(std::string("check ") + kConf);
   ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_NE(r.out.find("6 agents, 12 items"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("6 agents, 16 items"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("BALL_FR"), std::string::npos);
   EXPECT_NE(r.out.find("ReflexVisionHealth"), std::string::npos);
   EXPECT_NE(r.out.find("local:  GOAL_LINES"), std::string::npos) << r.out;
