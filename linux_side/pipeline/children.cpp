@@ -72,6 +72,8 @@ pid_t Children::spawn_bridge() const {
   if (t.domain >= 0) args.insert(args.end(), {"--domain", std::to_string(t.domain)});
   if (t.period_ms > 0) args.insert(args.end(), {"--period-ms", std::to_string(t.period_ms)});
   if (t.lease_ms > 0) args.insert(args.end(), {"--lease-ms", std::to_string(t.lease_ms)});
+  if (t.lease_periods > 0) args.insert(args.end(), {"--lease-periods", std::to_string(t.lease_periods)});
+  if (t.max_clock_skew_ms > 0) args.insert(args.end(), {"--max-clock-skew-ms", std::to_string(t.max_clock_skew_ms)});
   if (!t.profile.empty()) args.insert(args.end(), {"--profile", t.profile});
   if (!t.interface.empty()) args.insert(args.end(), {"--interface", t.interface});
   if (!cfg.rtdb_conf.empty()) args.insert(args.end(), {"--rtdb-conf", cfg.rtdb_conf});

@@ -146,13 +146,15 @@ void parse_emulation(EmulationConfig& e, const Node& n) {
 
 void parse_team(RobotConfig::Team& t, const Node& n) {
   n.expect_map();
-  n.allow_keys({"name", "domain", "profile", "interface", "period_ms", "lease_ms"});
+  n.allow_keys({"name", "domain", "profile", "interface", "period_ms", "lease_ms", "lease_periods", "max_clock_skew_ms"});
   t.enabled = true;
   t.name = n.need("name").str();
   if (t.name.empty() || t.name.size() > 31) n["name"].fail("'" + t.name + "' must have 1..31 characters");
   if (auto v = n["domain"]) t.domain = v.integer(0, 230);
   if (auto v = n["period_ms"]) t.period_ms = v.integer(10, 10000);
   if (auto v = n["lease_ms"]) t.lease_ms = v.integer(10, 60000);
+  if (auto v = n["lease_periods"]) t.lease_periods = v.integer(1, 100);
+  if (auto v = n["max_clock_skew_ms"]) t.max_clock_skew_ms = v.integer(1, 86'400'000);
   if (auto v = n["profile"]) t.profile = v.str();
   if (auto v = n["interface"]) t.interface = v.str();
 }

@@ -149,6 +149,7 @@ struct RobotConfig {
     bool enabled = false;
     std::string name, profile, interface;  // empty: the bridge's defaults / environment
     int domain = -1, period_ms = 0, lease_ms = 0;  // -1 / 0: the bridge's defaults
+    int lease_periods = 0, max_clock_skew_ms = 0;  // 0: the bridge's defaults (3 periods, 30 s)
   } team;
 
   const CameraConfig* camera(std::string_view name) const noexcept;
