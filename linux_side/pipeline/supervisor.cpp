@@ -231,6 +231,7 @@ Result<RunOutcome> Run::run() {
   const bool bounded = o_.duration > Duration::zero();
   wait_ready(bounded ? t0_ + run_for : SteadyTime::max());
   auto& h = reg_.shm->header();
+  h.frame_budget = o_.frame_budget;
   h.start_time = Clock::now() + std::chrono::milliseconds(50);
   h.go.store(1, std::memory_order_release);
   t0_ = std::chrono::steady_clock::now();

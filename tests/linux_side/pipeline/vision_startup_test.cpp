@@ -1,6 +1,7 @@
 // reflex-vision refuses to run when its hardware is missing at start-up: a `source: v4l2` camera
 // whose device does not exist, or a `gpio:` chip that does not exist. It exits non-zero with a
-// message naming the device / chip (not a status line of a half-started system).
+// message naming the device / chip and the config line that asked for it, before the supervisor
+// started anything (not a status line of a half-started system).
 #include "tests/integration/vision_run.hpp"
 
 using reflex::testing::VisionRun;
@@ -12,7 +13,8 @@ TEST(VisionStartup, MissingV4l2CameraExitsNonZeroNamingTheDevice) {
   const auto err = run.text("stderr.txt");
   EXPECT_NE(code, 0) << err;
   EXPECT_NE(err.find("/dev/video9"), std::string::npos) << err;
-  EXPECT_NE(err.find("capture front"), std::string::npos) << err;
+  EXPECT_NE(err.find("cameras.front.path"), std::string::npos) << err;
+  EXPECT_EQ(run.text("summary.json"), "");
 }
 
 TEST(VisionStartup, MissingGpioChipExitsBeforeAnythingStarts) {
