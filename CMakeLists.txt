@@ -19,7 +19,11 @@ option(REFLEX_BUILD_TESTS "Build the tests" ON)
 option(REFLEX_BUILD_BENCH "Build the benchmarks under tests/bench" ON)
 # Compile-time capacities (iceoryx style: fixed at build time, checked by static_assert).
 set(REFLEX_MAX_AGENTS 8 CACHE STRING "RTDB: maximum number of agents")
-set(REFLEX_MAX_ITEMS 64 CACHE STRING "RTDB: maximum number of items")
+set(REFLEX_MAX_ITEMS 100 CACHE STRING "RTDB: maximum number of items (at least CAMBADA's MAX_RECS, 100)")
+if(REFLEX_MAX_ITEMS LESS 100)  # build trees configured before the CAMBADA limit
+  message(STATUS "REFLEX_MAX_ITEMS ${REFLEX_MAX_ITEMS} raised to 100 (CAMBADA's MAX_RECS)")
+  set(REFLEX_MAX_ITEMS 100 CACHE STRING "RTDB: maximum number of items (at least CAMBADA's MAX_RECS, 100)" FORCE)
+endif()
 set(REFLEX_MAX_READERS 16 CACHE STRING "Frame pool: maximum number of attached readers")
 
 find_program(CCACHE ccache)

@@ -17,16 +17,21 @@
 #define REFLEX_MAX_AGENTS 8
 #endif
 #ifndef REFLEX_MAX_ITEMS
-#define REFLEX_MAX_ITEMS 64
+#define REFLEX_MAX_ITEMS 100
 #endif
 
 namespace reflex::rtdb_layout {
 
 inline constexpr char kKind[] = "reflex.rtdb";
 /// Bump on any change to the structs below or to the cell payload format.
-inline constexpr std::uint32_t kLayoutVersion = 2;  // 2: two cells per item
+inline constexpr std::uint32_t kLayoutVersion = 3;  // 2: two cells per item; 3: 100 items, usage lock
 inline constexpr std::size_t kMaxAgents = REFLEX_MAX_AGENTS;
 inline constexpr std::size_t kMaxItems = REFLEX_MAX_ITEMS;
+static_assert(kMaxItems >= 100, "CAMBADA's MAX_RECS is 100: reflex stores at least as many items");
+/// The largest item and the largest region this build accepts (a table or a probe asking for more
+/// is refused with the file and line, not truncated or allocated).
+inline constexpr std::size_t kMaxItemBytes = std::size_t{16} << 20;
+inline constexpr std::size_t kMaxRegionBytes = std::size_t{1} << 30;
 inline constexpr std::size_t kNameLen = 32;      // names incl. NUL
 inline constexpr std::int32_t kNoSlot = -1;
 

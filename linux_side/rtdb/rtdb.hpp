@@ -1,16 +1,22 @@
 // reflex::rtdb::Rtdb — the local real-time database (CAMBADA-compatible) as a typed C++ API over one
 // shm region: latest value + write time of every item of every agent. put/get are allocation-free
-// and lock-free: readers never block writers, writers never wait for readers (seqlock per item).
+// and lock-free: readers never block writers, writers never wait for readers (two cells per item).
 //
 // Where things come from (open(), and DB_init() which calls it):
-//   config  OpenOptions::config_path, else $REFLEX_RTDB_CONF, else default_config_path()
-//           (rtdb_conf.hpp: ./config/rtdb.conf, paths relative to the executable, the installed
-//           and the source-tree config/rtdb.conf). A ".ini" file is a generated item table.
+//   config  OpenOptions::config_path, else default_config_path() (rtdb_conf.hpp: $REFLEX_RTDB_CONF,
+//           ../config/rtdb.ini as CAMBADA does, the installed sysconfdir; never a source tree).
 //   agent   OpenOptions::agent, else $AGENT (name or number), else the agent named like this
 //           host (gethostname), else the only agent of a one-agent config; otherwise an error.
-//   region  OpenOptions::region_name, else $REFLEX_RTDB_NAME, else "reflex.rtdb.<agent name>".
-// The region is created if it does not exist, else opened; opening checks layout version, size
-// and a hash of the item table, so a process built or configured differently is refused.
+//   region  OpenOptions::region_name, else $REFLEX_RTDB_NAME, else <prefix><agent name> with the
+//           prefix OpenOptions::region_prefix, $REFLEX_RTDB_PREFIX or "reflex.rtdb.".
+// The region is created if it does not exist, else opened; opening checks layout version, size, a
+// hash of the item table and every slot of the region's table against this process's own plan, so
+// a process built or configured differently, or a damaged region, is refused.
+//
+// A run's region: every open Rtdb holds a shared lock on the region for as long as it lives (the
+// kernel drops it when the process dies). A region whose creator is gone and that nobody holds is
+// left over from a crashed run: open() removes it and starts from a clean one (reclaimed_stale()),
+// so no old value is ever read as if it were current.
 //
 // Areas: the own agent stores all its items (shared and local); every other agent stores its
 // shared items only, written by the team bridge through write_remote().
@@ -20,6 +26,7 @@
 #include <cstdint>
 #include <memory>
 #include <optional>
+#include <sys/types.h>
 #include <span>
 #include <string>
 #include <string_view>
@@ -78,12 +85,27 @@ struct AgentEntry {
 using NowFn = TimePoint (*)() noexcept;
 
 struct OpenOptions {
-  std::string config_path;           // empty: $REFLEX_RTDB_CONF or default_config_path()
+  std::string config_path;           // empty: default_config_path()
   std::string agent;                 // name or number; empty: $AGENT / hostname / only agent
-  std::string region_name;           // empty: $REFLEX_RTDB_NAME or reflex.rtdb.<agent>
+  std::string region_name;           // empty: $REFLEX_RTDB_NAME or <region_prefix><agent>
+  std::string region_prefix;         // empty: $REFLEX_RTDB_PREFIX or "reflex.rtdb."
+  bool use_env_region_name = true;   // false: ignore $REFLEX_RTDB_NAME (one process, many agents)
   const TypeRegistry* types = nullptr;  // null: TypeRegistry::builtin()
   NowFn now = nullptr;               // null: reflex::Clock::now
   bool create = true;                // create the region when it does not exist
+  bool reclaim_stale = true;         // false: open a crashed run's region as it is (tools)
+};
+
+/// What is known about a region's use, without opening it as an RTDB.
+struct RegionUsage {
+  bool exists = false;
+  bool rtdb = false;          // its header says reflex.rtdb
+  bool creator_alive = false;
+  bool in_use = false;        // some process holds it open (an Rtdb of a live process)
+  pid_t creator_pid = 0;
+  std::vector<pid_t> users;   // processes with it open, from /proc (best effort)
+  /// Left over from a crashed run: nobody holds it and its creator is gone.
+  bool stale() const noexcept { return exists && !in_use && !creator_alive; }
 };
 
 class Rtdb {
@@ -96,6 +118,17 @@ class Rtdb {
   static Result<void> remove(std::string_view region_name);
   /// [non-rt] The agent this process is, per the rules above (`agent` empty: environment).
   static Result<int> resolve_agent(const Config& cfg, std::string_view agent = {});
+  /// [non-rt] The default region of `agent`: <prefix><name> (prefix empty: $REFLEX_RTDB_PREFIX or
+  /// "reflex.rtdb.").
+  static std::string default_region_name(const Config& cfg, int agent, std::string_view prefix = {});
+  /// [non-rt] Is a region in use, stale, or gone?
+  static RegionUsage usage(std::string_view region_name);
+  /// [non-rt] Remove a region left by a crashed run (stale). With `force`, remove it even while in
+  /// use (its users keep their mapping, later openers get a new region). not_found if it does not
+  /// exist, busy if it is in use and not forced.
+  static Result<void> clean(std::string_view region_name, bool force = false);
+  /// [non-rt] Names of every RTDB region on this machine (/dev/shm), sorted.
+  static std::vector<std::string> list_regions();
 
   Rtdb(Rtdb&&) noexcept;
   Rtdb& operator=(Rtdb&&) noexcept;
@@ -132,6 +165,9 @@ class Rtdb {
   /// (CAMBADA's scheme: no clock synchronisation between robots). Only shared items of other agents.
   Expected<void, DbError> write_remote(int agent, int id, const void* data, std::size_t n,
                                        Duration age_at_sender) noexcept;
+  /// [rt-safe] CAMBADA's DB_put_in: write any item stored in this region (any agent's area, local
+  /// items included) with the given age. put_raw and write_remote are the guarded forms.
+  Expected<void, DbError> put_in(int agent, int id, const void* data, std::size_t n, Duration age) noexcept;
   Expected<void, DbError> write_remote(int agent, int id, std::span<const std::byte> b, Duration age_at_sender) noexcept {
     return write_remote(agent, id, b.data(), b.size(), age_at_sender);
   }
@@ -152,11 +188,14 @@ class Rtdb {
   const Config& config() const noexcept;
   const std::string& region_name() const noexcept;
   bool created() const noexcept;     // this process created the region
+  /// Opening removed a region left by a crashed run (its creator pid) and started a clean one.
+  bool reclaimed_stale() const noexcept;
+  pid_t reclaimed_from_pid() const noexcept;
 
  private:
   struct Impl;
   explicit Rtdb(std::unique_ptr<Impl> p) noexcept;
-  static Result<Rtdb> open_impl(Config cfg, const OpenOptions& opts, bool may_reclaim);
+  static Result<Rtdb> open_impl(Config cfg, const OpenOptions& opts);
   std::unique_ptr<Impl> impl_;
 };
 

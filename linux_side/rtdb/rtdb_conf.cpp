@@ -1,28 +1,23 @@
 // rtdb.conf parser: a hand-written lexer + recursive descent (the grammar is CAMBADA's own, five
 // constructs; no library parses it), then a checking pass that resolves names. Errors are
-// "file:line: message" and name the offending token.
+// "file:line: message" and name the offending token; bytes that are not printable ASCII are shown
+// as \xNN, and a file that is not UTF-8 is refused at the first bad byte.
 #include "linux_side/rtdb/rtdb_conf.hpp"
 
-#include <unistd.h>
-
 #include <algorithm>
+#include <array>
 #include <cctype>
-#include <filesystem>
 #include <fstream>
 #include <map>
 #include <sstream>
 
+#include "linux_side/rtdb/conf_text.hpp"
 #include "linux_side/rtdb/type_registry.hpp"
 #include "shared/rtdb_layout.hpp"
 
-#ifndef REFLEX_RTDB_INSTALLED_CONF
-#define REFLEX_RTDB_INSTALLED_CONF ""
-#endif
-#ifndef REFLEX_RTDB_SOURCE_CONF
-#define REFLEX_RTDB_SOURCE_CONF ""
-#endif
-
 namespace reflex::rtdb {
+
+std::string ItemDecl::effective_headerfile() const { return headerfile.empty() ? datatype + ".h" : headerfile; }
 
 int Config::agent_index(std::string_view name) const noexcept {
   for (std::size_t i = 0; i < agents.size(); ++i)
@@ -34,6 +29,50 @@ int Config::item_index(std::string_view name) const noexcept {
   for (std::size_t i = 0; i < items.size(); ++i)
     if (items[i].name == name) return static_cast<int>(i);
   return -1;
+}
+
+bool Config::assigned(int id) const noexcept {
+  for (const auto& a : agents)
+    if (std::find(a.shared.begin(), a.shared.end(), id) != a.shared.end() ||
+        std::find(a.local.begin(), a.local.end(), id) != a.local.end())
+      return true;
+  return false;
+}
+
+namespace {
+
+// C11 and C++20 keywords, C++ alternative tokens, and what the RTDB headers themselves define: a
+// generated "#define int 0" or "#define SELF 3" would break every program that includes it.
+constexpr std::array<std::string_view, 121> kReserved = {
+    "alignas", "alignof", "and", "and_eq", "asm", "auto", "bitand", "bitor", "bool", "break", "case", "catch",
+    "char", "char8_t", "char16_t", "char32_t", "class", "compl", "concept", "const", "consteval", "constexpr",
+    "constinit", "const_cast", "continue", "co_await", "co_return", "co_yield", "decltype", "default", "delete",
+    "do", "double", "dynamic_cast", "else", "enum", "explicit", "export", "extern", "false", "float", "for",
+    "friend", "goto", "if", "inline", "int", "long", "mutable", "namespace", "new", "noexcept", "not", "not_eq",
+    "nullptr", "operator", "or", "or_eq", "private", "protected", "public", "register", "reinterpret_cast",
+    "requires", "restrict", "return", "short", "signed", "sizeof", "static", "static_assert", "static_cast",
+    "struct", "switch", "template", "this", "thread_local", "throw", "true", "try", "typedef", "typeid",
+    "typename", "union", "unsigned", "using", "virtual", "void", "volatile", "wchar_t", "while", "xor", "xor_eq",
+    "_Alignas", "_Alignof", "_Atomic", "_Bool", "_Complex", "_Generic", "_Imaginary", "_Noreturn",
+    "_Static_assert", "_Thread_local", "NULL",
+    // defined by rtdb_user.h / rtdbdefs.h / rtdb_api.h
+    "N_AGENTS", "N_ITEMS", "SELF", "MAX_AGENTS", "MAX_RECS", "CONFIG_FILE", "SHMEM_KEY", "SHMEM_SECOND_TEAM_KEY",
+    "RTDBconf_var", "_CAMBADA_RTDB_USER_", "DB_init", "DB_free", "DB_put", "DB_get", "Whoami", "DB_comm_put",
+    "DB_error"};
+
+bool is_identifier(std::string_view s) {
+  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
+  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
+}
+
+}  // namespace
+
+std::string why_not_a_macro_name(std::string_view s) {
+  if (!is_identifier(s)) return "is not a C identifier";
+  if (std::find(kReserved.begin(), kReserved.end(), s) != kReserved.end())
+    return "is a C/C++ keyword or a name the RTDB headers define";
+  if (s.size() >= rtdb_layout::kNameLen) return "is longer than " + std::to_string(rtdb_layout::kNameLen - 1) + " characters";
+  return {};
 }
 
 namespace {
@@ -51,14 +90,14 @@ bool word_char(char c) {
   return std::isalnum(static_cast<unsigned char>(c)) || c == '_' || c == '.' || c == '/' || c == '-' || c == '+';
 }
 
-bool is_identifier(const std::string& s) {
-  if (s.empty() || !(std::isalpha(static_cast<unsigned char>(s[0])) || s[0] == '_')) return false;
-  return std::all_of(s.begin(), s.end(), [](char c) { return std::isalnum(static_cast<unsigned char>(c)) || c == '_'; });
-}
-
 std::string show(const Token& t) {
   if (t.kind == Tok::end) return "end of file";
-  return "'" + t.text + "'";
+  return "'" + printable(t.text) + "'";
+}
+
+bool is_keyword(const Token& t) {
+  return t.kind == Tok::word && !t.quoted &&
+         (t.text == "AGENTS" || t.text == "ITEM" || t.text == "SCHEMA" || t.text == "ASSIGNMENT");
 }
 
 struct Ref {
@@ -87,6 +126,7 @@ class Parser {
     while (peek().kind != Tok::end) {
       const Token t = next();
       Result<void> r;
+      if (t.kind == Tok::sym && t.text == ";") continue;  // "newline- or semicolon-separated"
       if (t.kind == Tok::word && t.text == "AGENTS" && !t.quoted) r = agents(t);
       else if (t.kind == Tok::word && t.text == "ITEM" && !t.quoted) r = item(t);
       else if (t.kind == Tok::word && t.text == "SCHEMA" && !t.quoted) r = schema(t);
@@ -97,6 +137,7 @@ class Parser {
     }
     if (auto r = check(); !r) return Unexpected<Error>{r.error()};
     cfg_.file = std::string(file_);
+    cfg_.format = Config::Format::conf;
     return std::move(cfg_);
   }
 
@@ -105,7 +146,13 @@ class Parser {
     return fail(Errc::parse, std::string(file_) + ":" + std::to_string(line) + ": " + msg);
   }
 
+  int line_of(std::size_t offset) const {
+    return 1 + static_cast<int>(std::count(src_.begin(), src_.begin() + static_cast<std::ptrdiff_t>(offset), '\n'));
+  }
+
   Result<void> lex() {
+    if (const auto bad = first_bad_utf8(src_); bad != std::string_view::npos)
+      return err(line_of(bad), "not UTF-8 text (byte " + printable(src_.substr(bad, 1)) + ")");
     int line = 1;
     std::size_t i = 0;
     while (i < src_.size()) {
@@ -124,8 +171,8 @@ class Parser {
       if (c == '"') {
         const std::size_t start = ++i;
         while (i < src_.size() && src_[i] != '"' && src_[i] != '\n') ++i;
-        if (i >= src_.size() || src_[i] != '"') return err(line, "unterminated string starting with '\"" +
-                                                                     std::string(src_.substr(start, i - start)) + "'");
+        if (i >= src_.size() || src_[i] != '"')
+          return err(line, "unterminated string starting with '\"" + printable(src_.substr(start, i - start)) + "'");
         toks_.push_back({Tok::word, std::string(src_.substr(start, i - start)), line, true});
         ++i;
         continue;
@@ -136,7 +183,7 @@ class Parser {
         toks_.push_back({Tok::word, std::string(src_.substr(start, i - start)), line, false});
         continue;
       }
-      return err(line, std::string("invalid character '") + c + "'");
+      return err(line, "invalid character '" + printable(src_.substr(i, 1)) + "'");
     }
     toks_.push_back({Tok::end, "", line, false});
     return {};
@@ -164,13 +211,15 @@ class Parser {
     return t;
   }
 
-  // NAME, NAME, ... ;
-  Result<std::vector<Ref>> name_list(const std::string& where) {
+  // NAME, NAME, ... ;   With `optional_end`, the list may also end without ';' where the next
+  // construct begins (CAMBADA's "AGENTS = «id» [, «id» , ...] [;]").
+  Result<std::vector<Ref>> name_list(const std::string& where, bool optional_end = false) {
     std::vector<Ref> v;
     for (;;) {
       auto w = expect_word("a name", where);
       if (!w) return Unexpected<Error>{w.error()};
       v.push_back({w->text, w->line});
+      if (optional_end && (peek().kind == Tok::end || is_keyword(peek()))) return v;
       const Token t = next();
       if (is_sym(t, ';')) return v;
       if (is_sym(t, ',')) continue;
@@ -179,12 +228,13 @@ class Parser {
     }
   }
 
-  // value words up to ';' (joined by one space: "unsigned int")
+  // value words up to ';' (joined by one space: "unsigned int"); a '}' also ends the last value
   Result<Token> value(const std::string& where) {
     auto first = expect_word("a value", where);
     if (!first) return first;
     Token v = *first;
     for (;;) {
+      if (is_sym(peek(), '}')) return v;
       const Token t = next();
       if (is_sym(t, ';')) return v;
       if (t.kind == Tok::word) { v.text += " " + t.text; continue; }
@@ -193,15 +243,21 @@ class Parser {
     }
   }
 
+  Result<void> check_name(const Ref& r, const char* what) {
+    if (auto why = why_not_a_macro_name(r.name); !why.empty())
+      return err(r.line, std::string(what) + " '" + printable(r.name) + "' " + why + " (it becomes #define " +
+                             printable(r.name) + " in rtdb_user.h)");
+    return {};
+  }
+
   Result<void> agents(const Token& kw) {
     if (agents_line_) return err(kw.line, "AGENTS declared twice (first at line " + std::to_string(agents_line_) + ")");
     agents_line_ = kw.line;
     if (auto r = expect_sym('=', "after AGENTS"); !r) return r;
-    auto names = name_list("in AGENTS");
+    auto names = name_list("in AGENTS", true);
     if (!names) return Unexpected<Error>{names.error()};
     for (const auto& n : *names) {
-      if (n.name.size() >= rtdb_layout::kNameLen)
-        return err(n.line, "agent name '" + n.name + "' is longer than " + std::to_string(rtdb_layout::kNameLen - 1) + " characters");
+      if (auto r = check_name(n, "agent"); !r) return r;
       if (cfg_.agent_index(n.name) >= 0) return err(n.line, "agent '" + n.name + "' listed twice in AGENTS");
       AgentDecl a;
       a.name = n.name;
@@ -214,13 +270,33 @@ class Parser {
     return {};
   }
 
+  Result<void> item_key(ItemDecl& it, const Token& k, bool& has_dt, bool& has_hf, bool& has_p) {
+    const std::string where = "in ITEM " + it.name;
+    bool* seen = k.text == "datatype" ? &has_dt : k.text == "headerfile" ? &has_hf : k.text == "period" ? &has_p : nullptr;
+    if (!seen) return err(k.line, "ITEM " + it.name + ": unknown key " + show(k) + " (expected datatype, headerfile or period)");
+    if (*seen) return err(k.line, "ITEM " + it.name + ": " + k.text + " given twice");
+    *seen = true;
+    if (auto r = expect_sym('=', "after " + k.text + " " + where); !r) return r;
+    auto v = value(where);
+    if (!v) return Unexpected<Error>{v.error()};
+    if (k.text == "datatype") {
+      it.datatype = normalise_datatype(v->text);
+    } else if (k.text == "headerfile") {
+      it.headerfile = v->text;
+    } else {
+      const std::string& s = v->text;
+      const bool digits = !s.empty() && s.size() < 9 && std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
+      if (!digits || std::stoi(s) <= 0)
+        return err(v->line, "ITEM " + it.name + ": period = '" + printable(s) + "' is not a positive integer (milliseconds)");
+      it.period_ms = std::stoi(s);
+    }
+    return {};
+  }
+
   Result<void> item(const Token& kw) {
     auto name = expect_word("an item name", "after ITEM");
     if (!name) return Unexpected<Error>{name.error()};
-    const std::string where = "in ITEM " + name->text;
-    if (!is_identifier(name->text)) return err(name->line, "ITEM '" + name->text + "' is not a C identifier (it becomes #define " + name->text + ")");
-    if (name->text.size() >= rtdb_layout::kNameLen)
-      return err(name->line, "ITEM name '" + name->text + "' is longer than " + std::to_string(rtdb_layout::kNameLen - 1) + " characters");
+    if (auto r = check_name({name->text, name->line}, "ITEM"); !r) return r;
     if (int i = cfg_.item_index(name->text); i >= 0)
       return err(name->line, "duplicate ITEM " + name->text + " (first declared at line " + std::to_string(cfg_.items[static_cast<std::size_t>(i)].line) + ")");
     if (auto r = expect_sym('{', "after ITEM " + name->text); !r) return r;
@@ -231,24 +307,9 @@ class Parser {
     for (;;) {
       const Token k = next();
       if (is_sym(k, '}')) break;
-      if (k.kind == Tok::end) return err(k.line, "unexpected end of file " + where + " (missing '}')");
-      if (k.kind != Tok::word) return err(k.line, "expected a key or '}' " + where + ", got " + show(k));
-      bool* seen = k.text == "datatype" ? &has_dt : k.text == "headerfile" ? &has_hf : k.text == "period" ? &has_p : nullptr;
-      if (!seen) return err(k.line, "ITEM " + it.name + ": unknown key '" + k.text + "' (expected datatype, headerfile or period)");
-      if (*seen) return err(k.line, "ITEM " + it.name + ": " + k.text + " given twice");
-      *seen = true;
-      if (auto r = expect_sym('=', "after " + k.text + " " + where); !r) return r;
-      auto v = value(where);
-      if (!v) return Unexpected<Error>{v.error()};
-      if (k.text == "datatype") it.datatype = normalise_datatype(v->text);
-      else if (k.text == "headerfile") it.headerfile = v->text;
-      else {
-        const std::string& s = v->text;
-        const bool digits = !s.empty() && s.size() < 9 && std::all_of(s.begin(), s.end(), [](char c) { return std::isdigit(static_cast<unsigned char>(c)); });
-        if (!digits || std::stoi(s) <= 0)
-          return err(v->line, "ITEM " + it.name + ": period = '" + s + "' is not a positive integer (milliseconds)");
-        it.period_ms = std::stoi(s);
-      }
+      if (k.kind == Tok::end) return err(k.line, "unexpected end of file in ITEM " + it.name + " (missing '}')");
+      if (k.kind != Tok::word) return err(k.line, "expected a key or '}' in ITEM " + it.name + ", got " + show(k));
+      if (auto r = item_key(it, k, has_dt, has_hf, has_p); !r) return r;
     }
     if (!has_dt) return err(kw.line, "ITEM " + it.name + ": missing datatype");
     cfg_.items.push_back(std::move(it));
@@ -261,11 +322,11 @@ class Parser {
   Result<void> schema(const Token& kw) {
     auto name = expect_word("a schema name", "after SCHEMA");
     if (!name) return Unexpected<Error>{name.error()};
-    const std::string where = "in SCHEMA " + name->text;
+    const std::string where = "in SCHEMA " + printable(name->text);
     for (const auto& s : schemas_)
       if (s.name == name->text)
-        return err(name->line, "duplicate SCHEMA " + name->text + " (first declared at line " + std::to_string(s.line) + ")");
-    if (auto r = expect_sym('{', "after SCHEMA " + name->text); !r) return r;
+        return err(name->line, "duplicate SCHEMA " + s.name + " (first declared at line " + std::to_string(s.line) + ")");
+    if (auto r = expect_sym('{', "after SCHEMA " + printable(name->text)); !r) return r;
     RawSchema s;
     s.name = name->text;
     s.line = kw.line;
@@ -276,8 +337,8 @@ class Parser {
       if (k.kind == Tok::end) return err(k.line, "unexpected end of file " + where + " (missing '}')");
       if (k.kind != Tok::word) return err(k.line, "expected shared, local or '}' " + where + ", got " + show(k));
       bool* seen = k.text == "shared" ? &has_s : k.text == "local" ? &has_l : nullptr;
-      if (!seen) return err(k.line, "SCHEMA " + s.name + ": unknown key '" + k.text + "' (expected shared or local)");
-      if (*seen) return err(k.line, "SCHEMA " + s.name + ": " + k.text + " given twice");
+      if (!seen) return err(k.line, "SCHEMA " + printable(s.name) + ": unknown key " + show(k) + " (expected shared or local)");
+      if (*seen) return err(k.line, "SCHEMA " + printable(s.name) + ": " + k.text + " given twice");
       *seen = true;
       if (auto r = expect_sym('=', "after " + k.text + " " + where); !r) return r;
       auto l = name_list(where);
@@ -304,7 +365,8 @@ class Parser {
         auto w = expect_word("a schema name", "in ASSIGNMENT");
         if (!w) return Unexpected<Error>{w.error()};
         a.schema = Ref{w->text, w->line};
-        if (auto r = expect_sym(';', "after schema = " + w->text); !r) return r;
+        if (!is_sym(peek(), '}'))
+          if (auto r = expect_sym(';', "after schema = " + printable(w->text)); !r) return r;
       } else if (k.text == "agents") {
         if (has_a) return err(k.line, "ASSIGNMENT: agents given twice");
         has_a = true;
@@ -313,7 +375,7 @@ class Parser {
         if (!l) return Unexpected<Error>{l.error()};
         a.agents = std::move(*l);
       } else {
-        return err(k.line, "ASSIGNMENT: unknown key '" + k.text + "' (expected schema or agents)");
+        return err(k.line, "ASSIGNMENT: unknown key " + show(k) + " (expected schema or agents)");
       }
     }
     if (!a.schema) return err(kw.line, "ASSIGNMENT: missing schema");
@@ -322,39 +384,41 @@ class Parser {
     return {};
   }
 
-  Result<void> check() {
-    const int last = toks_.back().line;
-    if (!agents_line_) return err(last, "no AGENTS declaration (AGENTS = A, B, ...;)");
+  Result<void> check_schemas() {
     for (const auto& rs : schemas_) {
       SchemaDecl s;
       s.name = rs.name;
       s.line = rs.line;
-      std::map<int, std::pair<const char*, int>> seen;  // item -> (shared|local, line)
+      std::map<int, const char*> seen;  // item -> shared|local
       for (const auto* list : {&rs.shared, &rs.local}) {
         const char* kind = list == &rs.shared ? "shared" : "local";
         for (const auto& r : *list) {
           const int id = cfg_.item_index(r.name);
-          if (id < 0) return err(r.line, "SCHEMA " + s.name + ": unknown item '" + r.name + "'");
+          if (id < 0) return err(r.line, "SCHEMA " + printable(s.name) + ": unknown item '" + printable(r.name) + "'");
           if (auto it = seen.find(id); it != seen.end()) {
-            if (std::string(it->second.first) != kind)
+            if (std::string(it->second) != kind)
               return err(r.line, "SCHEMA " + s.name + ": item " + r.name + " is both shared and local");
             return err(r.line, "SCHEMA " + s.name + ": item " + r.name + " listed twice in " + kind);
           }
-          seen[id] = {kind, r.line};
+          seen[id] = kind;
           (list == &rs.shared ? s.shared : s.local).push_back(id);
         }
       }
       cfg_.schemas.push_back(std::move(s));
     }
+    return {};
+  }
+
+  Result<void> check_assignments() {
     std::vector<int> assigned_at(cfg_.agents.size(), 0);
     for (const auto& a : assignments_) {
       int si = -1;
       for (std::size_t i = 0; i < cfg_.schemas.size(); ++i)
         if (cfg_.schemas[i].name == a.schema->name) si = static_cast<int>(i);
-      if (si < 0) return err(a.schema->line, "ASSIGNMENT: unknown schema '" + a.schema->name + "'");
+      if (si < 0) return err(a.schema->line, "ASSIGNMENT: unknown schema '" + printable(a.schema->name) + "'");
       for (const auto& r : a.agents) {
         const int ai = cfg_.agent_index(r.name);
-        if (ai < 0) return err(r.line, "ASSIGNMENT: unknown agent '" + r.name + "' (not in AGENTS)");
+        if (ai < 0) return err(r.line, "ASSIGNMENT: unknown agent '" + printable(r.name) + "' (not in AGENTS)");
         auto& ag = cfg_.agents[static_cast<std::size_t>(ai)];
         if (ag.schema >= 0)
           return err(r.line, "agent " + r.name + " is assigned twice (schema " + cfg_.schemas[static_cast<std::size_t>(ag.schema)].name +
@@ -368,6 +432,17 @@ class Parser {
     for (const auto& ag : cfg_.agents)
       if (ag.schema < 0) return err(ag.line, "agent " + ag.name + " has no ASSIGNMENT (add it to the agents of one)");
     return {};
+  }
+
+  Result<void> check() {
+    const int last = toks_.back().line;
+    if (!agents_line_) return err(last, "no AGENTS declaration (AGENTS = A, B, ...;)");
+    for (const auto& it : cfg_.items)  // both become macros of rtdb_user.h
+      if (int a = cfg_.agent_index(it.name); a >= 0)
+        return err(it.line, "ITEM " + it.name + " has the name of agent " + it.name + " (line " +
+                                std::to_string(cfg_.agents[static_cast<std::size_t>(a)].line) + "): both become #define " + it.name);
+    if (auto r = check_schemas(); !r) return r;
+    return check_assignments();
   }
 
   std::string_view src_;
@@ -384,163 +459,70 @@ bool ends_with(std::string_view s, std::string_view suffix) {
   return s.size() >= suffix.size() && s.substr(s.size() - suffix.size()) == suffix;
 }
 
+// A table's first significant line is "# <number> ..." (an agent block) or starts with a digit.
+bool looks_like_table(std::string_view text) {
+  std::istringstream in{std::string(text)};
+  std::string line;
+  while (std::getline(in, line)) {
+    const auto b = line.find_first_not_of(" \t\r");
+    if (b == std::string::npos) continue;
+    if (line.compare(b, 2, "##") == 0) continue;
+    if (line[b] == '#') {
+      const auto d = line.find_first_not_of(" \t", b + 1);
+      if (d != std::string::npos && std::isdigit(static_cast<unsigned char>(line[d]))) return true;
+      continue;  // an ordinary comment
+    }
+    return std::isdigit(static_cast<unsigned char>(line[b])) != 0;
+  }
+  return false;
+}
+
 }  // namespace
 
 Result<Config> parse_config(std::string_view text, std::string_view file) { return Parser(text, file).run(); }
 
+Result<void> check_item_size(std::uint64_t size, std::string_view where) {
+  if (size == 0) return fail(Errc::parse, std::string(where) + ": size 0 (an item has at least one byte)");
+  if (size > rtdb_layout::kMaxItemBytes)
+    return fail(Errc::parse, std::string(where) + ": size " + std::to_string(size) + " is more than the " +
+                                 std::to_string(rtdb_layout::kMaxItemBytes) + " bytes an item may have in this build");
+  return {};
+}
+
 Result<void> resolve_sizes(Config& cfg, const TypeRegistry& types) {
-  for (auto& it : cfg.items) {
-    if (it.size != 0) continue;
-    auto s = types.size_of(it.datatype);
-    if (!s)
-      return fail(Errc::parse, cfg.file + ":" + std::to_string(it.line) + ": ITEM " + it.name + ": unknown datatype '" +
-                                   it.datatype + "' (not a C scalar or Reflex* item; for other types run `reflex-rtdb generate --probe` "
-                                   "and load the generated table)");
-    it.size = *s;
+  for (std::size_t i = 0; i < cfg.items.size(); ++i) {
+    auto& it = cfg.items[i];
+    if (it.size_from != SizeFrom::none) continue;
+    if (auto s = types.size_of(it.datatype)) {
+      it.size = *s;
+      it.size_from = SizeFrom::builtin;
+      continue;
+    }
+    if (!cfg.assigned(static_cast<int>(i))) continue;  // never stored: needs no size
+    return fail(Errc::parse, cfg.file + ":" + std::to_string(it.line) + ": ITEM " + it.name + ": the size of datatype '" +
+                                 it.datatype + "' comes from its headerfile " + it.effective_headerfile() +
+                                 " at build time; size it with `reflex-rtdb generate --probe " + cfg.file +
+                                 " --table rtdb.ini -I <include dirs>` and load the table (REFLEX_RTDB_CONF=rtdb.ini, "
+                                 "or ../config/rtdb.ini as CAMBADA does)");
   }
   return {};
 }
 
-Result<Config> load_config(const std::string& path, const TypeRegistry& types) {
-  std::ifstream f(path);
-  if (!f) return Unexpected<Error>{errno_error(Errc::not_found, "cannot read RTDB config " + path)};
+Result<Config> read_config(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return Unexpected<Error>{errno_error(Errc::not_found, "cannot read RTDB config " + printable(path))};
   std::stringstream ss;
   ss << f.rdbuf();
   const std::string text = ss.str();
-  if (ends_with(path, ".ini")) return parse_table(text, path);
-  auto cfg = parse_config(text, path);
+  const bool table = ends_with(path, ".ini") || (!ends_with(path, ".conf") && looks_like_table(text));
+  return table ? parse_table(text, path) : parse_config(text, path);
+}
+
+Result<Config> load_config(const std::string& path, const TypeRegistry& types) {
+  auto cfg = read_config(path);
   if (!cfg) return cfg;
   if (auto r = resolve_sizes(*cfg, types); !r) return Unexpected<Error>{r.error()};
   return cfg;
-}
-
-std::string generate_header(const Config& cfg) {
-  std::ostringstream o;
-  o << "/* RTDB item ids, generated by reflex-rtdb generate from " << cfg.file << ". Do not edit. */\n"
-    << "#ifndef REFLEX_RTDB_ITEMS_H\n#define REFLEX_RTDB_ITEMS_H\n\n";
-  std::vector<std::string> headers;
-  for (const auto& it : cfg.items)
-    if (!it.headerfile.empty() && std::find(headers.begin(), headers.end(), it.headerfile) == headers.end())
-      headers.push_back(it.headerfile);
-  for (const auto& h : headers) o << "#include \"" << h << "\"\n";
-  if (!headers.empty()) o << "\n";
-  o << "/* agents (Whoami() / DB_get agent numbers) */\n";
-  for (std::size_t i = 0; i < cfg.agents.size(); ++i) o << "#define AGENT_" << cfg.agents[i].name << " " << i << "\n";
-  o << "#define N_AGENTS " << cfg.agents.size() << "\n\n/* items */\n";
-  for (std::size_t i = 0; i < cfg.items.size(); ++i) o << "#define " << cfg.items[i].name << " " << i << "\n";
-  o << "#define N_ITEMS " << cfg.items.size() << "\n\n#endif\n";
-  return o.str();
-}
-
-std::string generate_table(const Config& cfg) {
-  std::ostringstream o;
-  o << "# RTDB item table, generated by reflex-rtdb generate from " << cfg.file << ". Do not edit.\n"
-    << "# [agent] then one line per item: id size period s|l  # NAME datatype\n";
-  for (const auto& ag : cfg.agents) {
-    o << "[" << ag.name << "]\n";
-    auto line = [&](int id, char sl) {
-      const auto& it = cfg.items[static_cast<std::size_t>(id)];
-      o << id << " " << it.size << " " << it.period_ms << " " << sl << "  # " << it.name << " " << it.datatype << "\n";
-    };
-    for (int id : ag.shared) line(id, 's');
-    for (int id : ag.local) line(id, 'l');
-  }
-  return o.str();
-}
-
-Result<Config> parse_table(std::string_view text, std::string_view file) {
-  Config cfg;
-  cfg.file = std::string(file);
-  auto err = [&](int line, const std::string& m) {
-    return fail(Errc::parse, std::string(file) + ":" + std::to_string(line) + ": " + m);
-  };
-  std::istringstream in{std::string(text)};
-  std::string raw;
-  int line = 0;
-  while (std::getline(in, raw)) {
-    ++line;
-    std::string comment;
-    if (auto h = raw.find('#'); h != std::string::npos) {
-      comment = raw.substr(h + 1);
-      raw.resize(h);
-    }
-    std::istringstream ls(raw);
-    std::string first;
-    if (!(ls >> first)) continue;
-    if (first.front() == '[') {
-      if (first.back() != ']' || first.size() < 3) return err(line, "expected [agent], got '" + first + "'");
-      AgentDecl a;
-      a.name = first.substr(1, first.size() - 2);
-      a.line = line;
-      if (cfg.agent_index(a.name) >= 0) return err(line, "agent [" + a.name + "] listed twice");
-      cfg.agents.push_back(std::move(a));
-      if (cfg.agents.size() > rtdb_layout::kMaxAgents) return err(line, "too many agents for this build");
-      continue;
-    }
-    if (cfg.agents.empty()) return err(line, "item line before the first [agent]");
-    long id = -1, period = -1;
-    long long size = -1;
-    std::string sl, extra;
-    try {
-      id = std::stol(first);
-    } catch (...) {
-      return err(line, "expected an item id, got '" + first + "'");
-    }
-    if (!(ls >> size >> period >> sl) || (sl != "s" && sl != "l") || (ls >> extra) || id < 0 || size <= 0 || period < 0)
-      return err(line, "expected 'id size period s|l', got '" + raw + "'");
-    if (id >= static_cast<long>(rtdb_layout::kMaxItems)) return err(line, "item id " + std::to_string(id) + " exceeds this build's maximum");
-    std::istringstream cs(comment);
-    std::string name, dt, w;
-    cs >> name;
-    while (cs >> w) dt += (dt.empty() ? "" : " ") + w;
-    if (name.empty()) name = "ITEM_" + std::to_string(id);
-    const auto uid = static_cast<std::size_t>(id);
-    if (cfg.items.size() <= uid) cfg.items.resize(uid + 1);
-    auto& it = cfg.items[uid];
-    if (it.size != 0 && (it.size != static_cast<std::size_t>(size) || it.period_ms != period || it.name != name))
-      return err(line, "item " + std::to_string(id) + " differs from its earlier line " + std::to_string(it.line));
-    it.name = name;
-    it.datatype = dt;
-    it.size = static_cast<std::size_t>(size);
-    it.period_ms = static_cast<int>(period);
-    if (it.line == 0) it.line = line;
-    auto& ag = cfg.agents.back();
-    auto& list = sl == "s" ? ag.shared : ag.local;
-    if (std::find(ag.shared.begin(), ag.shared.end(), id) != ag.shared.end() ||
-        std::find(ag.local.begin(), ag.local.end(), id) != ag.local.end())
-      return err(line, "item " + std::to_string(id) + " listed twice for agent " + ag.name);
-    list.push_back(static_cast<int>(id));
-  }
-  if (cfg.agents.empty()) return err(line, "no [agent] sections");
-  for (std::size_t i = 0; i < cfg.items.size(); ++i)
-    if (cfg.items[i].size == 0) {  // an id no agent uses: keep the numbering, give it a name
-      cfg.items[i].name = "ITEM_" + std::to_string(i);
-      cfg.items[i].size = 1;
-    }
-  return cfg;
-}
-
-Result<std::string> default_config_path() {
-  if (const char* e = std::getenv("REFLEX_RTDB_CONF"); e && *e) {
-    if (!std::filesystem::exists(e)) return fail(Errc::not_found, std::string("REFLEX_RTDB_CONF=") + e + ": no such file");
-    return std::string(e);
-  }
-  std::vector<std::string> tried = {"config/rtdb.conf"};
-  std::error_code ec;
-  const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const auto d = exe.parent_path();
-    for (const char* rel : {"../share/reflex/rtdb.conf", "../config/rtdb.conf", "../../config/rtdb.conf", "../../../config/rtdb.conf"})
-      tried.push_back((d / rel).lexically_normal().string());
-  }
-  if (*REFLEX_RTDB_INSTALLED_CONF) tried.emplace_back(REFLEX_RTDB_INSTALLED_CONF);
-  if (*REFLEX_RTDB_SOURCE_CONF) tried.emplace_back(REFLEX_RTDB_SOURCE_CONF);
-  std::string list;
-  for (const auto& p : tried) {
-    if (std::filesystem::is_regular_file(p, ec)) return p;
-    list += (list.empty() ? "" : ", ") + p;
-  }
-  return fail(Errc::not_found, "no RTDB config found (tried " + list + "); set REFLEX_RTDB_CONF=<rtdb.conf or table.ini>");
 }
 
 }  // namespace reflex::rtdb

@@ -26,10 +26,11 @@ struct Item4k {
   std::array<std::uint64_t, 512> w;
 };
 
-// The C API reads its config from a file: a generated table whose sizes need no registry entry.
+// The C API reads its config from a file: a generated table (CAMBADA's rtdb.ini format) whose sizes
+// need no registry entry.
 constexpr const char* kTable =
-    "[me]\n0 64 50 s  # ITEM64 Item64\n1 4096 50 s  # ITEM4K Item4k\n"
-    "[mate]\n0 64 50 s  # ITEM64 Item64\n1 4096 50 s  # ITEM4K Item4k\n";
+    "## item 0 ITEM64 Item64\n## item 1 ITEM4K Item4k\n"
+    "# 0 me\n0 64 50 s\n1 4096 50 s\n# 1 mate\n0 64 50 s\n1 4096 50 s\n";
 constexpr int ITEM64 = 0, ITEM4K = 1;
 
 struct Env {

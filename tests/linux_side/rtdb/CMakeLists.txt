@@ -3,6 +3,7 @@ reflex_test(NAME rtdb_conf_test SOURCES rtdb_conf_test.cpp LIBS reflex_rtdb LABE
 target_compile_definitions(rtdb_conf_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 reflex_test(NAME rtdb_api_test SOURCES rtdb_api_test.cpp LIBS reflex_rtdb LABELS unit TIMEOUT 30)
+target_compile_definitions(rtdb_api_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 reflex_test(NAME rtdb_c_api_test SOURCES rtdb_c_api_test.cpp c_api_check.c LIBS reflex_rtdb LABELS unit TIMEOUT 30)
 target_compile_definitions(rtdb_c_api_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

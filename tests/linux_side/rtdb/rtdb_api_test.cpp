@@ -1,12 +1,16 @@
-// Rtdb C++ API in one process: round trips, error cases, areas per agent, enumeration,
-// write_remote age arithmetic on an injected clock, Whoami rules, refusal of regions of another
-// layout version or config, and that put/get do not allocate.
+// Rtdb C++ API: round trips, error cases, areas per agent, enumeration, write_remote / put_in age
+// arithmetic on an injected clock, Whoami rules, refusal of regions of another layout version or
+// config, a crashed run's region replaced by a clean one (one still in use kept, true ages), a
+// damaged slot table refused, the config search order, and that put/get do not allocate.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <cstring>
+#include <filesystem>
+#include <fstream>
 #include <string>
+#include <thread>
 
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "linux_side/rtdb/rtdb.hpp"
@@ -293,4 +297,140 @@ TEST_F(RtdbApi, PutAndGetDoNotAllocate) {
     ASSERT_EQ(g->value.frame_seq, static_cast<std::uint64_t>(i));
   }
   EXPECT_EQ(reflex::test::allocations(), before);
+}
+
+namespace {
+
+// Runs `body` in a child process that then dies without closing anything (as a crash does).
+template <class F>
+pid_t crash_after(F body) {
+  const pid_t child = ::fork();
+  if (child == 0) {
+    body();
+    ::_exit(0);
+  }
+  int st = 0;
+  ::waitpid(child, &st, 0);
+  return child;
+}
+
+}  // namespace
+
+TEST_F(RtdbApi, ARegionLeftByACrashedRunIsReplacedByACleanOne) {
+  const pid_t crashed = crash_after([&] {
+    rtdb::OpenOptions o;
+    o.agent = "r1";
+    o.region_name = name_;
+    auto db = rtdb::Rtdb::open(config(), o);
+    if (db) (void)db->put(BALL, ball(11));
+  });
+  auto u = rtdb::Rtdb::usage(name_);
+  ASSERT_TRUE(u.exists);
+  EXPECT_TRUE(u.stale()) << "creator gone, nobody holds it";
+  auto db = open("r1");
+  EXPECT_TRUE(db.created());
+  EXPECT_TRUE(db.reclaimed_stale());
+  EXPECT_EQ(db.reclaimed_from_pid(), crashed);
+  EXPECT_EQ(db.get<ReflexBall>(R1, BALL).error(), rtdb::DbError::no_data) << "an old value read as current";
+}
+
+TEST_F(RtdbApi, ARegionStillInUseKeepsItsValuesWithTheirTrueAges) {
+  int ready[2], go[2];
+  ASSERT_EQ(::pipe(ready), 0);
+  ASSERT_EQ(::pipe(go), 0);
+  const pid_t child = ::fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {  // the creator: writes, then dies while the parent still holds the region
+    rtdb::OpenOptions o;
+    o.agent = "r1";
+    o.region_name = name_;
+    auto db = rtdb::Rtdb::open(config(), o);
+    char c = db && db->put(BALL, ball(12)) ? 'y' : 'n';
+    (void)!::write(ready[1], &c, 1);
+    (void)!::read(go[0], &c, 1);
+    ::_exit(0);
+  }
+  char c = 0;
+  ASSERT_EQ(::read(ready[0], &c, 1), 1);
+  ASSERT_EQ(c, 'y');
+  auto holder = open("r1");  // attached while the creator lives
+  EXPECT_FALSE(holder.created());
+  (void)!::write(go[1], &c, 1);
+  int st = 0;
+  ASSERT_EQ(::waitpid(child, &st, 0), child);
+  std::this_thread::sleep_for(20ms);
+  EXPECT_FALSE(rtdb::Rtdb::usage(name_).creator_alive);
+  EXPECT_TRUE(rtdb::Rtdb::usage(name_).in_use);
+  auto again = open("r1");  // creator gone, but in use: not a crashed run's leftover
+  EXPECT_FALSE(again.created());
+  EXPECT_FALSE(again.reclaimed_stale());
+  auto s = again.get<ReflexBall>(R1, BALL);
+  ASSERT_TRUE(s);
+  EXPECT_EQ(s->value.frame_seq, 12u);
+  EXPECT_GE(s->age, 20ms);  // its true age, not "just written"
+  for (int fd : {ready[0], ready[1], go[0], go[1]}) ::close(fd);
+}
+
+TEST_F(RtdbApi, ADamagedSlotTableIsRefusedNotUsed) {
+  namespace L = reflex::rtdb_layout;
+  auto a = open("r1");
+  {  // scribble over the region's slot table as a stray write would
+    auto raw = reflex::shm::Region::open(name_, L::kKind, L::kLayoutVersion, reflex::shm::Region::inspect(name_).payload_size);
+    ASSERT_TRUE(raw) << raw.error().message;
+    auto* h = static_cast<L::DbHeader*>(raw->payload());
+    auto* slots = reinterpret_cast<L::SlotRecord*>(static_cast<std::byte*>(raw->payload()) + h->slots_offset);
+    slots[1].agent = 123456;
+    slots[1].cell_offset = ~0ull;
+    for (auto& row : h->index)
+      for (auto& v : row) v = 0x7fffffff;  // never read at all
+  }
+  rtdb::OpenOptions o;
+  o.agent = "r1";
+  o.region_name = name_;
+  auto b = rtdb::Rtdb::open(config(), o);
+  ASSERT_FALSE(b);
+  EXPECT_EQ(b.error().code, reflex::Errc::stale);
+  EXPECT_NE(b.error().message.find("is damaged: slot 1 says agent 123456"), std::string::npos) << b.error().message;
+  EXPECT_NE(b.error().message.find("reflex-rtdb clean"), std::string::npos) << b.error().message;
+}
+
+TEST_F(RtdbApi, PutInWritesAnyStoredItemWithAnAge) {
+  auto db = open("r1", &fake_now);
+  const auto b = ball(21);
+  ASSERT_TRUE(db.put_in(R1, BALL, &b, sizeof b, 30ms));  // own, aged
+  EXPECT_EQ(db.get<ReflexBall>(R1, BALL)->age, 30ms);
+  ReflexFieldLines fl{};
+  ASSERT_TRUE(db.put_in(R1, LINES, &fl, sizeof fl, 0ms));  // own local
+  ASSERT_TRUE(db.put_in(R2, BALL, &b, sizeof b, 5ms));     // a team-mate's shared
+  EXPECT_EQ(db.put_in(R2, LINES, &fl, sizeof fl, 0ms).error(), rtdb::DbError::unknown_item);
+  EXPECT_EQ(db.put_in(7, BALL, &b, sizeof b, 0ms).error(), rtdb::DbError::unknown_agent);
+}
+
+TEST(RtdbConfigSearch, NamedFilesThenCambadasLayoutThenTheInstalledOne) {
+  namespace fs = std::filesystem;
+  const auto dir = fs::temp_directory_path() / ("reflex-rtdb-search-" + std::to_string(::getpid()));
+  fs::create_directories(dir / "bin");
+  fs::create_directories(dir / "config");
+  const auto cwd = fs::current_path();
+  ::unsetenv("REFLEX_RTDB_CONF");
+  fs::current_path(dir / "bin");
+  auto none = rtdb::default_config_path();
+  // Not found here (unless this build's sysconfdir has one): the error names what was tried.
+  if (!none) {
+    EXPECT_NE(none.error().message.find("../config/rtdb.ini"), std::string::npos) << none.error().message;
+    EXPECT_EQ(none.error().message.find(REFLEX_SOURCE_DIR "/config"), std::string::npos) << "never the source tree";
+  }
+  std::ofstream(dir / "config/rtdb.ini") << "# 0 solo\n0 4 1 s\n";
+  auto cambada = rtdb::default_config_path();  // CAMBADA's CONFIG_FILE, from the working directory
+  ASSERT_TRUE(cambada) << cambada.error().message;
+  EXPECT_EQ(*cambada, "../config/rtdb.ini");
+  ::setenv("REFLEX_RTDB_CONF", (dir / "config/other.conf").c_str(), 1);
+  auto env = rtdb::default_config_path();  // named but missing: an error, not a fallback
+  ASSERT_FALSE(env);
+  EXPECT_NE(env.error().message.find("other.conf: no such file"), std::string::npos) << env.error().message;
+  auto expl = rtdb::default_config_path((dir / "config/rtdb.ini").string());  // the call wins over the environment
+  ASSERT_TRUE(expl) << expl.error().message;
+  ::unsetenv("REFLEX_RTDB_CONF");
+  fs::current_path(cwd);
+  fs::remove_all(dir);
 }

@@ -45,7 +45,8 @@ int main(void) {
   rt_task_delete(task);
   stop_rt_timer();
   DB_free();
-  if (me < 0 || put != 0 || age < 0 || item[0] != 0x5a) {
+  /* DB_put returns the item's size (as CAMBADA's does), -1 on error */
+  if (me < 0 || put < 0 || age < 0 || item[0] != 0x5a) {
     fprintf(stderr, "rtdb: whoami %d put %d age %d byte %d: %s\n", me, put, age, item[0], DB_error());
     return 4;
   }
