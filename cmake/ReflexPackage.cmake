@@ -2,9 +2,10 @@
 # every part is defined):
 #   - binaries to <prefix>/bin, configs to <sysconfdir>/reflex (pass -DCMAKE_INSTALL_SYSCONFDIR=/etc
 #     with -DCMAKE_INSTALL_PREFIX=/usr for a robot), systemd units to <prefix>/lib/systemd/system;
-#   - reflex::rtai (libreflex_rtai.so, the RTAI LXRT-compatible C API) and reflex::rtdb
-#     (libreflex_rtdb.so, the CAMBADA RTDB C API) exported for find_package(reflex);
-#   - pkg-config files reflex-rtai.pc and reflex-rtdb.pc, relocatable (${pcfiledir}).
+#   - reflex::rtai (libreflex_rtai.so, the RTAI LXRT-compatible C API), reflex::rtdb
+#     (libreflex_rtdb.so, the CAMBADA RTDB C API) and reflex::pman (libreflex_pman.so, the CAMBADA
+#     PMAN C API) exported for find_package(reflex);
+#   - pkg-config files reflex-rtai.pc, reflex-rtdb.pc and reflex-pman.pc, relocatable (${pcfiledir}).
 include(CMakePackageConfigHelpers)
 
 # --- the RTDB C API as a shared library: reflex_rtdb's objects, C API exported only ---
@@ -22,7 +23,20 @@ set_target_properties(reflex_rtdb_c PROPERTIES OUTPUT_NAME reflex_rtdb EXPORT_NA
 reflex_target(reflex_rtdb_c)
 set_target_properties(reflex_rtai PROPERTIES EXPORT_NAME rtai)
 
-install(TARGETS reflex_rtai reflex_rtdb_c EXPORT reflexTargets
+# --- the PMAN C API (pman.h) as a shared library, the same way ---
+add_library(reflex_pman SHARED ${CMAKE_CURRENT_LIST_DIR}/package/empty.c)
+target_link_libraries(reflex_pman PRIVATE "$<LINK_LIBRARY:WHOLE_ARCHIVE,reflex_pman_core>" reflex_shared Threads::Threads)
+target_include_directories(reflex_pman INTERFACE
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/linux_side/pman/include>
+  $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}/reflex>)
+target_link_options(reflex_pman PRIVATE "LINKER:--version-script=${CMAKE_CURRENT_LIST_DIR}/package/reflex_pman.map"
+                                        "LINKER:--no-undefined")
+set_target_properties(reflex_pman PROPERTIES EXPORT_NAME pman LINKER_LANGUAGE CXX
+                      VERSION ${PROJECT_VERSION} SOVERSION ${PROJECT_VERSION_MAJOR}
+                      LINK_DEPENDS ${CMAKE_CURRENT_LIST_DIR}/package/reflex_pman.map)
+reflex_target(reflex_pman)
+
+install(TARGETS reflex_rtai reflex_rtdb_c reflex_pman EXPORT reflexTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(EXPORT reflexTargets NAMESPACE reflex:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/reflex)
@@ -79,7 +93,7 @@ foreach(v LIBDIR INCLUDEDIR SYSCONFDIR)
     set(REFLEX_PC_${v} "\${prefix}/${CMAKE_INSTALL_${v}}")
   endif()
 endforeach()
-foreach(pc reflex-rtai reflex-rtdb)
+foreach(pc reflex-rtai reflex-rtdb reflex-pman)
   configure_file(${CMAKE_CURRENT_LIST_DIR}/package/${pc}.pc.in ${CMAKE_BINARY_DIR}/pkgconfig/${pc}.pc @ONLY)
   install(FILES ${CMAKE_BINARY_DIR}/pkgconfig/${pc}.pc DESTINATION ${_pcdir})
 endforeach()

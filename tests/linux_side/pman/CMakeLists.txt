@@ -1,0 +1,13 @@
+# Tests of linux_side/pman and of the rt/dispatch pieces it is built from (prefix pman_).
+reflex_test(NAME pman_dispatch_pieces_test SOURCES dispatch_pieces_test.cpp LIBS reflex_dispatch LABELS unit TIMEOUT 30)
+reflex_test(NAME pman_conf_test SOURCES pman_conf_test.cpp LIBS reflex_pman_core LABELS unit TIMEOUT 30)
+
+# A slave in C, as CAMBADA's pman-slave-tester (pman.h must be plain C).
+add_executable(pman_test_slave pman_test_slave.c)
+target_link_libraries(pman_test_slave PRIVATE reflex_pman_core)
+set_target_properties(pman_test_slave PROPERTIES LINKER_LANGUAGE CXX)
+reflex_target(pman_test_slave)
+
+reflex_test(NAME pman_api_test SOURCES pman_api_test.cpp LIBS reflex_pman_core LABELS integration TIMEOUT 120)
+target_compile_definitions(pman_api_test PRIVATE REFLEX_PMAN_SLAVE="$<TARGET_FILE:pman_test_slave>")
+add_dependencies(pman_api_test pman_test_slave)
