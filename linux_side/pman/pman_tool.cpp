@@ -75,6 +75,16 @@ json table_json() {
   return j;
 }
 
+// Some attached process is running, due, or about to be released by a finished predecessor.
+bool busy() {
+  for (const auto& p : p_table->proc) {
+    if (!p.PROC_name[0] || p.PROC_id == PMAN_NOPID) continue;
+    if (p.PROC_status == PROC_S_READY || p.PROC_status == PROC_S_ACTIV) return true;
+    if (p.PROC_status == PROC_S_PEND && (p.PROC_pred_met & p.PROC_pred_mask) == p.PROC_pred_mask) return true;
+  }
+  return false;
+}
+
 int cmd_check(const std::string& file, bool as_json) {
   auto v = pm::read_pman_conf(file);
   if (!v) return die(v.error().message);
@@ -139,6 +149,9 @@ int cmd_master(const MasterArgs& m) {
     }
     if (!g_stop) PMAN_tick();
   }
+  // Let the last tick's instances (and the successors they release) finish: --ticks N means N
+  // complete activations.
+  for (int i = 0; i < 200 && busy(); ++i) ::usleep(5000);
   PMAN_print();
   if (m.trace) PMAN_trace_save();
   print_json(table_json());
@@ -151,8 +164,12 @@ int cmd_show(const KeyArgs& k, bool as_json) {
   std::string err;
   if (!parse_key(k, key, err)) return die(err);
   if (PMAN_init2(key, key, nullptr, 0, PMAN_ATTACH) != 0) return die("no PMAN table with key " + k.key + " (is its master running?)");
-  if (as_json) print_json(table_json());
-  else PMAN_print(), PMAN_print_prec();
+  if (as_json) {
+    print_json(table_json());
+  } else {
+    PMAN_print();
+    PMAN_print_prec();
+  }
   PMAN_close(PMAN_CLLEAVE);
   return 0;
 }

@@ -88,6 +88,16 @@ void close_instance(int i) {
   g_db[i].reset();
 }
 
+// The config DB_init / DB_init_all load; a program that has none of its own is told which one.
+reflex::Result<std::string> config_for(const char* who) {
+  auto c = reflex::rtdb::find_config(g_config_file);
+  if (!c) return reflex::Unexpected<reflex::Error>{c.error()};
+  if (c->from == reflex::rtdb::ConfigFrom::installed)
+    std::fprintf(stderr, "%s: no RTDB config of this program (../config/rtdb.ini, REFLEX_RTDB_CONF, DB_set_config_file): "
+                 "using the installed %s, whose item ids are reflex's robots'\n", who, c->path.c_str());
+  return c->path;
+}
+
 }  // namespace
 
 extern "C" {
@@ -95,7 +105,15 @@ extern "C" {
 int DB_init(void) {
   if (g_self >= 0) return 0;
   const bool second = second_team_from_env();
-  auto db = Rtdb::open(options(second));
+  auto path = config_for("DB_init");
+  if (!path) {
+    set_error(path.error().message);
+    std::fprintf(stderr, "DB_init: %s\n", g_error);
+    return -1;
+  }
+  auto o = options(second);
+  o.config_path = *path;
+  auto db = Rtdb::open(o);
   if (!db) {
     set_error(db.error().message);
     std::fprintf(stderr, "DB_init: %s\n", g_error);
@@ -119,7 +137,7 @@ void DB_free(void) {
 
 int DB_init_all(int second_rtdb) {
   const bool second = second_rtdb != 0;
-  auto path = reflex::rtdb::default_config_path(g_config_file);
+  auto path = config_for("DB_init_all");
   if (!path) {
     set_error(path.error().message);
     std::fprintf(stderr, "DB_init_all: %s\n", g_error);

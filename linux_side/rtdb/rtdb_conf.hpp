@@ -108,6 +108,18 @@ std::string generate_user_header(const Config& cfg);
 /// have a size. `basename` names the file in its banner.
 Result<std::string> generate_table(const Config& cfg, std::string_view basename = "rtdb.ini");
 
+/// Which rule of default_config_path() found the config.
+enum class ConfigFrom : std::uint8_t { named, env, cambada_layout, installed };
+
+struct ConfigChoice {
+  std::string path;
+  ConfigFrom from = ConfigFrom::named;
+};
+
+/// [non-rt] default_config_path() with the rule that found it. A program that found none of its own
+/// (ConfigFrom::installed) should say so: that file's item ids are reflex's, not the program's.
+Result<ConfigChoice> find_config(std::string_view explicit_path = {});
+
 /// [non-rt] The config a program uses when none is named, in this order:
 ///   1. `explicit_path` (DB_set_config_file, OpenOptions::config_path), then $REFLEX_RTDB_CONF;
 ///   2. the program's CAMBADA layout: ../config/rtdb.ini from the working directory (CAMBADA's

@@ -53,17 +53,24 @@ fs::path own_prefix() {
 }  // namespace
 
 Result<std::string> default_config_path(std::string_view explicit_path) {
+  auto c = find_config(explicit_path);
+  if (!c) return Unexpected<Error>{c.error()};
+  return c->path;
+}
+
+Result<ConfigChoice> find_config(std::string_view explicit_path) {
   std::error_code ec;
-  auto named = [&](const std::string& p, const std::string& how) -> Result<std::string> {
+  auto named = [&](const std::string& p, const std::string& how, ConfigFrom from) -> Result<ConfigChoice> {
     if (!fs::is_regular_file(p, ec)) return fail(Errc::not_found, how + printable(p) + ": no such file");
-    return p;
+    return ConfigChoice{p, from};
   };
-  if (!explicit_path.empty()) return named(std::string(explicit_path), "RTDB config ");
-  if (const char* e = std::getenv("REFLEX_RTDB_CONF"); e && *e) return named(e, "REFLEX_RTDB_CONF=");
+  if (!explicit_path.empty()) return named(std::string(explicit_path), "RTDB config ", ConfigFrom::named);
+  if (const char* e = std::getenv("REFLEX_RTDB_CONF"); e && *e) return named(e, "REFLEX_RTDB_CONF=", ConfigFrom::env);
 
   std::vector<std::string> tried = {"../config/rtdb.ini"};  // CAMBADA's CONFIG_FILE, from the working directory
   const auto exe = fs::read_symlink("/proc/self/exe", ec);
   if (!ec) tried.push_back((exe.parent_path() / "../config/rtdb.ini").lexically_normal().string());
+  const std::size_t n_layout = tried.size();
   const fs::path sysconf(REFLEX_RTDB_SYSCONFDIR);
   if (sysconf.is_relative()) {
     if (const auto prefix = own_prefix(); !prefix.empty())
@@ -72,9 +79,9 @@ Result<std::string> default_config_path(std::string_view explicit_path) {
   if (*REFLEX_RTDB_INSTALLED_CONF && std::find(tried.begin(), tried.end(), std::string(REFLEX_RTDB_INSTALLED_CONF)) == tried.end())
     tried.emplace_back(REFLEX_RTDB_INSTALLED_CONF);
   std::string list;
-  for (const auto& p : tried) {
-    if (fs::is_regular_file(p, ec)) return p;
-    list += (list.empty() ? "" : ", ") + printable(p);
+  for (std::size_t i = 0; i < tried.size(); ++i) {
+    if (fs::is_regular_file(tried[i], ec)) return ConfigChoice{tried[i], i < n_layout ? ConfigFrom::cambada_layout : ConfigFrom::installed};
+    list += (list.empty() ? "" : ", ") + printable(tried[i]);
   }
   return fail(Errc::not_found, "no RTDB config found (tried " + list +
                                    "); name one: DB_set_config_file(), REFLEX_RTDB_CONF=<rtdb.conf or rtdb.ini>, or "

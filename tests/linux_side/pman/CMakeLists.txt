@@ -11,3 +11,10 @@ reflex_target(pman_test_slave)
 reflex_test(NAME pman_api_test SOURCES pman_api_test.cpp LIBS reflex_pman_core LABELS integration TIMEOUT 120)
 target_compile_definitions(pman_api_test PRIVATE REFLEX_PMAN_SLAVE="$<TARGET_FILE:pman_test_slave>")
 add_dependencies(pman_api_test pman_test_slave)
+
+# A master and slaves written against CAMBADA's pman.h, built with pkg-config against an installed
+# reflex (installs the whole build tree: depends on every installed target, built by `all`).
+reflex_test(NAME pman_installed_test SOURCES pman_installed_test.cpp LABELS integration no-asan TIMEOUT 300)
+target_compile_definitions(pman_installed_test PRIVATE REFLEX_BUILD_DIR="${CMAKE_BINARY_DIR}"
+                           REFLEX_INSTALLED_SRC="${CMAKE_CURRENT_SOURCE_DIR}/installed")
+target_include_directories(pman_installed_test PRIVATE ${PROJECT_SOURCE_DIR})

@@ -17,3 +17,12 @@ reflex_test(NAME rtdb_tool_test SOURCES rtdb_tool_test.cpp LIBS reflex_rtdb nloh
 target_compile_definitions(rtdb_tool_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            REFLEX_RTDB_TOOL="$<TARGET_FILE:reflex-rtdb>")
 add_dependencies(rtdb_tool_test reflex-rtdb)
+
+# Programs written against CAMBADA's API, built with pkg-config against an installed reflex. It
+# installs the whole build tree, so it depends on every installed target (built by `all`).
+reflex_test(NAME rtdb_installed_test SOURCES rtdb_installed_test.cpp LABELS integration no-asan TIMEOUT 300)
+# no-asan: the programs are plain builds against the installed (uninstrumented) libraries.
+target_compile_definitions(rtdb_installed_test PRIVATE REFLEX_BUILD_DIR="${CMAKE_BINARY_DIR}"
+                           REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           REFLEX_INSTALLED_SRC="${CMAKE_CURRENT_SOURCE_DIR}/installed")
+target_include_directories(rtdb_installed_test PRIVATE ${PROJECT_SOURCE_DIR})

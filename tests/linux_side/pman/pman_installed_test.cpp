@@ -1,0 +1,105 @@
+// A PMAN master and its slaves written against CAMBADA's pman.h (in the manner of CAMBADA's master
+// and slave testers), built with nothing but an installed reflex and `pkg-config reflex-pman`: the
+// master loads pman.conf, slave1 precedes slave2, and every activation, precedence and count is
+// checked; then the same slaves under `reflex-pman master`.
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "tests/linux_side/rtdb/installed/installed_prefix.hpp"
+
+namespace fs = std::filesystem;
+using reflex::test::sh;
+
+namespace {
+
+class PmanInstalled : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { prefix_ = new reflex::test::InstalledPrefix(REFLEX_BUILD_DIR); }
+  static void TearDownTestSuite() {
+    delete prefix_;
+    prefix_ = nullptr;
+  }
+  void SetUp() override {
+    ASSERT_TRUE(prefix_->ok()) << prefix_->log();
+    work_ = prefix_->dir() / "pman";
+    fs::create_directories(work_);
+    fs::copy(REFLEX_INSTALLED_SRC, work_, fs::copy_options::recursive | fs::copy_options::overwrite_existing);
+    // Unique table names: other suites may run PMAN tables with the same keys at the same time.
+    env_ = prefix_->env() + "REFLEX_PMAN_PREFIX=reflex.pman.test-inst" + std::to_string(::getpid()) + ". AGENT=1 ";
+  }
+  std::string in(const std::string& cmd) const { return "cd '" + work_.string() + "' && " + env_ + cmd; }
+  // Runs the two slaves in the background and then `master`; returns master's output and the
+  // activation ticks each slave printed.
+  std::pair<reflex::test::Sh, std::map<std::string, std::vector<int>>> run(const std::string& master) {
+    for (const char* s : {"slave1 15", "slave2 0", "every3 0"}) {
+      const std::string name = std::string(s).substr(0, 6);
+      auto r = sh(in("./slave " + std::string(s) + " > " + name + ".out 2> " + name + ".err & echo $!"));
+      EXPECT_EQ(r.code, 0) << r.out;
+      slaves_.push_back(static_cast<pid_t>(std::stol(r.out)));
+    }
+    auto m = sh(in(master));
+    for (pid_t p : slaves_) {  // PMAN_close(PMAN_CLFREE) SIGINTs them; never leave one behind
+      for (int i = 0; i < 300 && ::kill(p, 0) == 0; ++i) ::usleep(10000);
+      ::kill(p, SIGKILL);
+    }
+    slaves_.clear();
+    std::map<std::string, std::vector<int>> ticks;
+    for (const char* name : {"slave1", "slave2", "every3"}) {
+      std::istringstream f(sh("cat '" + (work_ / (std::string(name) + ".out")).string() + "'").out);
+      std::string n;
+      int t = 0;
+      while (f >> n >> t) ticks[n].push_back(t);
+    }
+    return {m, ticks};
+  }
+  static inline reflex::test::InstalledPrefix* prefix_ = nullptr;
+  fs::path work_;
+  std::string env_;
+  std::vector<pid_t> slaves_;
+};
+
+std::vector<int> upto(int n, int period, int phase) {
+  std::vector<int> v;
+  for (int t = phase; t < n; t += period) v.push_back(t);
+  return v;
+}
+
+}  // namespace
+
+TEST_F(PmanInstalled, MasterAndSlavesInTheMannerOfCambadasTesters) {
+  for (const char* p : {"master", "slave"}) {
+    auto r = sh(in("sh -c 'c++ -Wall -Wextra -Werror " + std::string(p) + ".cpp -o " + p + " $(pkg-config --cflags --libs reflex-pman)'"));
+    ASSERT_EQ(r.code, 0) << r.out;
+  }
+  auto [m, ticks] = run("./master pman.conf 12 40");
+  ASSERT_EQ(m.code, 0) << m.out;
+  EXPECT_NE(m.out.find("master: ticks 12, precedence violations 0"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("proc slave1 nact 12 ndm 0"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("proc slave2 nact 12 ndm 0"), std::string::npos) << m.out;
+  EXPECT_NE(m.out.find("proc every3 nact 4 ndm 0"), std::string::npos) << m.out;
+  EXPECT_EQ(ticks["slave1"], upto(12, 1, 0));
+  EXPECT_EQ(ticks["slave2"], upto(12, 1, 0));
+  EXPECT_EQ(ticks["every3"], upto(12, 3, 1));
+}
+
+TEST_F(PmanInstalled, TheSameSlavesUnderReflexPmanMaster) {
+  auto r = sh(in("sh -c 'c++ slave.cpp -o slave $(pkg-config --cflags --libs reflex-pman)'"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  r = sh(in("reflex-pman check pman.conf"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("3 processes"), std::string::npos) << r.out;
+  // SHMEM_OCAM_PMAN_KEY + 2 * AGENT, as the slaves' PMAN_init computes it.
+  auto [m, ticks] = run("reflex-pman master pman.conf --key 0x9011 --agent 1 --period-ms 40 --ticks 9 --prec slave1:slave2");
+  ASSERT_EQ(m.code, 0) << m.out;
+  EXPECT_EQ(ticks["slave1"], upto(9, 1, 0));
+  EXPECT_EQ(ticks["slave2"], upto(9, 1, 0));
+  EXPECT_EQ(ticks["every3"], upto(9, 3, 1));
+  EXPECT_NE(m.out.find("\"precedence_waits\": 9"), std::string::npos) << m.out;
+}
