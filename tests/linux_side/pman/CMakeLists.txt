@@ -18,3 +18,8 @@ reflex_test(NAME pman_installed_test SOURCES pman_installed_test.cpp LABELS inte
 target_compile_definitions(pman_installed_test PRIVATE REFLEX_BUILD_DIR="${CMAKE_BINARY_DIR}"
                            REFLEX_INSTALLED_SRC="${CMAKE_CURRENT_SOURCE_DIR}/installed")
 target_include_directories(pman_installed_test PRIVATE ${PROJECT_SOURCE_DIR})
+
+# no-asan: the whole-heap hook replaces malloc, which ASan must own.
+reflex_test(NAME pman_noalloc_test SOURCES pman_noalloc_test.cpp LIBS reflex_pman_core LABELS integration no-asan TIMEOUT 60)
+target_compile_definitions(pman_noalloc_test PRIVATE REFLEX_PMAN_SLAVE="$<TARGET_FILE:pman_test_slave>")
+add_dependencies(pman_noalloc_test pman_test_slave)
