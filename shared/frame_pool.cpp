@@ -123,9 +123,7 @@ Result<FramePool> FramePool::open(std::string_view name) {
   if (!region) return Unexpected<Error>{region.error()};
   auto* h = std::launder(reinterpret_cast<FramePoolHeader*>(region->payload()));
   // The creator may still be laying the pool out (init-only path: a short poll is fine).
-  for (int i = 0; i < 200 && h->initialised.load(std::memory_order_acquire) == 0; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  if (h->initialised.load(std::memory_order_acquire) == 0)
+  if (shm::wait_initialised(h->initialised, name) != shm::InitWait::ready)
     return fail(Errc::stale, "frame pool " + region->name() + " was never completely initialised (remove /dev/shm" +
                                  region->name() + ")");
   FramePoolConfig cfg{h->slots, h->max_readers, h->width, h->height, h->stride, h->fourcc, h->frame_bytes};
@@ -229,6 +227,7 @@ Expected<std::uint64_t, PoolError> FramePool::publish(std::uint32_t i, const Fra
   const std::uint64_t seq = hdr_->published.load(std::memory_order_relaxed) + 1;  // we are its only writer
   s.info = info;
   s.info.sequence = seq;
+  s.info.arrival_time = Clock::now();  // "frame N ready": the pool owns the arrival stamp
   if (s.info.bytes_used > cfg_.frame_bytes) s.info.bytes_used = static_cast<std::uint32_t>(cfg_.frame_bytes);
   s.sequence.store(seq, std::memory_order_relaxed);
   // Release pairs with the reader's acquire CAS in attach_newest(): data, info and sequence are
