@@ -36,6 +36,9 @@ enum ActivationFlags : std::uint16_t {
   kActDeadlineMiss = 1u << 5,  // ended after its deadline (set by ActivationLog::record)
   kActIdle = 1u << 6,          // nothing was due (a watchdog wake-up while the camera is not streaming):
                                // counted as idle only — no activation, no miss, not traced
+  kActHeld = 1u << 7,          // released late: it was due while a predecessor had not finished
+  kActTimingChanged = 1u << 8, // its period / phase / deadline changed at this release (on line)
+  kActNoProcess = 1u << 9,     // an external process: none was attached to activate
 };
 
 /// What the vision work of an activation produced (the pipeline's payload of the record).

@@ -14,13 +14,18 @@
 
 namespace reflex {
 
+/// Release::flags.
+inline constexpr std::uint16_t kReleaseHeld = 1u << 0;           // waited for its predecessors after it was due
+inline constexpr std::uint16_t kReleaseTimingChanged = 1u << 1;  // its period / phase / deadline changed at this release
+
 /// One release of a soft process, pushed by the dispatcher.
 struct Release {
   TimePoint at{};                    // when the dispatcher released it
   std::uint64_t seq = 0;             // this process's release number (1, 2, ...) = pushed_seq after the push
   std::uint32_t skipped_before = 0;  // releases dropped (busy, ring full) just before this one
-  std::uint32_t reserved0 = 0;
-  std::uint64_t reserved1 = 0;
+  std::uint16_t flags = 0;           // kRelease*
+  std::uint16_t period = 0;          // the process's period in frames at this release (0: not given)
+  TimePoint deadline{};              // its deadline (TimePoint{}: not given)
 };
 static_assert(sizeof(Release) == 32);
 static_assert(std::is_trivially_copyable_v<Release>);
@@ -30,7 +35,9 @@ struct alignas(64) DispatchSlot {
   std::atomic<std::uint64_t> pushed_seq;   // releases pushed so far
   std::atomic<std::uint64_t> released;     // times the dispatcher found it due
   std::atomic<std::uint64_t> dropped;      // due but dropped: busy (skip policy) or ring full
-  std::uint8_t reserved0[64 - 24];
+  std::atomic<std::uint64_t> held;         // due while a predecessor had not finished: released later
+  std::atomic<std::uint64_t> timing_changes;  // on-line period / phase / deadline changes applied
+  std::uint8_t reserved0[64 - 40];
   // The process.
   alignas(64) std::atomic<std::uint64_t> done_seq;  // seq of the last release it completed
   std::uint8_t reserved1[64 - 8];
@@ -39,5 +46,29 @@ struct alignas(64) DispatchSlot {
   std::uint8_t reserved2[64 - sizeof(ShmEvent)];
 };
 static_assert(sizeof(DispatchSlot) == 192);
+
+/// An on-line change of a process's timing, posted by the supervisor (a command, PMAN_msgupd on the
+/// published PMAN table) and taken by the dispatcher at its next frame: a one-slot seqlock over
+/// atomic words (the newest request wins). Periods and phases in frames, the deadline in us.
+struct TimingMailbox {
+  std::atomic<std::uint32_t> seq;          // odd while written; +2 per request
+  std::atomic<std::uint32_t> fields;       // dispatch::TimingField bits
+  std::atomic<std::uint32_t> next;         // 1: at the process's next activation, 0: now
+  std::atomic<std::uint32_t> period, phase, deadline_us;
+
+  /// [non-rt] One writer. Pairs with take(): the words are visible before the even seq.
+  void post(std::uint32_t f, bool at_next, std::uint32_t per, std::uint32_t ph, std::uint32_t ddl) noexcept {
+    const auto s = seq.load(std::memory_order_relaxed);
+    seq.store(s + 1, std::memory_order_relaxed);
+    std::atomic_thread_fence(std::memory_order_release);
+    fields.store(f, std::memory_order_relaxed);
+    next.store(at_next ? 1u : 0u, std::memory_order_relaxed);
+    period.store(per, std::memory_order_relaxed);
+    phase.store(ph, std::memory_order_relaxed);
+    deadline_us.store(ddl, std::memory_order_relaxed);
+    seq.store(s + 2, std::memory_order_release);
+  }
+};
+static_assert(sizeof(TimingMailbox) == 24 && std::atomic<std::uint32_t>::is_always_lock_free);
 
 }  // namespace reflex

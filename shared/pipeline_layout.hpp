@@ -1,11 +1,12 @@
-// Shared-memory layout of a running vision pipeline ("reflex.pipeline" v2, region
+// Shared-memory layout of a running vision pipeline ("reflex.pipeline" v3, region
 // "<instance>.pipeline"): a header with the run's control words, one block per camera and one per
 // runtime process, then per process its release ring (soft processes: dispatcher -> process)
 // and its ActivationLog (the process's stats and trace ring, shared/activation.hpp). Offsets from
 // the payload start, never pointers; static_asserted; every offset is checked when opened.
 //
 // Who writes what:
-//   supervisor   creates the region and every static field; stop; restarts; pid, ready.
+//   supervisor   creates the region and every static field; stop; restarts; pid, ready; the
+//                processes' TimingMailbox (on-line timing changes the dispatcher takes).
 //   capture      its camera's CameraBlock counters.
 //   dispatcher   (in the RT executive, one per camera) the DispatchSlot producer line of that
 //                camera's soft processes and their release rings; signals their wake events.
@@ -27,7 +28,7 @@
 namespace reflex::pipeline {
 
 inline constexpr char kPipelineKind[] = "reflex.pipeline";
-inline constexpr std::uint32_t kPipelineLayoutVersion = 2;
+inline constexpr std::uint32_t kPipelineLayoutVersion = 3;  // 3: TimingMailbox, Release flags/period/deadline
 inline constexpr std::size_t kReleaseRingCapacity = 8;
 inline constexpr std::size_t kMaxRuntimeProcesses = 16;
 inline constexpr std::size_t kMaxRuntimeCameras = 4;
@@ -73,7 +74,8 @@ struct alignas(64) ProcessBlock {
   std::atomic<std::uint32_t> restarts;
   std::atomic<std::uint32_t> ready;                    // the process finished its init
   std::atomic<std::uint32_t> busy;                     // the process is inside an activation (for people)
-  std::uint8_t reserved2[64 - 16];
+  TimingMailbox timing;                                // on-line timing changes for the dispatcher
+  std::uint8_t reserved2[64 - 16 - sizeof(TimingMailbox)];
   // Dispatcher and process (soft processes).
   DispatchSlot dispatch;
 };

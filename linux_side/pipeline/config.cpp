@@ -66,7 +66,8 @@ void parse_camera(CameraConfig& c, const Node& n) {
 
 void parse_process(ProcessConfig& p, const Node& entry) {
   entry.expect_map();
-  entry.allow_keys({"name", "camera", "tracker", "period_ms", "offset_ms", "priority", "class", "cost_scale", "extra_work_ms"});
+  entry.allow_keys({"name", "camera", "tracker", "period_ms", "offset_ms", "priority", "class", "cost_scale", "extra_work_ms",
+                    "after", "program"});
   p.where = where(entry);
   p.name = entry.need("name").str();
   p.where_name = where(entry["name"]);
@@ -89,6 +90,12 @@ void parse_process(ProcessConfig& p, const Node& entry) {
   if (auto v = n["class"]) p.klass = v.choice<TaskClass>({{"hard", TaskClass::hard}, {"soft", TaskClass::soft}});
   if (auto v = n["cost_scale"]) p.cost_scale = v.number(0, 1e6);
   if (auto v = n["extra_work_ms"]) p.extra_work = v.ms();
+  if (auto v = n["after"]) {
+    p.where_after = where(v);
+    for (const auto& e : v.elements()) p.after.push_back(e.str());
+  }
+  if (auto v = n["program"])
+    for (const auto& e : v.elements()) p.program.push_back(e.str());
 }
 
 void parse_policy(PolicyConfig& p, const Node& n) {
@@ -188,7 +195,7 @@ void parse_sections(RobotConfig& cfg, const Node& root) {
 void parse_root(RobotConfig& cfg, const Node& root) {
   root.expect_map("the robot config's sections");
   root.allow_keys({"base", "instance", "agent", "architecture", "cameras", "processes", "colours", "rtdb", "sim",
-                   "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio", "team"});
+                   "policy", "emulate", "display", "experiment", "status_interval_ms", "trace", "gpio", "team", "pman"});
   if (auto v = root["instance"]) cfg.instance = v.str();
   if (auto v = root["agent"]) cfg.agent = v.str();
   if (auto v = root["architecture"])
@@ -224,6 +231,12 @@ void parse_root(RobotConfig& cfg, const Node& root) {
     cfg.gpio = std::move(*g);
   }
   if (const auto n = root["team"]) parse_team(cfg.team, n);  // also read by reflex-bridge through load_config
+  if (const auto n = root["pman"]) {
+    n.expect_map();
+    n.allow_keys({"key"});
+    cfg.pman.enabled = true;
+    if (auto v = n["key"]) cfg.pman.key = static_cast<long>(v.integer(1, 0x7fffffff));
+  }
   if (auto v = root["status_interval_ms"]) cfg.status_interval = v.ms();
   parse_sections(cfg, root);
 }
@@ -324,7 +337,14 @@ Result<void> validate_process(const RobotConfig& cfg, const ProcessConfig& p) {
     for (const auto& c : cfg.cameras) list += (list.empty() ? "" : ", ") + c.name;
     return err(p.where_camera, k + ".camera", "unknown camera '" + p.camera + "' (cameras: " + list + ")");
   }
-  if (!vision::find_tracker(p.tracker)) {
+  if (p.tracker == kExternalTracker) {
+    if (p.klass == TaskClass::hard) return err(p.where_tracker, k + ".tracker", "an external process cannot be a hard task");
+    if (!cfg.pman.enabled) return err(p.where_tracker, k + ".tracker", "an external process attaches to the PMAN table: add `pman: {key: ...}`");
+    if (cfg.architecture != Architecture::modular)
+      return err(p.where_tracker, k + ".tracker", "external processes need the modular architecture");
+  } else if (!p.program.empty()) {
+    return err(p.where_tracker, k + ".program", "only an external process (tracker: external) has a program");
+  } else if (!vision::find_tracker(p.tracker)) {
     std::string list;
     for (const auto& t : known_trackers()) list += (list.empty() ? "" : ", ") + t;
     return err(p.where_tracker, k + ".tracker", "unknown tracker '" + p.tracker + "' (known: " + list + ")");
@@ -348,6 +368,14 @@ Result<void> validate_process(const RobotConfig& cfg, const ProcessConfig& p) {
     return err(p.where_tracker, k + ".tracker", "'" + p.tracker + "' has unbounded run time and cannot be a hard task (hard: obstacles_*)");
   if (p.klass == TaskClass::hard && p.period != cp)
     return err(p.where_period, k + ".period_ms", "a hard task runs on every frame: period must be " + fmt_ms(cms));
+  for (const auto& a : p.after) {
+    const int q = cfg.process_index(a);
+    if (q < 0) return err(p.where_after, k + ".after", "unknown process '" + a + "'");
+    const auto& pred = cfg.processes[static_cast<std::size_t>(q)];
+    if (&pred == &p) return err(p.where_after, k + ".after", "a process cannot wait for itself");
+    if (pred.camera != p.camera || pred.klass != TaskClass::soft || p.klass != TaskClass::soft)
+      return err(p.where_after, k + ".after", "'" + a + "': precedences are between soft processes of one camera (one dispatcher)");
+  }
   return {};
 }
 

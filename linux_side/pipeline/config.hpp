@@ -73,8 +73,18 @@ struct ProcessConfig {
   double cost_scale = 1.0;
   // Test hook: extra busy time per activation, to provoke overload (0 = none).
   Duration extra_work{};
-  Where where, where_name, where_camera, where_tracker, where_period, where_offset, where_priority;
+  // Precedences (CAMBADA PMAN's PMAN_prec_add): each time it is due, released only after these
+  // processes of the same camera completed a release since its last one.
+  std::vector<std::string> after;
+  // tracker "external": a CAMBADA PMAN process that reflex did not write, activated by this row's
+  // dispatcher under its PMAN name (this row's name). `program`: the command to start it (empty:
+  // it is started by someone else and attaches by itself). Needs the `pman:` table.
+  std::vector<std::string> program;
+  Where where, where_name, where_camera, where_tracker, where_period, where_offset, where_priority, where_after;
 };
+
+/// The tracker kind of a process reflex hosts but did not write (a CAMBADA PMAN program).
+inline constexpr char kExternalTracker[] = "external";
 
 /// Workload emulation: make each task spend the time its work cost on the paper's 833 MHz PIII.
 struct EmulationConfig {
@@ -143,6 +153,13 @@ struct RobotConfig {
     std::string name, profile, interface;  // empty: the bridge's defaults / environment
     int domain = -1, period_ms = 0, lease_ms = 0;  // -1 / 0: the bridge's defaults
   } team;
+  // `pman: {key}`: the process table published as a CAMBADA PMAN table (key as PMAN_init2's; PMAN's
+  // `reflex-pman show`, PMAN_query, and PMAN_msgupd for on-line period / phase / deadline changes),
+  // and the table external processes attach to.
+  struct Pman {
+    bool enabled = false;
+    long key = 0x9011;  // SHMEM_OCAM_PMAN_KEY
+  } pman;
 
   const CameraConfig* camera(std::string_view name) const noexcept;
   int camera_index(std::string_view name) const noexcept;

@@ -46,6 +46,7 @@ class RoleContext {
   const std::string who;
   PipelineShm& shm() noexcept { return *shm_; }
   FramePool& pool() noexcept { return *pool_; }
+  bool has_pool() const noexcept { return pool_.has_value(); }
   ReaderId reader() const noexcept { return reader_; }
   rtdb::Rtdb& db() noexcept { return *db_; }
   const VisionAssets& assets() const noexcept { return *assets_; }

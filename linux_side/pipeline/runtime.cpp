@@ -183,10 +183,26 @@ Result<std::unique_ptr<CameraDispatch>> make_camera_dispatch(const RobotConfig& 
     t.phase = fp.phase;
     t.slot = &shm.process(i).dispatch;
     t.ring = d->rings.back().get();
+    t.timing = &shm.process(i).timing;  // on-line changes (PMAN_msgupd on the published table)
     if (!d->dispatcher.add(t))
       return fail(Errc::invalid_argument, "camera " + cfg.cameras[static_cast<std::size_t>(camera)].name + ": more than " +
                                               std::to_string(dispatch::Dispatcher::kMaxTargets) + " soft processes");
     d->processes.push_back(i);
+  }
+  // Precedences (`after:`), between targets of this dispatcher.
+  auto target_of = [&](const std::string& name) -> int {
+    for (std::size_t k = 0; k < d->processes.size(); ++k)
+      if (table[d->processes[k]].name == name) return static_cast<int>(k);
+    return -1;
+  };
+  for (std::size_t k = 0; k < d->processes.size(); ++k) {
+    const auto& pc = cfg.processes[static_cast<std::size_t>(table[d->processes[k]].members.front())];
+    for (const auto& a : pc.after) {
+      const int pred = target_of(a);
+      if (pred < 0 || !d->dispatcher.add_precedence(static_cast<std::size_t>(pred), k))
+        return fail(Errc::invalid_argument, cfg.file + ": processes." + pc.name + ".after: '" + a +
+                                                "' would close a cycle of precedences (nothing in it would ever run)");
+    }
   }
   return d;
 }

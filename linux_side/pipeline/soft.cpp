@@ -3,6 +3,7 @@
 // paper's "link to the most recent image frame"), attaches the newest frame, runs its tracker,
 // writes its RTDB item, detaches and records the activation in its log. Normal priority by
 // default; SCHED_FIFO at its table priority when policy.soft_scheduling is fifo (the paper).
+#include <algorithm>
 #include <cstdio>
 
 #include "linux_side/pipeline/role.hpp"
@@ -24,6 +25,7 @@ struct SoftProcess {
   std::uint64_t period_frames;
   std::uint64_t last_frame = 0, index = 0;
   bool have_last = false;
+  bool notify = false;  // a successor waits for it: wake its dispatcher when done
 
   /// [rt-safe] One activation: the newest release, the newest frame, the tracker, the record.
   void activate(const Release& rel, std::uint32_t folded) noexcept {
@@ -32,13 +34,17 @@ struct SoftProcess {
     ActivationRecord r;
     r.release = rel.at;
     r.start = Clock::now();
-    r.deadline = rel.at + pc.period;
+    // The dispatcher's deadline and period when it gives them (on-line changes), else the table's.
+    r.deadline = rel.deadline != TimePoint{} ? rel.deadline : rel.at + pc.period;
+    const std::uint64_t per = rel.period ? rel.period : period_frames;
     r.index = index++;
     r.kind = static_cast<std::uint8_t>(ActivationKind::dispatched);
     r.process = static_cast<std::uint16_t>(block);
     r.skipped_activations = rel.skipped_before + folded;
     if (folded) r.flags |= kActCoalesced;
     if (rel.skipped_before) r.flags |= kActOverrun;
+    if (rel.flags & kReleaseHeld) r.flags |= kActHeld;
+    if (rel.flags & kReleaseTimingChanged) r.flags |= kActTimingChanged;
     const auto cpu0 = tasks::CostModel::thread_cpu();
     auto f = ctx.pool().attach_newest(ctx.reader());
     if (f) {
@@ -50,8 +56,8 @@ struct SoftProcess {
       r.frame_seq = n;
       r.payload.pixels = res.pixels;
       r.payload.found = res.found;
-      if (have_last && n > last_frame + period_frames)
-        r.frames_skipped = static_cast<std::uint32_t>(n - last_frame - period_frames);
+      if (have_last && n > last_frame + per)
+        r.frames_skipped = static_cast<std::uint32_t>(n - last_frame - per);
       last_frame = n;
       have_last = true;
     } else {
@@ -59,6 +65,7 @@ struct SoftProcess {
     }
     r.end = Clock::now();
     inbox.done(rel.seq);
+    if (notify) ctx.pool().frame_event().signal();  // the dispatcher releases held successors
     b.busy.store(0, std::memory_order_relaxed);
     log.record(r);
   }
@@ -77,7 +84,16 @@ Result<void> soft_scheduling(const RobotConfig& cfg, const ProcessConfig& pc, co
   return {};
 }
 
+/// Does some process wait for `pc` (`after:`)?
+bool has_successors(const RobotConfig& cfg, const ProcessConfig& pc) {
+  for (const auto& q : cfg.processes)
+    if (std::find(q.after.begin(), q.after.end(), pc.name) != q.after.end()) return true;
+  return false;
+}
+
 }  // namespace
+
+int run_external(const RoleArgs& a, std::size_t bi, const ProcessConfig& pc, bool notify);  // external.cpp
 
 int run_soft(const RoleArgs& a) {
   const auto& cfg = a.cfg;
@@ -91,6 +107,7 @@ int run_soft(const RoleArgs& a) {
     return 2;
   }
   const auto& pc = cfg.processes[static_cast<std::size_t>(ci)];
+  if (pc.tracker == kExternalTracker) return run_external(a, bi, pc, has_successors(cfg, pc));
   auto ctx = RoleContext::open(a, a.process, RoleNeeds{cfg.camera_index(pc.camera), false, true, true});
   if (!ctx) return role_failed(a.process, ctx.error());
   auto& c = **ctx;
@@ -102,6 +119,7 @@ int run_soft(const RoleArgs& a) {
   SoftProcess sp{c, bi, pc, **runner, dispatch::DispatchInbox(b.dispatch, c.shm().release_ring(bi)),
                  c.shm().take_over_log(bi), frames_of(cfg, pc).period};
   sp.index = sp.log.own_stats().activations;
+  sp.notify = has_successors(cfg, pc);
   sp.inbox.reset();  // a restarted process drops what its predecessor left and is idle
   b.busy.store(0, std::memory_order_relaxed);
   b.ready.store(1, std::memory_order_release);

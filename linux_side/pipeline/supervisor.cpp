@@ -15,6 +15,7 @@
 #include "linux_side/pipeline/children.hpp"
 #include "linux_side/pipeline/collector.hpp"
 #include "linux_side/pipeline/health.hpp"
+#include "linux_side/pipeline/pman_publish.hpp"
 #include "linux_side/pipeline/summary.hpp"
 #include "shared/frame_pool.hpp"
 
@@ -31,8 +32,10 @@ struct Regions {
   std::vector<std::unique_ptr<FramePool>> pools;
   std::optional<rtdb::Rtdb> db;
   bool db_created = false;
+  std::unique_ptr<PmanPublisher> pman;  // robot.yaml `pman:`: the table published under CAMBADA's API
 
   ~Regions() {
+    pman.reset();
     pools.clear();
     for (const auto& p : names.pools) (void)shm::Region::unlink(p);
     if (shm) (void)shm::Region::unlink(names.pipeline);
@@ -73,6 +76,11 @@ Result<void> create_regions(const RobotConfig& cfg, const std::vector<RuntimePro
   if (!db) return fail(db.error().code, "RTDB: " + db.error().message);
   r.db_created = db->created();
   r.db.emplace(std::move(*db));
+  if (cfg.pman.enabled && cfg.architecture == Architecture::modular) {
+    auto p = PmanPublisher::create(cfg, table, *r.shm);
+    if (!p) return Unexpected<Error>{p.error()};
+    r.pman = std::move(*p);
+  }
   return {};
 }
 
@@ -147,6 +155,7 @@ void Run::print_status(bool final_line) {
 /// The 100 ms tick: collect, sample, health, status, ball samples, clock steering.
 void Run::tick(SteadyTime now) {
   collector_.drain();
+  if (reg_.pman) reg_.pman->tick();  // PMAN_msgupd on the published table -> the dispatchers
   health_.sample(kids_);
   health_.write_rtdb(kids_);
   if (now - last_sample_ >= std::chrono::milliseconds(500)) {

@@ -3,7 +3,7 @@
 # pman.conf reader; the reflex-pman tool. Targets: reflex_pman_core (static, for reflex's own code
 # and tests), reflex_pman (libreflex_pman.so: the C API only, what CAMBADA programs link; added by
 # cmake/ReflexPackage.cmake), reflex-pman.
-add_library(reflex_pman_core STATIC pman.cpp pman_print.cpp pman_conf.cpp)
+add_library(reflex_pman_core STATIC pman.cpp pman_print.cpp pman_conf.cpp host.cpp)
 target_include_directories(reflex_pman_core PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}>
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)  # CAMBADA code says #include "pman.h"

@@ -5,6 +5,8 @@
 // vision dispatcher uses. This file is C++ only because those are. Every table operation holds the
 // table's robust process-shared mutex, as CAMBADA's held its semaphore.
 #include <errno.h>
+#include <linux/futex.h>
+#include <sys/syscall.h>
 #include <sched.h>
 #include <signal.h>
 #include <sys/time.h>
@@ -20,10 +22,13 @@
 #include <string>
 
 #include "linux_side/pman/include/pman.h"
+#include "linux_side/pman/host.hpp"
+#include "linux_side/pman/pman_internal.hpp"
 #include "linux_side/pman/pman_layout.hpp"
 #include "rt/dispatch/precedence.hpp"
 #include "rt/dispatch/release_rule.hpp"
 #include "rt/dispatch/timing_change.hpp"
+#include "shared/layout.hpp"
 #include "shared/shm_region.hpp"
 
 // CAMBADA's globals: the current table and its ids (pman.h). pman_shmem_id / pman_sem_id are
@@ -35,7 +40,7 @@ int pamn_sem_id_LUT[MAX_MASTER_INSTANCE];
 int pamn_shmem_id_LUT[MAX_MASTER_INSTANCE];
 PROC_TABLE_TYPE* pman_p_table_LUT[MAX_MASTER_INSTANCE];
 
-namespace {
+namespace reflex::pman::detail {
 
 namespace P = reflex::pman;
 namespace D = reflex::dispatch;
@@ -58,12 +63,7 @@ Local* local_of(PROC_TABLE_TYPE* t) noexcept {
   return nullptr;
 }
 
-std::string region_name(key_t key) {
-  const char* p = std::getenv("REFLEX_PMAN_PREFIX");
-  char hex[32];
-  std::snprintf(hex, sizeof hex, "0x%x", static_cast<unsigned>(key));
-  return std::string(p && *p ? p : "reflex.pman.") + hex;
-}
+std::string region_name(key_t key) { return table_region_name(key); }
 
 std::int64_t mono_ns() noexcept {
   timespec ts{};
@@ -71,21 +71,12 @@ std::int64_t mono_ns() noexcept {
   return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
 }
 
-// Holds the table's lock; a holder that died leaves it consistent-able (robust mutex).
-class Guard {
- public:
-  explicit Guard(PROC_TABLE_TYPE* t) noexcept : m_(&P::layout_of(t)->ext.lock) {
-    if (::pthread_mutex_lock(m_) == EOWNERDEAD) ::pthread_mutex_consistent(m_);
-  }
-  ~Guard() { ::pthread_mutex_unlock(m_); }
-  Guard(const Guard&) = delete;
-  Guard& operator=(const Guard&) = delete;
+Guard::Guard(PROC_TABLE_TYPE* t) noexcept : m_(&P::layout_of(t)->ext.lock) {
+  if (::pthread_mutex_lock(m_) == EOWNERDEAD) ::pthread_mutex_consistent(m_);
+}
+Guard::~Guard() { ::pthread_mutex_unlock(m_); }
 
- private:
-  pthread_mutex_t* m_;
-};
-
-P::TableExt& ext(PROC_TABLE_TYPE* t) noexcept { return P::layout_of(t)->ext; }
+TableExt& ext(PROC_TABLE_TYPE* t) noexcept { return P::layout_of(t)->ext; }
 
 bool valid_index(int i) noexcept { return i >= 0 && i < PROC_TABLE_SIZE; }
 
@@ -98,11 +89,6 @@ int find(PROC_TABLE_TYPE* t, const char* name) noexcept {
 
 bool used(const PROC_TYPE& p) noexcept { return p.PROC_name[0] != 0; }
 
-void copy_name(char (&dst)[PNAME_LEN + 1], const char* src) noexcept {
-  const std::size_t n = ::strnlen(src, PNAME_LEN);
-  std::memmove(dst, src, n);
-  dst[n] = 0;
-}
 
 // A trace event, CAMBADA's ring: the oldest is dropped (and counted) when it is full.
 void trace(PROC_TABLE_TYPE* t, int pindex, char type, const timeval& when) noexcept {
@@ -136,6 +122,13 @@ void check_deadline(PROC_TABLE_TYPE* t, int i, std::int64_t now_ns) noexcept {
     e.miss_counted = 1;
     trace(t, i, 'D', wall_now());
   }
+}
+
+// One more epilogue of i; wakes whoever waits on the count (reflex-vision's host of i).
+void notify_epilogue(PROC_TABLE_TYPE* t, int i) noexcept {
+  auto* w = &ext(t).proc[i].epilogues;
+  std::atomic_ref<std::uint32_t>(*w).fetch_add(1, std::memory_order_release);
+  ::syscall(SYS_futex, w, FUTEX_WAKE, INT32_MAX, nullptr, nullptr, 0);
 }
 
 D::Timing timing_of(const PROC_TYPE& p) noexcept {
@@ -201,6 +194,27 @@ void init_table(PROC_TABLE_TYPE* t, key_t shm_key, key_t sem_key, void* qosfun, 
   e.magic = P::kMagic;
 }
 
+// One due process (ACTIV or PEND): release it if its predecessors finished (SIGCONT, stamps, trace),
+// else mark it waiting. False when its process no longer exists.
+bool release_one(PROC_TABLE_TYPE* t, int i) noexcept {
+  auto& p = t->proc[i];
+  auto& e = ext(t);
+  if (!D::precedences_met(p.PROC_pred_mask, p.PROC_pred_met)) {
+    if (p.PROC_status == PROC_S_ACTIV) ++e.proc[i].precedence_waits;
+    p.PROC_status = PROC_S_PEND;
+    return true;
+  }
+  p.PROC_pred_met = static_cast<unsigned long>(D::after_release(p.PROC_pred_met));
+  const bool alive = !(::kill(p.PROC_id, PMAN_ACTIVATE_SIG) != 0 && errno == ESRCH);
+  p.PROC_last_start = wall_now();
+  e.proc[i].release_ns = mono_ns();
+  e.proc[i].miss_counted = 0;
+  trace(t, i, 'R', p.PROC_last_start);
+  p.PROC_status = PROC_S_READY;
+  ++p.PROC_nact;
+  return alive;
+}
+
 int take_slot(reflex::shm::Region r, PROC_TABLE_TYPE* t, QosFn qos, bool master) {
   for (int i = 0; i < MAX_MASTER_INSTANCE; ++i)
     if (!g_local[static_cast<std::size_t>(i)].table) {
@@ -249,6 +263,12 @@ int init_new(key_t shm_key, key_t sem_key, void* qosfun, int qos_size) {
   }
   return 0;
 }
+
+}  // namespace reflex::pman::detail
+
+namespace {
+
+using namespace reflex::pman::detail;
 
 int init_attach(key_t shm_key) {
   const std::string name = region_name(shm_key);
@@ -318,7 +338,7 @@ int PMAN_procadd(char* p_name, int p_id, int p_period, int p_phase, int p_deadli
   if (slot < 0) return -2;
   auto& p = p_table->proc[slot];
   forget_precedences(p_table, slot);
-  copy_name(p.PROC_name, p_name);
+  reflex::copy_name(p.PROC_name, std::string_view(p_name));
   p.PROC_id = static_cast<pid_t>(p_id);
   p.PROC_period = p_period;
   p.PROC_phase = p_phase;
@@ -386,7 +406,7 @@ int PMAN_prec_add(char* p_name_pred, char* p_name_succ) {
   for (int k = PMAN_MAX_SUCC - 1; k >= 0; --k)
     if (p.PROC_succ_index[k] == PMAN_NOINDEX) free_succ = k;
   if (free_pred < 0 || free_succ < 0) return -4;
-  copy_name(s.PROC_pred_name[free_pred], p.PROC_name);
+  reflex::copy_name(s.PROC_pred_name[free_pred], std::string_view(p.PROC_name, ::strnlen(p.PROC_name, PNAME_LEN)));
   p.PROC_succ_index[free_succ] = succ;
   s.PROC_pred_met = 0;
   s.PROC_pred_mask |= static_cast<unsigned long>(D::precedence_bit(pred));
@@ -454,6 +474,7 @@ int PMAN_epilogue(char* p_name) {
     ext(p_table).proc[i].finish_ns = now;
     trace(p_table, i, 'E', p.PROC_last_finish);
     check_deadline(p_table, i, now);
+    notify_epilogue(p_table, i);
     for (int s : p.PROC_succ_index)
       if (valid_index(s)) {
         auto& q = p_table->proc[s];
@@ -521,24 +542,11 @@ int PMAN_release(void) {
   int n_gone = 0;
   {
     Guard g(p_table);
-    auto& e = ext(p_table);
     for (int i = 0; i < PROC_TABLE_SIZE; ++i) {
       auto& p = p_table->proc[i];
       if (p.PROC_id == PMAN_NOPID || !used(p)) continue;
       if (p.PROC_status != PROC_S_ACTIV && p.PROC_status != PROC_S_PEND) continue;
-      if (!D::precedences_met(p.PROC_pred_mask, p.PROC_pred_met)) {
-        if (p.PROC_status == PROC_S_ACTIV) ++e.proc[i].precedence_waits;
-        p.PROC_status = PROC_S_PEND;
-        continue;
-      }
-      p.PROC_pred_met = static_cast<unsigned long>(D::after_release(p.PROC_pred_met));
-      if (::kill(p.PROC_id, PMAN_ACTIVATE_SIG) != 0 && errno == ESRCH) gone[static_cast<std::size_t>(n_gone++)] = i;
-      p.PROC_last_start = wall_now();
-      e.proc[i].release_ns = mono_ns();
-      e.proc[i].miss_counted = 0;
-      trace(p_table, i, 'R', p.PROC_last_start);
-      p.PROC_status = PROC_S_READY;
-      ++p.PROC_nact;
+      if (!release_one(p_table, i)) gone[static_cast<std::size_t>(n_gone++)] = i;
     }
     for (int k = 0; k < n_gone; ++k) {  // the process no longer exists: detach it
       auto& p = p_table->proc[gone[static_cast<std::size_t>(k)]];

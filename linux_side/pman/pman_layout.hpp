@@ -35,7 +35,8 @@ struct ProcExt {
   std::uint32_t qos_updates;          // QoS function calls
   std::uint32_t overruns;             // due again while its instance was still running
   std::uint32_t precedence_waits;     // activations that had to wait for predecessors
-  std::uint32_t reserved1[2];
+  std::uint32_t epilogues;            // PMAN_epilogue calls (a futex word: reflex-vision's host waits on it)
+  std::uint32_t reserved1;
 };
 static_assert(std::is_trivially_copyable_v<ProcExt>);
 
@@ -61,6 +62,7 @@ static_assert(offsetof(Layout, table) == 0, "p_table is the region's payload");
 static_assert(std::is_standard_layout_v<Layout>);
 
 inline Layout* layout_of(PROC_TABLE_TYPE* t) noexcept { return reinterpret_cast<Layout*>(t); }
+inline const Layout* layout_of(const PROC_TABLE_TYPE* t) noexcept { return reinterpret_cast<const Layout*>(t); }
 inline int qos_offset(int pindex) noexcept {
   return static_cast<int>(offsetof(Layout, qos) + static_cast<std::size_t>(pindex) * kQosSlot);
 }

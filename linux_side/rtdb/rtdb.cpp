@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "linux_side/rtdb/usage_lock.hpp"
+#include "shared/layout.hpp"
 #include "shared/rtdb_layout.hpp"
 #include "shared/shm_region.hpp"
 
@@ -100,11 +101,6 @@ Result<Plan> make_plan(const Config& cfg, int self) {
                                             " need " + std::to_string(p.total) + " bytes of shared memory, more than the " +
                                             std::to_string(L::kMaxRegionBytes) + " this build allows");
   return p;
-}
-
-void copy_name(char (&dst)[L::kNameLen], const std::string& s) {
-  std::memset(dst, 0, sizeof dst);
-  std::memcpy(dst, s.data(), std::min(s.size(), sizeof dst - 1));
 }
 
 TimePoint clock_now() noexcept { return Clock::now(); }
@@ -336,18 +332,6 @@ pid_t reclaim_if_stale(const std::string& name) {
   return info.creator_pid == 0 ? -1 : info.creator_pid;
 }
 
-enum class Ready : std::uint8_t { yes, creator_died };
-
-// The creator may still be initialising the tables: wait (init-only), unless it died.
-Ready wait_ready(const L::DbHeader* h, const std::string& name) {
-  for (int i = 0; i < 400; ++i) {
-    if (h->ready.load(std::memory_order_acquire) != 0) return Ready::yes;
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-    if (i % 10 == 9 && shm::Region::inspect(name).stale) break;
-  }
-  return h->ready.load(std::memory_order_acquire) != 0 ? Ready::yes : Ready::creator_died;
-}
-
 struct Opened {
   std::optional<shm::Region> region;
   std::optional<UsageLock> lock;
@@ -413,7 +397,9 @@ Result<Rtdb> Rtdb::open_impl(Config cfg, const OpenOptions& opts) {
     auto* h = static_cast<L::DbHeader*>(a->region->payload());
     if (a->created) {
       init_tables(h, cfg, *plan, *self, hash);
-    } else if (wait_ready(h, name) == Ready::creator_died) {
+    } else if (const auto w = shm::wait_initialised(h->ready, name); w != shm::InitWait::ready) {
+      if (w == shm::InitWait::timed_out)
+        return fail(Errc::timed_out, "RTDB region " + name + ": its creator (alive) did not finish initialising it" + hint(name));
       if (!opts.reclaim_stale) return fail(Errc::stale, "RTDB region " + name + " was never initialised (its creator died)" + hint(name));
       continue;  // let go of it: the next attempt reclaims it when nobody else holds it
     } else if (auto v = validate_tables(h, name, cfg, *plan, *self, hash); !v) {

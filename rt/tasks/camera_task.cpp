@@ -64,6 +64,8 @@ void camera_body(exec::TaskContext& ctx, const exec::Activation& act) {
   const auto cpu0 = CostModel::thread_cpu();
   auto f = w.pool->attach_newest(w.reader, w.last_pool_seq + 1);
   if (!f) {
+    // A completion woke us (a predecessor finished): release the successors it was holding.
+    if (w.dispatch) (void)w.dispatch->dispatcher.poll(Clock::now());
     // Woken with nothing new (a stop signal, or the frame was already seen): idle, not an activation.
     r.flags = static_cast<std::uint16_t>(r.flags | (camera_idle(w) || f.error() == PoolError::no_new_frame ? kActIdle : kActNoFrame));
     return;

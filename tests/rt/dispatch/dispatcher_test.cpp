@@ -14,36 +14,12 @@
 #include <vector>
 
 #include "linux_side/pipeline/runtime.hpp"
+#include "tests/rt/dispatch/dispatch_bench.hpp"
 
 using namespace reflex;
 using namespace reflex::dispatch;
 
 namespace {
-
-/// A dispatcher's targets with their shm parts on the heap (64-byte aligned like in a region).
-struct Bench {
-  std::vector<DispatchSlot*> slots;
-  std::vector<void*> ring_mem;
-  std::vector<std::unique_ptr<SpscRing<Release>>> rings;
-  Dispatcher d;
-  explicit Bench(OverloadPolicy p = OverloadPolicy::skip) : d(p) {}
-  ~Bench() {
-    for (auto* s : slots) std::free(s);
-    for (auto* m : ring_mem) std::free(m);
-  }
-  std::size_t add(std::uint32_t period, std::uint32_t phase, std::size_t capacity = 8) {
-    auto* s = new (std::aligned_alloc(64, sizeof(DispatchSlot))) DispatchSlot{};
-    slots.push_back(s);
-    const auto bytes = (SpscRing<Release>::bytes_for(capacity) + 63) / 64 * 64;
-    ring_mem.push_back(std::aligned_alloc(64, bytes));
-    rings.push_back(std::make_unique<SpscRing<Release>>(*SpscRing<Release>::create(ring_mem.back(), bytes, capacity)));
-    EXPECT_TRUE(d.add(Target{period, phase, s, rings.back().get()}));
-    return slots.size() - 1;
-  }
-  DispatchInbox inbox(std::size_t i) {
-    return DispatchInbox(*slots[i], *SpscRing<Release>::attach(ring_mem[i], (SpscRing<Release>::bytes_for(rings[i]->capacity()) + 63) / 64 * 64));
-  }
-};
 
 pipeline::RobotConfig default_config() {
   auto cfg = pipeline::load_config(std::string(REFLEX_SOURCE_DIR) + "/config/robot.yaml");
