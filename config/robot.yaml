@@ -32,6 +32,10 @@ sim:
 
 # period_ms: a multiple of the camera period; offset_ms: < period, in whole frames;
 # priority: SCHED_FIFO 1..98 (hard tasks above every soft one); class: hard | soft.
+# Optional (linux_side/pman/README.md): after: [names] (released only after these soft processes
+# of the camera completed); tracker: external + program: [cmd, ...] (a CAMBADA PMAN program,
+# activated under its name; needs `pman: {key: 0x9011}`, which also publishes this table as a PMAN
+# table whose PMAN_msgupd changes periods / phases / deadlines on line).
 processes:
   - {name: Avoid_Fr, camera: front, tracker: obstacles_front, period_ms: 50,  priority: 45, offset_ms: 0,   class: hard}
   - {name: Avoid_Om, camera: omni,  tracker: obstacles_omni,  period_ms: 50,  priority: 45, offset_ms: 0,   class: hard}

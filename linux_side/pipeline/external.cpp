@@ -105,6 +105,7 @@ int run_external(const RoleArgs& a, std::size_t bi, const ProcessConfig& pc, boo
     std::uint32_t folded = 0;
     if (!h.inbox.take_newest(rel, folded)) {
       (void)h.inbox.wake().wait(seen, Clock::now() + std::chrono::milliseconds(200));
+      if (c.stopping()) break;
       if (child > 0 && ::waitpid(child, nullptr, WNOHANG) == child) {
         std::fprintf(stderr, "%s: %s exited\n", pc.name.c_str(), pc.program.front().c_str());
         return 1;  // restarted by the supervisor like any soft process

@@ -38,6 +38,8 @@ void HealthMonitor::sample(const Children& kids) {
     if (!n.stats_ok) n.stats = s.stats;  // a writer stuck mid-write: keep the last good copy
     n.released = b.dispatch.released.load(std::memory_order_relaxed);
     n.dropped = b.dispatch.dropped.load(std::memory_order_relaxed);
+    n.held = b.dispatch.held.load(std::memory_order_relaxed);
+    n.timing_changes = b.dispatch.timing_changes.load(std::memory_order_relaxed);
     n.restarts = b.restarts.load(std::memory_order_relaxed);
     n.state = b.ready.load(std::memory_order_acquire) ? REFLEX_TASKSTATE_RUNNING : REFLEX_TASKSTATE_STARTING;
     if (const auto* k = kids.process_child(static_cast<int>(i))) {
@@ -163,6 +165,8 @@ nlohmann::json HealthMonitor::processes_json() const {
                      {"released", table_[i].kind == RuntimeKind::soft ? p.released : s.activations},
                      {"activations", s.activations},
                      {"skipped_activations", p.dropped},
+                     {"held_for_predecessors", p.held},
+                     {"timing_changes", p.timing_changes},
                      {"coalesced", s.coalesced},
                      {"skipped_frames", s.skipped_frames},
                      {"deadline_misses", s.deadline_misses},

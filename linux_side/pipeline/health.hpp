@@ -23,6 +23,8 @@ struct ProcessSnapshot {
   bool stats_ok = false;           // a consistent copy was read
   std::uint64_t released = 0;      // soft: times the dispatcher found it due
   std::uint64_t dropped = 0;       // soft: of those, dropped (busy / ring full)
+  std::uint64_t held = 0;          // soft: of those, held for a predecessor (`after:`)
+  std::uint64_t timing_changes = 0;  // soft: on-line period / phase / deadline changes applied
   std::uint32_t restarts = 0;
   std::uint8_t state = REFLEX_TASKSTATE_STARTING;
 };

@@ -17,3 +17,11 @@ target_compile_definitions(integration_vision_team_test PRIVATE REFLEX_SOURCE_DI
                            REFLEX_VISION_BIN="$<TARGET_FILE:reflex-vision>" REFLEX_MONITOR_BIN="$<TARGET_FILE:reflex-monitor>")
 add_dependencies(integration_vision_team_test reflex-vision reflex-bridge reflex-monitor)
 
+
+# PMAN in reflex-vision: precedence, the published PMAN table, an external PMAN program, an on-line change.
+reflex_test(NAME integration_vision_pman_test SOURCES vision_pman_test.cpp
+            LIBS reflex_pipeline reflex_report reflex_sim LABELS "integration;no-asan" TIMEOUT 120)
+target_compile_definitions(integration_vision_pman_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+                           REFLEX_VISION_BIN="$<TARGET_FILE:reflex-vision>" REFLEX_PMAN_BIN="$<TARGET_FILE:reflex-pman>"
+                           REFLEX_PMAN_SLAVE="$<TARGET_FILE:pman_test_slave>")
+add_dependencies(integration_vision_pman_test reflex-vision reflex-pman pman_test_slave)
