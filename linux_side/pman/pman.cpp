@@ -204,13 +204,13 @@ bool release_one(PROC_TABLE_TYPE* t, int i) noexcept {
     p.PROC_status = PROC_S_PEND;
     return true;
   }
+  p.PROC_status = PROC_S_READY;  // first: nobody reading the table sees "waiting" with nothing met
   p.PROC_pred_met = static_cast<unsigned long>(D::after_release(p.PROC_pred_met));
   const bool alive = !(::kill(p.PROC_id, PMAN_ACTIVATE_SIG) != 0 && errno == ESRCH);
   p.PROC_last_start = wall_now();
   e.proc[i].release_ns = mono_ns();
   e.proc[i].miss_counted = 0;
   trace(t, i, 'R', p.PROC_last_start);
-  p.PROC_status = PROC_S_READY;
   ++p.PROC_nact;
   return alive;
 }
@@ -468,7 +468,9 @@ int PMAN_epilogue(char* p_name) {
     const int i = find(p_table, p_name);
     if (i < 0) return -2;
     auto& p = p_table->proc[i];
-    p.PROC_status = PROC_S_IDLE;
+    // The running instance is done. A newer activation already due (ACTIV / PEND: the instance
+    // overran its period) stays due — CAMBADA's sets IDLE here and loses it.
+    if (p.PROC_status == PROC_S_READY) p.PROC_status = PROC_S_IDLE;
     p.PROC_last_finish = wall_now();
     const std::int64_t now = mono_ns();
     ext(p_table).proc[i].finish_ns = now;

@@ -112,11 +112,11 @@ class Pman : public ::testing::Test {
     }
     return false;
   }
-  // Every released instance finished and nothing is about to be released.
+  // Every released instance finished and nothing is about to be released (a locked snapshot).
   bool settled() const {
-    for (int i = 0; i < PROC_TABLE_SIZE; ++i) {
-      const auto& p = p_table->proc[i];
-      if (!p.PROC_name[0] || p.PROC_id == PMAN_NOPID) continue;
+    PROC_TYPE p;
+    for (int r = PMAN_query(&p, 1); r == 0; r = PMAN_query(&p, 0)) {
+      if (p.PROC_id == PMAN_NOPID) continue;
       if (p.PROC_status == PROC_S_READY || p.PROC_status == PROC_S_ACTIV) return false;
       if (p.PROC_status == PROC_S_PEND && reflex::dispatch::precedences_met(p.PROC_pred_mask, p.PROC_pred_met)) return false;
     }
@@ -416,7 +416,7 @@ TEST_F(Pman, ACrashedMastersTableIsReplacedAndDeadSlavesDetached) {
   ASSERT_TRUE(wait_attached({"victim", "quitter"}));
   ::kill(v, SIGKILL);
   ::waitpid(v, nullptr, 0);
-  ASSERT_EQ(PMAN_tick(), 0);
+  tick_and_settle();  // the quitter's instance finishes before it is deleted
   EXPECT_EQ(proc("victim").PROC_id, PMAN_NOPID) << "a slave that no longer exists is detached";
   char quitter[] = "quitter";
   ASSERT_EQ(PMAN_procdel(quitter), 0);  // SIGINTs it
