@@ -163,10 +163,14 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
       };
       if (rtai_task != nullptr) {
         // ---- RTAI API loop: the task's own periodic timer, RTAI counts (TSC ticks) ----
+        // RTAI semantics: make_periodic(start) waits until `start`, the first release is start +
+        // period, so start = the common origin (in counts) gives the core loop's first release.
         const RTIME period = nano2count(static_cast<RTIME>(t.summary.interval_us) * 1000);
-        const RTIME start = nano2count(origin_ns.load(std::memory_order_relaxed) - rt_get_time_ns()) + rt_get_time() + period;
-        rt_task_make_periodic(rtai_task, start, period);
+        const RTIME now_c = rt_get_time();
+        const std::int64_t now_ns = monotonic_now().time_since_epoch().count();
+        const RTIME start = now_c + nano2count(origin_ns.load(std::memory_order_relaxed) - now_ns);
         rt_task_set_overrun_policy(rtai_task, RT_OVERRUN_SKIP);
+        rt_task_make_periodic(rtai_task, start, period);
         while (!halt.load(std::memory_order_relaxed) && (o.loops == 0 || cycles < o.loops)) {
           const RTIME release = next_period();
           unsigned long missed = 0;

@@ -7,6 +7,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <climits>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -21,12 +22,12 @@
 
 namespace reflex::rtai {
 
-void ShmMutex::init() noexcept {
+void ShmMutex::init(bool priority_inherit) noexcept {
   pthread_mutexattr_t a;
   pthread_mutexattr_init(&a);
   pthread_mutexattr_setpshared(&a, PTHREAD_PROCESS_SHARED);
   pthread_mutexattr_setrobust(&a, PTHREAD_MUTEX_ROBUST);
-  pthread_mutexattr_setprotocol(&a, PTHREAD_PRIO_INHERIT);
+  if (priority_inherit) pthread_mutexattr_setprotocol(&a, PTHREAD_PRIO_INHERIT);
   pthread_mutex_init(&m, &a);
   pthread_mutexattr_destroy(&a);
 }
@@ -37,16 +38,25 @@ void ShmMutex::lock() noexcept {
 
 void ShmMutex::unlock() noexcept { pthread_mutex_unlock(&m); }
 
+bool ShmMutex::owner_died() const noexcept {
+  // glibc keeps the robust futex word in __data.__lock; the kernel sets FUTEX_OWNER_DIED in it when
+  // the owning thread exits or is killed (Documentation/locking/robust-futex-ABI.rst).
+  return (__atomic_load_n(&m.__data.__lock, __ATOMIC_ACQUIRE) & FUTEX_OWNER_DIED) != 0;
+}
+
 namespace {
 
 std::string g_namespace;
 std::once_flag g_once;
-Layout* g_layout = nullptr;
+Registry g_reg;
+Registry* g_reg_ptr = nullptr;
 shm::Region* g_region = nullptr;  // leaked on purpose: threads may still run during exit
-std::atomic<pid_t> g_pid{0};  // getpid() is a syscall: cached, refreshed in a forked child
+std::atomic<pid_t> g_pid{0};      // getpid() is a syscall: cached, refreshed in a forked child
 thread_local TaskSlot* t_self = nullptr;
 thread_local pid_t t_self_pid = 0;
 thread_local pid_t t_self_tid = 0;
+
+constexpr Duration kReapInterval = std::chrono::milliseconds(200);
 
 std::string ns_name() {
   const char* e = std::getenv("REFLEX_RTAI_NAMESPACE");
@@ -56,33 +66,106 @@ std::string ns_name() {
   return n;
 }
 
-void init_layout(Layout& l) {
-  l.header.layout_version = kLayoutVersion;
-  l.header.registry_lock.init();
-  l.header.msg_lock.init();
-  l.header.anon_names.store(1, std::memory_order_relaxed);
-  for (std::uint32_t i = 0; i < kMaxTasks; ++i) {
-    l.tasks[i].index = i;
-    l.tasks[i].next = kNone;
-    l.tasks[i].senders_head = kNone;
+std::uint64_t env_u64(const char* name, std::uint64_t def, std::uint64_t lo, std::uint64_t hi) {
+  const char* e = std::getenv(name);
+  if (!e || !*e) return def;
+  char* end = nullptr;
+  const unsigned long long v = std::strtoull(e, &end, 0);
+  if (!end || *end || v < lo || v > hi) {
+    std::fprintf(stderr, "reflex-rtai: %s=%s is not a number in %llu..%llu; using %llu\n", name, e,
+                 static_cast<unsigned long long>(lo), static_cast<unsigned long long>(hi),
+                 static_cast<unsigned long long>(def));
+    return def;
   }
-  for (std::uint32_t i = 0; i < kMaxSems; ++i) {
-    l.sems[i].index = i;
-    l.sems[i].lock.init();
-    l.sems[i].head = kNone;
-  }
-  for (std::uint32_t i = 0; i < kMaxMbx; ++i) {
-    l.mbx[i].index = i;
-    l.mbx[i].lock.init();
-    l.mbx[i].sndsem.lock.init();
-    l.mbx[i].rcvsem.lock.init();
-    l.mbx[i].sndsem.head = l.mbx[i].rcvsem.head = kNone;
-  }
-  for (std::uint32_t i = 0; i < kMaxShm; ++i) l.shm[i].index = i;
-  l.header.initialised.store(1, std::memory_order_release);  // pairs with the acquire in open_layout
+  return v;
 }
 
-void open_layout() {
+std::uint64_t align64(std::uint64_t v) { return (v + 63) & ~std::uint64_t{63}; }
+
+// Offsets of the tables after the header, for the given limits.
+void plan(Header& h, const Limits& l) {
+  std::uint64_t off = align64(sizeof(Header));
+  h.off_tasks = off;
+  off = align64(off + sizeof(TaskSlot) * l.tasks);
+  h.off_sems = off;
+  off = align64(off + sizeof(SemObj) * l.sems);
+  h.off_mbx = off;
+  off = align64(off + sizeof(MbxObj) * l.mbx);
+  h.off_shm = off;
+  off = align64(off + sizeof(ShmRec) * l.shm);
+  h.off_arena = off;
+  off = align64(off + l.arena_bytes);
+  h.off_msg = off;
+  off = align64(off + std::uint64_t{l.msg_bytes} * l.tasks);
+  h.total_bytes = off;
+}
+
+void bind(Registry& r, std::byte* base) {
+  r.h = reinterpret_cast<Header*>(base);
+  r.lim = r.h->limits;
+  r.tasks = reinterpret_cast<TaskSlot*>(base + r.h->off_tasks);
+  r.sems = reinterpret_cast<SemObj*>(base + r.h->off_sems);
+  r.mbx = reinterpret_cast<MbxObj*>(base + r.h->off_mbx);
+  r.shm = reinterpret_cast<ShmRec*>(base + r.h->off_shm);
+  r.arena = base + r.h->off_arena;
+  r.msgbuf = base + r.h->off_msg;
+}
+
+void init_sem(SemObj& s, std::uint32_t ref) {
+  s.ref = ref;
+  s.lock.init(true);
+  s.head = kNone;
+  s.owner = kNone;
+}
+
+void init_layout(Registry& r) {
+  Header& h = *r.h;
+  h.layout_version = kLayoutVersion;
+  h.registry_lock.init(true);
+  h.msg_lock.init(true);
+  h.anon_names.store(1, std::memory_order_relaxed);
+  for (std::uint32_t i = 0; i < r.lim.tasks; ++i) {
+    TaskSlot& t = *new (&r.tasks[i]) TaskSlot{};
+    t.index = i;
+    t.next = kNone;
+    t.senders_head = kNone;
+    t.life.init(false);
+    t.self_lock.init(true);
+  }
+  for (std::uint32_t i = 0; i < r.lim.sems; ++i) init_sem(*new (&r.sems[i]) SemObj{}, i);
+  for (std::uint32_t i = 0; i < r.lim.mbx; ++i) {
+    MbxObj& m = *new (&r.mbx[i]) MbxObj{};
+    m.index = i;
+    m.lock.init(true);
+    init_sem(m.sndsem, r.mbx_ref_base() + 2 * i);
+    init_sem(m.rcvsem, r.mbx_ref_base() + 2 * i + 1);
+  }
+  for (std::uint32_t i = 0; i < r.lim.shm; ++i) {
+    ShmRec& s = *new (&r.shm[i]) ShmRec{};
+    s.index = i;
+  }
+  h.initialised.store(1, std::memory_order_release);  // pairs with the acquire in open_registry
+}
+
+bool create_registry() {
+  const Limits l = limits_from_env();
+  Header probe{};
+  plan(probe, l);
+  shm::CreateOptions opts;
+  opts.reclaim_stale = false;  // the registry outlives its creator, as RTAI's kernel objects do
+  auto r = shm::Region::create(g_namespace, "reflex.rtai", kLayoutVersion, probe.total_bytes, opts);
+  if (!r) return false;
+  g_region = new shm::Region(std::move(*r));
+  auto* base = static_cast<std::byte*>(g_region->payload());
+  Header* h = new (base) Header{};
+  h->limits = l;
+  plan(*h, l);
+  bind(g_reg, base);
+  init_layout(g_reg);
+  return true;
+}
+
+void open_registry() {
   Clock::init();
   g_namespace = ns_name();
   g_pid.store(::getpid());
@@ -90,68 +173,92 @@ void open_layout() {
     t_self = nullptr;
     g_pid.store(::getpid());
   });
-  shm::CreateOptions opts;
-  opts.reclaim_stale = false;  // the registry outlives its creator, as RTAI's kernel objects do
-  auto r = shm::Region::create(g_namespace, "reflex.rtai", kLayoutVersion, sizeof(Layout), opts);
-  if (r) {
-    g_region = new shm::Region(std::move(*r));
-    init_layout(*new (g_region->payload()) Layout);
-  } else if (r.error().code == Errc::already_exists || r.error().code == Errc::stale) {
-    auto o = shm::Region::open(g_namespace, "reflex.rtai", kLayoutVersion, sizeof(Layout));
+  if (!create_registry()) {
+    const auto info = shm::Region::inspect(g_namespace);
+    auto o = shm::Region::open(g_namespace, "reflex.rtai", kLayoutVersion, info.payload_size);
     if (!o) {
-      std::fprintf(stderr, "reflex-rtai: %s\n", o.error().message.c_str());
+      std::fprintf(stderr, "reflex-rtai: %s (an older reflex's registry? remove /dev/shm/%s)\n",
+                   o.error().message.c_str(), g_namespace.c_str());
       return;
     }
     g_region = new shm::Region(std::move(*o));
-  } else {
-    std::fprintf(stderr, "reflex-rtai: %s\n", r.error().message.c_str());
-    return;
+    auto* base = static_cast<std::byte*>(g_region->payload());
+    auto* h = reinterpret_cast<Header*>(base);
+    for (int i = 0; i < 2000 && h->initialised.load(std::memory_order_acquire) == 0; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    if (h->initialised.load(std::memory_order_acquire) == 0 || h->total_bytes > info.payload_size) {
+      std::fprintf(stderr, "reflex-rtai: registry /%s was never initialised (remove /dev/shm/%s)\n",
+                   g_namespace.c_str(), g_namespace.c_str());
+      return;
+    }
+    bind(g_reg, base);
   }
-  auto* l = static_cast<Layout*>(g_region->payload());
-  for (int i = 0; i < 2000 && l->header.initialised.load(std::memory_order_acquire) == 0; ++i)
-    std::this_thread::sleep_for(std::chrono::milliseconds(1));
-  if (l->header.initialised.load(std::memory_order_acquire) == 0) {
-    std::fprintf(stderr, "reflex-rtai: registry /%s was never initialised (remove /dev/shm/%s)\n",
-                 g_namespace.c_str(), g_namespace.c_str());
-    return;
-  }
-  g_layout = l;
+  g_reg_ptr = &g_reg;
 }
 
 long futex(std::atomic<std::uint32_t>* w, int op, std::uint32_t val, const timespec* ts, std::uint32_t mask) {
   return ::syscall(SYS_futex, reinterpret_cast<std::uint32_t*>(w), op, val, ts, nullptr, mask);
 }
 
+timespec to_timespec(TimePoint t) {
+  const auto ns = t.time_since_epoch().count();
+  timespec ts{};
+  ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
+  ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
+  return ts;
+}
+
 }  // namespace
 
-Layout* layout() noexcept {
+Limits limits_from_env() noexcept {
+  Limits l;
+  l.tasks = static_cast<std::uint32_t>(env_u64("REFLEX_RTAI_MAX_TASKS", l.tasks, 2, 65535));
+  l.sems = static_cast<std::uint32_t>(env_u64("REFLEX_RTAI_MAX_SEMS", l.sems, 1, 1u << 20));
+  l.mbx = static_cast<std::uint32_t>(env_u64("REFLEX_RTAI_MAX_MBX", l.mbx, 1, 1u << 16));
+  l.shm = static_cast<std::uint32_t>(env_u64("REFLEX_RTAI_MAX_SHM", l.shm, 1, 1u << 16));
+  l.arena_bytes = env_u64("REFLEX_RTAI_MBX_ARENA", l.arena_bytes, 4096, std::uint64_t{1} << 34);
+  l.msg_bytes = static_cast<std::uint32_t>(align64(env_u64("REFLEX_RTAI_MSG_BYTES", l.msg_bytes, 64, 1u << 24)));
+  return l;
+}
+
+SemObj* Registry::sem_by_ref(std::uint32_t ref) const noexcept {
+  if (ref < lim.sems) return &sems[ref];
+  const std::uint32_t m = ref - lim.sems;
+  if (m / 2 >= lim.mbx) return nullptr;
+  return (m & 1) ? &mbx[m / 2].rcvsem : &mbx[m / 2].sndsem;
+}
+
+Registry* registry() noexcept {
   try {
-    std::call_once(g_once, open_layout);
+    std::call_once(g_once, open_registry);
   } catch (...) {
     return nullptr;
   }
-  return g_layout;
+  return g_reg_ptr;
 }
 
+Registry* registry_if_open() noexcept { return g_reg_ptr; }
+
+pid_t my_pid() noexcept { return g_pid.load(std::memory_order_relaxed); }
+
 TaskSlot* self() noexcept {
-  // The slot must still be this thread's: deleted elsewhere and reused by another thread, it is not.
+  // The slot must still be this thread's: freed (its thread died? never the caller) or reused, it is not.
   if (t_self && t_self_pid == g_pid.load(std::memory_order_relaxed) && t_self->state.load(std::memory_order_acquire) == 1 &&
       t_self->tid == t_self_tid && t_self->pid == t_self_pid)
     return t_self;
   return nullptr;
 }
 
-// Set by the task code when a thread becomes a task (declared in tasks.cpp).
 void set_self(TaskSlot* t) noexcept {
   t_self = t;
   t_self_pid = ::getpid();
   t_self_tid = static_cast<pid_t>(::syscall(SYS_gettid));
 }
 
-void enqueue(Layout& l, std::uint32_t& head, TaskSlot& t, bool fifo) noexcept {
+void enqueue(Registry& r, std::uint32_t& head, TaskSlot& t, bool fifo) noexcept {
   std::uint32_t* link = &head;
   while (*link != kNone) {
-    TaskSlot& q = l.tasks[*link];
+    TaskSlot& q = r.tasks[*link];
     if (!fifo && q.prio > t.prio) break;  // RTAI: lower number first; FIFO among equals
     link = &q.next;
   }
@@ -159,8 +266,8 @@ void enqueue(Layout& l, std::uint32_t& head, TaskSlot& t, bool fifo) noexcept {
   *link = t.index;
 }
 
-bool dequeue(Layout& l, std::uint32_t& head, TaskSlot& t) noexcept {
-  for (std::uint32_t* link = &head; *link != kNone; link = &l.tasks[*link].next) {
+bool dequeue(Registry& r, std::uint32_t& head, TaskSlot& t) noexcept {
+  for (std::uint32_t* link = &head; *link != kNone; link = &r.tasks[*link].next) {
     if (*link == t.index) {
       *link = t.next;
       t.next = kNone;
@@ -170,60 +277,86 @@ bool dequeue(Layout& l, std::uint32_t& head, TaskSlot& t) noexcept {
   return false;
 }
 
-TaskSlot* pop(Layout& l, std::uint32_t& head) noexcept {
+TaskSlot* pop(Registry& r, std::uint32_t& head) noexcept {
   if (head == kNone) return nullptr;
-  TaskSlot& t = l.tasks[head];
+  TaskSlot& t = r.tasks[head];
   head = t.next;
   t.next = kNone;
   return &t;
 }
 
-void prepare_park(TaskSlot& me) noexcept {
+void prepare_park(TaskSlot& me, WaitKind kind, std::uint32_t obj) noexcept {
   me.granted.store(0, std::memory_order_relaxed);
+  me.unblock_req.store(0, std::memory_order_relaxed);
   me.wake_result = static_cast<std::int32_t>(Wake::ok);
+  me.wait_kind = static_cast<std::uint32_t>(kind);
+  me.wait_obj = obj;
 }
 
-Wake park(ShmMutex& lock, TaskSlot& me, std::optional<TimePoint> deadline) noexcept {
+Wake park(ShmMutex& lock, TaskSlot& me, std::optional<TimePoint> deadline, bool watch) noexcept {
   // Read the futex word before unlocking: a grant after the unlock changes it, so the wait below
   // returns at once instead of sleeping through the wake-up.
   std::uint32_t seq = me.wake_seq.load(std::memory_order_acquire);
+  me.parked.store(1, std::memory_order_release);
   lock.unlock();
-  timespec ts{};
-  if (deadline) {
-    const auto ns = deadline->time_since_epoch().count();
-    ts.tv_sec = static_cast<time_t>(ns / 1'000'000'000);
-    ts.tv_nsec = static_cast<long>(ns % 1'000'000'000);
-  }
-  // FUTEX_WAIT_BITSET takes an absolute CLOCK_MONOTONIC deadline (Clock's epoch); not PRIVATE:
-  // the word is in shared memory and the waker may be another process.
-  while (me.granted.load(std::memory_order_acquire) == 0) {
-    const long rc = futex(&me.wake_seq, FUTEX_WAIT_BITSET, seq, deadline ? &ts : nullptr, FUTEX_BITSET_MATCH_ANY);
-    if (rc != 0 && errno == ETIMEDOUT) break;
+  bool interrupted = false;
+  Registry* reg = registry_if_open();
+  for (;;) {
+    if (me.granted.load(std::memory_order_acquire) != 0) break;
+    if (me.unblock_req.exchange(0, std::memory_order_acq_rel) != 0) {
+      interrupted = true;
+      break;
+    }
+    // Always an absolute timeout: a futex wait without one is restarted after a SA_RESTART signal
+    // handler (what signal() installs), with one it returns EINTR, which RTAI reports as RTE_UNBLKD.
+    const TimePoint now = monotonic_now();
+    if (deadline && now >= *deadline) break;
+    TimePoint until = deadline ? *deadline : now + std::chrono::hours(24);
+    if (watch && until - now > kReapInterval) until = now + kReapInterval;
+    const timespec ts = to_timespec(until);
+    const long rc = futex(&me.wake_seq, FUTEX_WAIT_BITSET, seq, &ts, FUTEX_BITSET_MATCH_ANY);
+    if (rc != 0 && errno == EINTR) {
+      interrupted = me.granted.load(std::memory_order_acquire) == 0;
+      break;
+    }
+    if (rc != 0 && errno == ETIMEDOUT && watch && reg) reap_if_due(*reg);
     seq = me.wake_seq.load(std::memory_order_acquire);
   }
   lock.lock();
-  if (me.granted.load(std::memory_order_acquire) == 0) return Wake::timeout;  // caller unqueues itself
-  return static_cast<Wake>(me.wake_result);
+  me.parked.store(0, std::memory_order_relaxed);
+  if (me.granted.load(std::memory_order_acquire) != 0) {
+    me.wait_kind = static_cast<std::uint32_t>(WaitKind::none);
+    return static_cast<Wake>(me.wake_result);
+  }
+  return interrupted ? Wake::unblocked : Wake::timeout;  // caller leaves its queue and clears wait_kind
 }
 
 void grant(TaskSlot& t, Wake result) noexcept {
   t.wake_result = static_cast<std::int32_t>(result);
+  t.wait_kind = static_cast<std::uint32_t>(WaitKind::none);
   t.granted.store(1, std::memory_order_release);
   t.wake_seq.fetch_add(1, std::memory_order_release);
   futex(&t.wake_seq, FUTEX_WAKE, 1, nullptr, 0);
 }
 
-TimePoint counts_to_time(long long counts) noexcept {
-  return Tsc::to_time(Tsc::Ticks{static_cast<std::uint64_t>(counts)});
+bool request_unblock(TaskSlot& t) noexcept {
+  if (t.parked.load(std::memory_order_acquire) == 0) return false;
+  t.unblock_req.store(1, std::memory_order_release);
+  t.wake_seq.fetch_add(1, std::memory_order_release);
+  futex(&t.wake_seq, FUTEX_WAKE, 1, nullptr, 0);
+  return true;
 }
 
-long long time_to_counts(TimePoint t) noexcept {
-  const auto& c = Clock::calibration();
-  if (c.source != ClockSource::tsc) return t.time_since_epoch().count();
-  const std::int64_t dns = t.time_since_epoch().count() - c.mono_anchor_ns;
-  const __int128 dt = (static_cast<__int128>(dns) << c.shift) / static_cast<__int128>(c.mult);
-  return static_cast<long long>(static_cast<__int128>(c.tsc_anchor) + dt);
+void poll_notify(Registry& r) noexcept {
+  // Pairs with rt_poll: it counts itself in `pollers` (a full barrier) before reading poll_seq and
+  // checking the objects; here the state change is ordered before reading `pollers`.
+  std::atomic_thread_fence(std::memory_order_seq_cst);
+  if (r.h->pollers.load(std::memory_order_relaxed) == 0) return;
+  r.h->poll_seq.fetch_add(1, std::memory_order_release);
+  futex(&r.h->poll_seq, FUTEX_WAKE, INT_MAX, nullptr, 0);
 }
+
+long long now_counts() noexcept { return static_cast<long long>(Tsc::read().count); }
 
 Duration counts_to_duration(long long counts) noexcept {
   if (counts < 0) return -Tsc::to_duration(static_cast<std::uint64_t>(-counts));
@@ -234,6 +367,14 @@ long long duration_to_counts(Duration d) noexcept {
   if (d.count() < 0) return -static_cast<long long>(Tsc::from_duration(-d));
   return static_cast<long long>(Tsc::from_duration(d));
 }
+
+TimePoint deadline_at(long long counts) noexcept {
+  const long long c0 = now_counts();
+  const TimePoint m0 = monotonic_now();
+  return m0 + counts_to_duration(counts - c0);
+}
+
+TimePoint deadline_after(long long counts) noexcept { return monotonic_now() + counts_to_duration(counts); }
 
 bool strict_mode() noexcept {
   const char* e = std::getenv("REFLEX_RT_STRICT");
@@ -252,7 +393,7 @@ void warn_once(const char* key, const char* message) noexcept {
 }
 
 std::int64_t task_cpu_ns(const TaskSlot& t) noexcept {
-  if (t.pid == ::getpid()) {
+  if (t.pid == my_pid()) {
     // The per-thread CPU clock id of thread `tid` (what pthread_getcpuclockid computes); the kernel
     // only serves it for threads of the calling process.
     const clockid_t cid = static_cast<clockid_t>((~static_cast<unsigned>(t.tid) << 3) | 6u);
@@ -271,90 +412,62 @@ std::int64_t task_cpu_ns(const TaskSlot& t) noexcept {
 }
 
 namespace {
-template <class T, std::size_t N>
-T* slot_of(T (&table)[N], const void* handle) noexcept {
-  if (!handle) return nullptr;
+template <class T>
+T* slot_of(T* table, std::uint32_t n, const void* handle) noexcept {
+  if (!handle || !table) return nullptr;
   auto* p = static_cast<const std::byte*>(handle);
-  auto* b = reinterpret_cast<const std::byte*>(&table[0]);
-  if (p < b || p >= b + sizeof(table) || (p - b) % sizeof(T) != 0) return nullptr;
-  return &table[static_cast<std::size_t>(p - b) / sizeof(T)];
+  auto* b = reinterpret_cast<const std::byte*>(table);
+  if (p < b || p >= b + sizeof(T) * n || static_cast<std::size_t>(p - b) % sizeof(T) != 0) return nullptr;
+  T* s = &table[static_cast<std::size_t>(p - b) / sizeof(T)];
+  return s->state.load(std::memory_order_acquire) == 1 ? s : nullptr;
 }
 }  // namespace
 
 TaskSlot* task_of(const void* handle) noexcept {
-  Layout* l = g_layout;
-  if (!l) return nullptr;
-  TaskSlot* t = slot_of(l->tasks, handle);
-  return t && t->state.load(std::memory_order_acquire) == 1 ? t : nullptr;
+  Registry* r = g_reg_ptr;
+  return r ? slot_of(r->tasks, r->lim.tasks, handle) : nullptr;
 }
 SemObj* sem_of(const void* handle) noexcept {
-  Layout* l = g_layout;
-  return l ? slot_of(l->sems, handle) : nullptr;
+  Registry* r = g_reg_ptr;
+  return r ? slot_of(r->sems, r->lim.sems, handle) : nullptr;
 }
 MbxObj* mbx_of(const void* handle) noexcept {
-  Layout* l = g_layout;
-  return l ? slot_of(l->mbx, handle) : nullptr;
+  Registry* r = g_reg_ptr;
+  return r ? slot_of(r->mbx, r->lim.mbx, handle) : nullptr;
+}
+
+bool name_in_use(Registry& r, std::uint64_t name) noexcept {
+  for (std::uint32_t i = 0; i < r.lim.tasks; ++i)
+    if (r.tasks[i].state.load(std::memory_order_relaxed) == 1 && r.tasks[i].name == name) return true;
+  for (std::uint32_t i = 0; i < r.lim.sems; ++i)
+    if (r.sems[i].state.load(std::memory_order_relaxed) == 1 && r.sems[i].name == name) return true;
+  for (std::uint32_t i = 0; i < r.lim.mbx; ++i)
+    if (r.mbx[i].state.load(std::memory_order_relaxed) == 1 && r.mbx[i].name == name) return true;
+  for (std::uint32_t i = 0; i < r.lim.shm; ++i)
+    if (r.shm[i].state.load(std::memory_order_relaxed) == 1 && r.shm[i].name == name) return true;
+  return false;
+}
+
+Creator this_creator() noexcept {
+  Creator c{};
+  c.pid = my_pid();
+  c.starttime = shm::process_starttime(c.pid);
+  return c;
+}
+
+bool creator_gone(const Creator& c) noexcept {
+  if (c.pid == my_pid()) return false;
+  return !shm::process_alive(c.pid, c.starttime);
+}
+
+void reap_if_due(Registry& r) noexcept {
+  const std::int64_t now = monotonic_now().time_since_epoch().count();
+  std::int64_t last = r.h->last_reap_ns.load(std::memory_order_relaxed);
+  if (now - last < kReapInterval.count()) return;
+  if (!r.h->last_reap_ns.compare_exchange_strong(last, now, std::memory_order_acq_rel)) return;
+  reap(r);
 }
 
 const std::string& namespace_name() noexcept { return g_namespace; }
 
 }  // namespace reflex::rtai
-
-extern "C" {
-
-const char* reflex_rtai_namespace(void) {
-  reflex::rtai::layout();
-  return reflex::rtai::namespace_name().c_str();
-}
-
-int reflex_rtai_unlink(void) {
-  using namespace reflex::rtai;
-  Layout* l = layout();
-  const std::string ns = namespace_name();
-  if (l) {
-    for (auto& s : l->shm) {
-      if (s.state.load() == 1) {
-        const std::string n = "/" + ns + ".shm." + std::to_string(s.name);
-        ::shm_unlink(n.c_str());
-      }
-    }
-  }
-  return reflex::shm::Region::unlink(ns) ? 0 : -1;
-}
-
-unsigned long nam2num(const char* name) {
-  unsigned long v = 0;
-  int i = 0;
-  for (; i < 6 && name[i]; ++i) {
-    const unsigned char c = static_cast<unsigned char>(name[i]);
-    unsigned long d;
-    if (c >= 'a' && c <= 'z') d = 10ul + (c - 'a');
-    else if (c >= 'A' && c <= 'Z') d = 10ul + (c - 'A');
-    else if (c >= '0' && c <= '9') d = c - '0';
-    else if (c == '_') d = 36;
-    else if (c == '@') d = 37;
-    else if (c == '.') d = 38;
-    else d = 39;
-    v = v * 40 + d;
-  }
-  return i > 0 ? v + 2 : 0xFFFFFFFFul;
-}
-
-void num2nam(unsigned long num, char* name) {
-  if (num >= MAX_NAM2NUM || num < 2) {
-    std::memcpy(name, "|null|", 7);
-    return;
-  }
-  static const char digits[] = "0123456789ABCDEFGHIJKLMNOPQRSTUVWXYZ_@.$";
-  char tmp[6];
-  int n = 0;
-  num -= 2;
-  while (num && n < 6) {
-    tmp[n++] = digits[num % 40];
-    num /= 40;
-  }
-  for (int k = 0; k < n; ++k) name[k] = tmp[n - 1 - k];
-  name[n] = 0;
-}
-
-}  // extern "C"

@@ -1,30 +1,25 @@
-// RTAI tasks, timer, time and periodic releases over reflex::rt (SCHED_FIFO, affinity, mlockall,
-// PeriodicTimer), plus the named-object lookup. See include/rtai_sched.h and rtai_lxrt.h.
+// RTAI tasks over Linux threads: creation (a thread becomes a task), deletion, priorities, hard/soft
+// mode (SCHED_FIFO, affinity, mlockall, pre-faulted stack), suspension, RTAI's thread helpers.
+// See include/rtai_lxrt.h. Semantics and return codes follow RTAI's base/sched (api.c, sys.c).
 #include <pthread.h>
 #include <sched.h>
+#include <sys/io.h>
 #include <sys/syscall.h>
-#include <time.h>
 #include <unistd.h>
 
-#include <cstddef>
+#include <cerrno>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <string>
-#include <thread>
 #include <vector>
 
-#include "rt/periodic.hpp"
 #include "rt/rtai/core.hpp"
 #include "rt/rtai/include/rtai_lxrt.h"
-#include "rt/rtai/include/rtai_mbx.h"
-#include "rt/rtai/include/rtai_sem.h"
 #include "rt/sched.hpp"
 #include "shared/shm_region.hpp"
 
 namespace reflex::rtai {
-
-void set_self(TaskSlot* t) noexcept;
 
 namespace {
 
@@ -33,62 +28,79 @@ int linux_prio(int rtai_prio) noexcept {
   return p < 1 ? 1 : (p > 99 ? 99 : p);
 }
 
-bool name_taken(Layout& l, std::uint64_t name) noexcept {
-  for (auto& t : l.tasks)
-    if (t.state.load(std::memory_order_relaxed) == 1 && t.name == name) return true;
-  for (auto& s : l.sems)
-    if (s.state.load(std::memory_order_relaxed) == 1 && s.name == name) return true;
-  for (auto& m : l.mbx)
-    if (m.state.load(std::memory_order_relaxed) == 1 && m.name == name) return true;
-  for (auto& s : l.shm)
-    if (s.state.load(std::memory_order_relaxed) == 1 && s.name == name) return true;
-  return false;
+void reset_task(TaskSlot& t, std::uint64_t name, int prio, int policy, std::uint32_t cpus, bool implicit, int max_msg) {
+  t.name = name;
+  t.pid = my_pid();
+  t.tid = static_cast<std::int32_t>(::syscall(SYS_gettid));
+  t.starttime = shm::process_starttime(t.pid);
+  t.base_prio = t.prio = prio;
+  t.policy = policy;
+  t.cpus = cpus;
+  t.hard = 0;
+  t.implicit = implicit ? 1 : 0;
+  t.usp_flags = t.usp_flags_mask = 0;
+  t.max_msg_size = max_msg;
+  t.granted.store(0, std::memory_order_relaxed);
+  t.parked.store(0, std::memory_order_relaxed);
+  t.unblock_req.store(0, std::memory_order_relaxed);
+  t.wake_result = 0;
+  t.next = kNone;
+  t.wait_kind = static_cast<std::uint32_t>(WaitKind::none);
+  t.wait_obj = kNone;
+  t.suspdepth = 0;
+  t.periodic = 0;
+  t.overrun_policy = RT_OVERRUN_CATCH_UP;
+  t.resume_counts = t.period_counts = 0;
+  t.releases = t.overruns = 0;
+  t.periodic_since_counts = 0;
+  t.cpu_at_periodic_ns = -1;
+  t.senders_head = kNone;
+  t.recv_waiting = 0;
+  t.recv_filter = kNone;
+  t.recv_from = kNone;
+  t.recv_msg = t.send_msg = 0;
+  t.send_rpc = t.msg_state = 0;
+  t.send_to = kNone;
+  t.x_kind = 0;
+  t.reply = 0;
+  t.x_sbuf = t.x_rbuf = 0;
+  t.x_ssize = t.x_rsize = t.x_staged = 0;
+  t.x_reply_len = -1;
 }
 
-// A slot whose process is gone is free again (its thread cannot be waiting on anything).
-bool reclaimable(const TaskSlot& t) noexcept {
-  if (t.state.load(std::memory_order_relaxed) == 0) return true;
-  return !shm::process_alive(t.pid, t.starttime);
-}
-
-TaskSlot* make_task(Layout& l, std::uint64_t name, int prio, int policy, std::uint32_t cpus, bool implicit) {
-  l.header.registry_lock.lock();
-  if (name == 0) name = MAX_NAM2NUM + l.header.anon_names.fetch_add(1);
-  TaskSlot* slot = nullptr;
-  for (auto& t : l.tasks) {  // stale tasks of dead processes free their names first
-    if (t.state.load(std::memory_order_relaxed) == 1 && reclaimable(t)) t.state.store(0, std::memory_order_release);
+// Claim a free slot for the calling thread (registry_lock held): its life mutex becomes ours.
+TaskSlot* claim_slot(Registry& r) noexcept {
+  for (std::uint32_t i = 0; i < r.lim.tasks; ++i) {
+    TaskSlot& t = r.tasks[i];
+    if (t.state.load(std::memory_order_relaxed) != 0) continue;
+    const int rc = pthread_mutex_trylock(&t.life.m);
+    if (rc == EOWNERDEAD) pthread_mutex_consistent(&t.life.m);  // a thread died while deleting itself
+    if (rc == 0 || rc == EOWNERDEAD) return &t;
   }
-  if (!name_taken(l, name)) {
-    for (auto& t : l.tasks) {
-      if (t.state.load(std::memory_order_relaxed) == 0) {
-        slot = &t;
-        break;
-      }
+  return nullptr;
+}
+
+TaskSlot* make_task(Registry& r, std::uint64_t name, int prio, int policy, std::uint32_t cpus, bool implicit,
+                    int max_msg) {
+  if (name != 0) free_dead_holder(r, name);
+  for (int attempt = 0; attempt < 2; ++attempt) {
+    r.h->registry_lock.lock();
+    if (name == 0) name = MAX_NAM2NUM + r.h->anon_names.fetch_add(1);
+    if (name_in_use(r, name)) {
+      r.h->registry_lock.unlock();
+      return nullptr;
     }
+    TaskSlot* slot = claim_slot(r);
+    if (slot) {
+      reset_task(*slot, name, prio, policy, cpus, implicit, max_msg);
+      slot->state.store(1, std::memory_order_release);
+    }
+    r.h->registry_lock.unlock();
+    if (slot) return slot;
+    reap(r);  // full: tasks of dead threads may be holding slots
   }
-  if (slot) {
-    TaskSlot& t = *slot;
-    const std::uint32_t idx = t.index;
-    const std::uint32_t seq = t.wake_seq.load();
-    std::memset(static_cast<void*>(&t.name), 0, sizeof(TaskSlot) - offsetof(TaskSlot, name));
-    t.index = idx;
-    t.wake_seq.store(seq);
-    t.name = name;
-    t.pid = ::getpid();
-    t.tid = static_cast<std::int32_t>(::syscall(SYS_gettid));
-    t.starttime = shm::process_starttime(t.pid);
-    t.base_prio = t.prio = prio;
-    t.policy = policy;
-    t.cpus = cpus;
-    t.implicit = implicit ? 1 : 0;
-    t.next = kNone;
-    t.senders_head = kNone;
-    t.recv_filter = kNone;
-    t.send_to = kNone;
-    t.state.store(1, std::memory_order_release);
-  }
-  l.header.registry_lock.unlock();
-  return slot;
+  warn_once("tasks-full", "rt_task_init: every task slot is in use (REFLEX_RTAI_MAX_TASKS raises the limit)");
+  return nullptr;
 }
 
 std::vector<int> cpus_of_mask(std::uint32_t mask) {
@@ -102,7 +114,6 @@ std::vector<int> cpus_of_mask(std::uint32_t mask) {
 // Apply policy/priority/affinity (and memory locking) to the calling thread, best-effort.
 bool apply_sched(TaskSlot& t, int policy, bool lock_mem) {
   bool ok = true;
-  const bool strict = strict_mode();
   if (lock_mem) {
     if (auto r = rt::lock_memory(); !r) {
       warn_once("mlockall", r.error().message.c_str());
@@ -115,7 +126,7 @@ bool apply_sched(TaskSlot& t, int policy, bool lock_mem) {
       warn_once("affinity", r.error().message.c_str());
       ok = false;
     }
-  } else {
+  } else if (t.cpus != 0) {
     warn_once("cpumask", "cpus_allowed names no online CPU; affinity left unchanged");
   }
   if (policy == SCHED_FIFO || policy == SCHED_RR) {
@@ -123,25 +134,66 @@ bool apply_sched(TaskSlot& t, int policy, bool lock_mem) {
     sp.sched_priority = linux_prio(t.prio);
     const int rc = pthread_setschedparam(pthread_self(), policy, &sp);
     if (rc != 0) {
-      const std::string m = rc == EPERM ? rt::privilege_hint("sched_setscheduler(" + std::string(policy == SCHED_FIFO ? "SCHED_FIFO" : "SCHED_RR") +
-                                                              ", " + std::to_string(sp.sched_priority) + ")")
-                                        : std::string("pthread_setschedparam: ") + std::strerror(rc);
-      warn_once(rc == EPERM ? "fifo-eperm" : "fifo", (m + (strict ? "" : " (continuing best-effort; REFLEX_RT_STRICT=1 makes this fatal)")).c_str());
+      const std::string what = std::string("sched_setscheduler(") + (policy == SCHED_FIFO ? "SCHED_FIFO" : "SCHED_RR") +
+                               ", " + std::to_string(sp.sched_priority) + ")";
+      const std::string m = rc == EPERM ? rt::privilege_hint(what) : "pthread_setschedparam: " + std::string(std::strerror(rc));
+      warn_once(rc == EPERM ? "fifo-eperm" : "fifo",
+                (m + (strict_mode() ? "" : " (continuing best-effort; REFLEX_RT_STRICT=1 makes this fatal)")).c_str());
       ok = false;
     }
   } else {
     (void)rt::set_normal();
   }
-  (void)strict;
   return ok;
 }
+
+// Touch what the calling thread's stack really has below the caller (at most `want` bytes), so a
+// task on RTAI's 16 KiB rt_thread_create stack is pre-faulted instead of overrunning its guard.
+void prefault_own_stack(std::size_t want) noexcept {
+  pthread_attr_t a;
+  if (pthread_getattr_np(pthread_self(), &a) != 0) return;
+  void* lo = nullptr;
+  std::size_t size = 0;
+  const bool got = pthread_attr_getstack(&a, &lo, &size) == 0;
+  pthread_attr_destroy(&a);
+  if (!got || !lo) return;
+  const char here = 0;
+  const auto room = reinterpret_cast<std::uintptr_t>(&here) - reinterpret_cast<std::uintptr_t>(lo);
+  constexpr std::size_t kMargin = 8 * 1024;  // prefault_stack's own frame and what the caller runs next
+  if (room <= kMargin + 4096) return;
+  rt::prefault_stack(room - kMargin < want ? room - kMargin : want);
+}
+
+// The task of a thread is deleted when the thread ends (as RTAI does when a Linux task exits).
+struct ThreadExit {
+  TaskSlot* t = nullptr;
+  ~ThreadExit() {
+    if (t && self() == t) rt_task_delete(reinterpret_cast<RT_TASK*>(t));
+  }
+};
+thread_local ThreadExit t_exit;
+
+void delete_self(Registry& r, TaskSlot& t) noexcept {
+  if (t.hard) (void)rt::set_normal();
+  forget_task(r, t);
+  r.h->registry_lock.lock();
+  t.state.store(0, std::memory_order_release);
+  t.name = 0;
+  r.h->registry_lock.unlock();
+  t.life.unlock();
+  set_self(nullptr);
+  t_exit.t = nullptr;
+  poll_notify(r);
+}
+
+RT_TASK* handle(TaskSlot* t) noexcept { return reinterpret_cast<RT_TASK*>(t); }
 
 }  // namespace
 
 TaskSlot* self_or_implicit() noexcept {
   if (TaskSlot* t = self()) return t;
-  Layout* l = layout();
-  if (!l) return nullptr;
+  Registry* r = registry();
+  if (!r) return nullptr;
   // An implicit task queues with the thread's Linux priority translated to RTAI's scale.
   // Ask the kernel (pthread_getschedparam may answer from glibc's cache).
   const int policy = ::sched_getscheduler(0);
@@ -150,23 +202,12 @@ TaskSlot* self_or_implicit() noexcept {
   const int prio = (policy == SCHED_FIFO || policy == SCHED_RR) ? 99 - sp.sched_priority : RT_SCHED_LINUX_PRIORITY;
   TaskSlot* t = nullptr;
   try {
-    t = make_task(*l, 0, prio, policy, 0, true);
+    t = make_task(*r, 0, prio, policy, 0, true, 0);
   } catch (...) {
   }
   if (t) {
     set_self(t);
-    // The slot goes when the thread ends (a std::thread, a pthread or the process).
-    static thread_local struct Reaper {
-      TaskSlot* t = nullptr;
-      ~Reaper() {
-        if (t && t->pid == ::getpid() && t->tid == static_cast<std::int32_t>(::syscall(SYS_gettid)) && t->implicit &&
-            t->state.load() == 1)
-          rt_task_delete(reinterpret_cast<RT_TASK*>(t));
-      }
-    } reaper;
-    reaper.t = t;
-  } else {
-    warn_once("tasks-full", "no free task slot for an implicit task (64 tasks in use?)");
+    t_exit.t = t;
   }
   return t;
 }
@@ -176,30 +217,38 @@ TaskSlot* self_or_implicit() noexcept {
 using namespace reflex;
 using namespace reflex::rtai;
 
-namespace {
-RT_TASK* handle(TaskSlot* t) { return reinterpret_cast<RT_TASK*>(t); }
-}  // namespace
-
 extern "C" {
 
-RT_TASK* rt_task_init_schmod(unsigned long name, int priority, int /*stack_size*/, int /*max_msg_size*/, int policy,
+RT_TASK* rt_task_init_schmod(unsigned long name, int priority, int /*stack_size*/, int max_msg_size, int policy,
                              int cpus_allowed) {
-  Layout* l = layout();
-  if (!l) return nullptr;
-  if (TaskSlot* old = self(); old && old->implicit) rt_task_delete(handle(old));  // made real now
-  if (self()) {
-    warn_once("twice", "rt_task_init*: this thread is already a task (rt_task_delete it first)");
-    return nullptr;
+  Registry* r = registry();
+  if (!r) return nullptr;
+  if (TaskSlot* old = self()) {
+    if (!old->implicit) {  // RTAI: a thread that already is a task gets its task back (re-pinned)
+      old->cpus = static_cast<std::uint32_t>(cpus_allowed);
+      if (auto cpus = cpus_of_mask(old->cpus); !cpus.empty()) (void)rt::pin_to_cpus(cpus);
+      return handle(old);
+    }
+    delete_self(*r, *old);  // an implicit task is replaced by the real one
   }
   if (priority < 0) priority = 0;
+  if (priority > RT_SCHED_LOWEST_PRIORITY) priority = RT_SCHED_LOWEST_PRIORITY;
   if (policy != SCHED_FIFO && policy != SCHED_RR && policy != SCHED_OTHER) policy = SCHED_FIFO;
-  TaskSlot* t = make_task(*l, name, priority, policy, static_cast<std::uint32_t>(cpus_allowed), false);
+  TaskSlot* t = make_task(*r, name, priority, policy, static_cast<std::uint32_t>(cpus_allowed), false, max_msg_size);
   if (!t) return nullptr;
   set_self(t);
+  t_exit.t = t;
   const bool ok = apply_sched(*t, policy, true);
+  // RTAI gives the task port I/O (iopl(3)) so that inb/outb work from user space.
+  if (::iopl(3) != 0) {
+    const std::string m = std::string("iopl(3): ") + std::strerror(errno) +
+                          " (needs root or CAP_SYS_RAWIO and a kernel with CONFIG_X86_IOPL_IOPERM): port I/O "
+                          "(inb/outb) from this task will fault";
+    warn_once("iopl", m.c_str());
+  }
   if (!ok && strict_mode()) {
     std::fprintf(stderr, "reflex-rtai: rt_task_init_schmod fails: REFLEX_RT_STRICT=1 and the RT set-up was refused\n");
-    rt_task_delete(handle(t));
+    delete_self(*r, *t);
     return nullptr;
   }
   return handle(t);
@@ -209,47 +258,84 @@ RT_TASK* rt_task_init(unsigned long name, int priority, int stack_size, int max_
   return rt_task_init_schmod(name, priority, stack_size, max_msg_size, SCHED_FIFO, 0xFF);
 }
 
+RT_TASK* rt_thread_init(unsigned long name, int priority, int max_msg_size, int policy, int cpus_allowed) {
+  return rt_task_init_schmod(name, priority, 0, max_msg_size, policy, cpus_allowed);
+}
+
 int rt_task_delete(RT_TASK* task) {
-  TaskSlot* t = task_of(task);
-  Layout* l = layout();
-  if (!t || !l) return RTE_OBJINV;
-  // Senders blocked on it get an error; a receive or send it was blocked in can no longer complete.
-  l->header.msg_lock.lock();
-  while (TaskSlot* s = pop(*l, t->senders_head)) {
-    s->msg_state = 0;
-    grant(*s, Wake::removed);
-  }
-  for (auto& s : l->tasks) {
-    if (s.state.load() == 1 && s.msg_state == 2 && s.send_to == t->index) {
-      s.msg_state = 0;
-      grant(s, Wake::removed);
-    }
-  }
-  l->header.msg_lock.unlock();
-  const bool mine = (t == self());
-  l->header.registry_lock.lock();
-  t->state.store(0, std::memory_order_release);
-  l->header.registry_lock.unlock();
-  if (mine) {
-    if (t->hard) (void)rt::set_normal();
-    set_self(nullptr);
-  }
+  Registry* r = registry_if_open();
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!r || !t) return -EINVAL;
+  if (t != self()) return -EPERM;  // RTAI LXRT: only the task's own thread deletes it
+  delete_self(*r, *t);
   return 0;
 }
 
+int rt_thread_delete(RT_TASK* task) {
+  rt_make_soft_real_time();
+  return rt_task_delete(task);
+}
+
+long rt_thread_create(void* fun, void* args, int stack_size) {
+  pthread_attr_t attr;
+  pthread_attr_init(&attr);
+  pthread_t th{};
+  long rc = 0;
+  if (pthread_attr_setstacksize(&attr, static_cast<std::size_t>(stack_size > RT_THREAD_STACK_MIN ? stack_size
+                                                                                                   : RT_THREAD_STACK_MIN)) == 0 &&
+      pthread_create(&th, &attr, reinterpret_cast<void* (*)(void*)>(fun), args) == 0)
+    rc = static_cast<long>(th);
+  pthread_attr_destroy(&attr);
+  return rc;
+}
+
+int rt_thread_join(long thread) { return pthread_join(static_cast<pthread_t>(thread), nullptr); }
+
 RT_TASK* rt_whoami(void) { return handle(self()); }
+RT_TASK* rt_agent(void) { return handle(self()); }
 RT_TASK* rt_buddy(void) { return handle(self()); }
+RT_TASK* rt_lxrt_whoami(void) { return handle(self()); }
+int rt_gettid(void) { return static_cast<int>(::syscall(SYS_gettid)); }
+
+pid_t rt_get_linux_tid(RT_TASK* task) {
+  TaskSlot* t = task ? task_of(task) : self();
+  return t ? t->tid : -EINVAL;
+}
 
 int rt_get_prio(RT_TASK* task) {
   TaskSlot* t = task_of(task);
-  return t ? t->base_prio : RTE_OBJINV;
+  return t ? t->base_prio : -EINVAL;
+}
+
+int rt_get_inher_prio(RT_TASK* task) {
+  TaskSlot* t = task_of(task);
+  return t ? t->prio : -EINVAL;
+}
+
+int rt_get_priorities(RT_TASK* task, int* priority, int* base_priority) {
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!t || !priority || !base_priority) return -EINVAL;
+  *priority = t->prio;
+  *base_priority = t->base_prio;
+  return 0;
+}
+
+int rt_task_get_info(RT_TASK* task, RT_TASK_INFO* info) {
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!t || !info) return -EINVAL;
+  info->period = t->period_counts;
+  info->base_priority = t->base_prio;
+  info->priority = t->prio;
+  return 0;
 }
 
 int rt_change_prio(RT_TASK* task, int priority) {
   TaskSlot* t = task_of(task);
-  if (!t) return RTE_OBJINV;
+  if (!t || priority < 0) return -EINVAL;
   const int old = t->base_prio;
-  t->base_prio = t->prio = priority < 0 ? 0 : priority;
+  const bool inherited = t->prio < t->base_prio;
+  t->base_prio = priority;
+  if (!inherited || priority < t->prio) t->prio = priority;
   if (t->policy != SCHED_OTHER || t->hard) {
     sched_param sp{};
     sp.sched_priority = linux_prio(t->prio);
@@ -258,8 +344,37 @@ int rt_change_prio(RT_TASK* task, int priority) {
   return old;
 }
 
-void rt_task_yield(void) { ::sched_yield(); }
-int rt_task_yield_cpu(void) { return ::sched_yield(); }
+void rt_set_sched_policy(RT_TASK* task, int policy, int /*rr_quantum_ns*/) {
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!t) return;
+  t->policy = policy == RT_SCHED_RR ? SCHED_RR : SCHED_FIFO;
+  sched_param sp{};
+  sp.sched_priority = linux_prio(t->prio);
+  ::sched_setscheduler(t->tid, t->policy, &sp);
+}
+
+void rt_set_runnable_on_cpus(RT_TASK* task, unsigned long cpu_mask) {
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!t) return;
+  t->cpus = static_cast<std::uint32_t>(cpu_mask);
+  cpu_set_t set;
+  CPU_ZERO(&set);
+  const long n = ::sysconf(_SC_NPROCESSORS_ONLN);
+  for (int c = 0; c < 32 && c < n; ++c)
+    if (cpu_mask & (1ul << c)) CPU_SET(c, &set);
+  if (CPU_COUNT(&set) > 0) ::sched_setaffinity(t->tid, sizeof set, &set);
+}
+
+void rt_set_runnable_on_cpuid(RT_TASK* task, unsigned int cpuid) {
+  if (cpuid < 32) rt_set_runnable_on_cpus(task, 1ul << cpuid);
+}
+
+int rt_task_yield(void) {
+  ::sched_yield();
+  return 0;
+}
+
+int rt_task_yield_cpu(void) { return rt_task_yield(); }
 
 void rt_make_hard_real_time(void) {
   TaskSlot* t = self();
@@ -268,7 +383,7 @@ void rt_make_hard_real_time(void) {
     return;
   }
   const bool ok = apply_sched(*t, SCHED_FIFO, true);
-  if (ok) rt::prefault_stack(64 * 1024);
+  prefault_own_stack(64 * 1024);  // also when refused: harmless, and the same stack use either way
   if (!ok && strict_mode()) {
     std::fprintf(stderr, "reflex-rtai: rt_make_hard_real_time: REFLEX_RT_STRICT=1 and hard real time was refused; exiting\n");
     std::exit(EXIT_FAILURE);
@@ -290,187 +405,140 @@ int rt_is_hard_real_time(RT_TASK* task) {
 
 void rt_allow_nonroot_hrt(void) {}
 
-// ---- timer and time ----
+// ---- suspension (RTAI api.c: a depth count; a resume before the suspend cancels it) ----
 
-void rt_set_oneshot_mode(void) {
-  if (Layout* l = layout()) l->header.timer_tick_counts.store(0);
-}
+int rt_task_suspend_until(RT_TASK* task, RTIME time);
 
-void rt_set_periodic_mode(void) {
-  if (Layout* l = layout()) l->header.timer_tick_counts.store(-1);  // tick fixed by start_rt_timer
-}
-
-RTIME start_rt_timer(int period) {
-  Clock::resync();  // init path: bring Clock onto CLOCK_MONOTONIC, which the task sleeps use
-  Layout* l = layout();
-  if (!l) return 0;
-  l->header.timer_running.store(1);
-  if (l->header.timer_tick_counts.load() != 0) {
-    const RTIME tick = period > 0 ? period : 1;
-    l->header.timer_tick_counts.store(tick);
-    return tick;
+int rt_task_suspend(RT_TASK* task) {
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!t) return -EINVAL;
+  t->self_lock.lock();
+  if (t->suspdepth != 0) {
+    const int d = ++t->suspdepth;
+    t->self_lock.unlock();
+    return d;
   }
-  return period;
-}
-
-void stop_rt_timer(void) {
-  if (Layout* l = layout()) l->header.timer_running.store(0);
-}
-
-int rt_is_hard_timer_running(void) {
-  Layout* l = layout();
-  return l && l->header.timer_running.load() ? 1 : 0;
-}
-
-RTIME nano2count(RTIME ns) { return duration_to_counts(Duration(ns)); }
-RTIME count2nano(RTIME counts) { return counts_to_duration(counts).count(); }
-RTIME rt_get_time(void) { return static_cast<RTIME>(Tsc::read().count); }
-RTIME rt_get_time_ns(void) { return Clock::now().time_since_epoch().count(); }
-RTIME rt_get_cpu_time_ns(void) { return Clock::now().time_since_epoch().count(); }
-RTIME rt_get_real_time(void) { return nano2count(rt_get_real_time_ns()); }
-RTIME rt_get_real_time_ns(void) {
-  timespec ts{};
-  ::clock_gettime(CLOCK_REALTIME, &ts);
-  return static_cast<RTIME>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
-}
-
-int rt_sleep(RTIME delay) {
-  rt::sleep_until(Clock::now() + counts_to_duration(delay));
-  return 0;
-}
-
-int rt_sleep_until(RTIME time) {
-  rt::sleep_until(counts_to_time(time));
-  return 0;
-}
-
-void rt_busy_sleep(int nanosecs) {
-  const TimePoint end = Clock::now() + Duration(nanosecs);
-  while (Clock::now() < end) {
+  t->suspdepth = 1;
+  if (t != self()) {  // another task stops at its next rt_task_wait_period / rt_sleep (see README)
+    t->self_lock.unlock();
+    return 1;
   }
+  prepare_park(*t, WaitKind::suspend, t->index);
+  const Wake w = park(t->self_lock, *t, std::nullopt, false);
+  int rc = t->suspdepth;
+  if (w != Wake::ok) {
+    t->wait_kind = static_cast<std::uint32_t>(WaitKind::none);
+    rc = RTE_UNBLKD;
+  }
+  t->self_lock.unlock();
+  return rc;
 }
 
-// ---- periodic ----
+int rt_task_suspend_if(RT_TASK* task) {
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!t) return -EINVAL;
+  t->self_lock.lock();
+  if (t->suspdepth < 0) ++t->suspdepth;
+  const int d = t->suspdepth;
+  t->self_lock.unlock();
+  return d;
+}
 
-int rt_task_make_periodic(RT_TASK* task, RTIME start_time, RTIME period) {
-  Clock::resync();  // releases are kept in counts (Clock) but slept on CLOCK_MONOTONIC
+int rt_task_suspend_until(RT_TASK* task, RTIME time) {
+  TaskSlot* t = task ? task_of(task) : self();
+  if (!t) return -EINVAL;
+  const TimePoint deadline = deadline_at(time);
+  t->self_lock.lock();
+  if (t->suspdepth != 0) {
+    const int d = ++t->suspdepth;
+    t->self_lock.unlock();
+    return d;
+  }
+  if (monotonic_now() >= deadline) {
+    t->self_lock.unlock();
+    return RTE_TMROVRN;
+  }
+  t->suspdepth = 1;
+  if (t != self()) {
+    t->self_lock.unlock();
+    return 1;
+  }
+  prepare_park(*t, WaitKind::suspend, t->index);
+  const Wake w = park(t->self_lock, *t, deadline, false);
+  int rc = t->suspdepth;
+  if (w != Wake::ok) {
+    t->wait_kind = static_cast<std::uint32_t>(WaitKind::none);
+    t->suspdepth = 0;
+    rc = w == Wake::timeout ? RTE_TIMOUT : RTE_UNBLKD;
+  }
+  t->self_lock.unlock();
+  return rc;
+}
+
+int rt_task_suspend_timed(RT_TASK* task, RTIME delay) { return rt_task_suspend_until(task, now_counts() + delay); }
+
+int rt_task_resume(RT_TASK* task) {
   TaskSlot* t = task_of(task);
-  Layout* l = layout();
-  if (!t || !l) return RTE_OBJINV;
-  if (period <= 0) return -EINVAL;
-  const long long tick = l->header.timer_tick_counts.load();
-  if (tick > 0) period = ((period + tick / 2) / tick) * tick > 0 ? ((period + tick / 2) / tick) * tick : tick;
-  t->period_counts = period;
-  t->start_counts = start_time;
-  t->release_index = 0;
-  t->releases = t->overruns = 0;
-  t->periodic_since = Clock::now();
-  t->cpu_at_periodic_ns = task_cpu_ns(*t);
-  t->periodic = 1;
+  if (!t) return -EINVAL;
+  t->self_lock.lock();
+  if (--t->suspdepth == 0 && t->parked.load(std::memory_order_acquire) &&
+      t->wait_kind == static_cast<std::uint32_t>(WaitKind::suspend))
+    grant(*t, Wake::ok);
+  t->self_lock.unlock();
   return 0;
 }
 
-int rt_task_make_periodic_relative_ns(RT_TASK* task, RTIME start_delay, RTIME period) {
-  return rt_task_make_periodic(task, time_to_counts(Clock::now() + Duration(start_delay)), nano2count(period));
-}
-
-int rt_task_set_overrun_policy(RT_TASK* task, int policy) {
+int rt_task_masked_unblock(RT_TASK* task, unsigned long /*mask*/) {
   TaskSlot* t = task_of(task);
-  if (!t) return RTE_OBJINV;
-  if (policy != RT_OVERRUN_CATCH_UP && policy != RT_OVERRUN_SKIP) return -EINVAL;
-  t->overrun_policy = static_cast<std::uint32_t>(policy);
+  if (!t) return -EINVAL;
+  request_unblock(*t);
   return 0;
 }
 
-int rt_task_wait_period_overruns(unsigned long* overruns_r) {
-  TaskSlot* t = self();
-  if (!t || !t->periodic) {
-    if (overruns_r) *overruns_r = 0;
-    return RTE_OBJINV;
-  }
-  // PeriodicTimer decides sleep / late / catch-up / skip; the release itself is kept in counts so
-  // that it advances by exactly `period` counts per release, with no ns rounding drift.
-  const bool skip = t->overrun_policy == RT_OVERRUN_SKIP;
-  const long long next = t->start_counts + static_cast<long long>(t->release_index) * t->period_counts;
-  rt::PeriodicTimer timer(counts_to_time(next), counts_to_duration(t->period_counts),
-                          skip ? rt::OverrunPolicy::skip : rt::OverrunPolicy::catch_up);
-  const rt::WaitResult r = timer.wait_next();
-  t->release_index += (skip && r.late()) ? r.missed : 1;  // skip serves the newest passed release
-  ++t->releases;
-  if (r.late()) ++t->overruns;
-  if (overruns_r) *overruns_r = static_cast<unsigned long>(r.missed);
-  return r.late() ? RTE_TMROVRN : 0;
+// ---- user-space flags (FORCE_SOFT: the task goes soft at its next wait) ----
+
+unsigned long rt_get_usp_flags(RT_TASK* task) {
+  TaskSlot* t = task ? task_of(task) : self();
+  return t ? t->usp_flags : 0;
+}
+unsigned long rt_get_usp_flags_mask(RT_TASK* task) {
+  TaskSlot* t = task ? task_of(task) : self();
+  return t ? t->usp_flags_mask : 0;
+}
+void rt_set_usp_flags(RT_TASK* task, unsigned long flags) {
+  if (TaskSlot* t = task ? task_of(task) : self()) t->usp_flags = static_cast<std::uint32_t>(flags);
+}
+void rt_set_usp_flags_mask(unsigned long flags_mask) {
+  if (TaskSlot* t = self()) t->usp_flags_mask = static_cast<std::uint32_t>(flags_mask);
 }
 
-int rt_task_wait_period(void) { return rt_task_wait_period_overruns(nullptr); }
+int rt_task_use_fpu(RT_TASK* task, int /*use_fpu_flag*/) { return task_of(task) ? 0 : -EINVAL; }
+int rt_buddy_task_use_fpu(RT_TASK* task, int use_fpu_flag) { return rt_task_use_fpu(task, use_fpu_flag); }
+void rt_linux_use_fpu(int /*use_fpu_flag*/) {}
 
-RTIME next_period(void) {
-  TaskSlot* t = self();
-  return t && t->periodic ? t->start_counts + static_cast<long long>(t->release_index) * t->period_counts : 0;
-}
+int reflex_rtai_iopl(void) { return ::iopl(3); }
 
-void rt_get_exectime(RT_TASK* task, RTIME* exectime) {
-  TaskSlot* t = task_of(task);
-  if (!t || !exectime) return;
-  if (!t->periodic) {
-    exectime[0] = exectime[1] = 0;
-    exectime[2] = rt_get_time();
-    return;
-  }
-  const std::int64_t now_cpu = task_cpu_ns(*t);
-  const std::int64_t used = (now_cpu >= 0 && t->cpu_at_periodic_ns >= 0) ? now_cpu - t->cpu_at_periodic_ns : 0;
-  exectime[0] = nano2count(used);
-  exectime[1] = time_to_counts(t->periodic_since);
-  exectime[2] = rt_get_time();
-}
-
-// ---- needs a kernel ----
-
-static int no_kernel(const char* what) {
-  std::string m = std::string(what) +
-                  " needs a kernel RTAI (interrupt handlers run in kernel space); reflex's user-space RTAI returns "
-                  "REFLEX_RTAI_ENOSYS (-ENOSYS). Handle the device from a thread (e.g. poll/read on its fd).";
-  warn_once(what, m.c_str());
-  return REFLEX_RTAI_ENOSYS;
-}
-
-int rt_request_irq(unsigned, int (*)(unsigned, void*), void*, int) { return no_kernel("rt_request_irq"); }
-int rt_release_irq(unsigned) { return no_kernel("rt_release_irq"); }
-int rt_irq_wait(unsigned) { return no_kernel("rt_irq_wait"); }
-int rt_request_irq_task(unsigned, void*, int, int) { return no_kernel("rt_request_irq_task"); }
-
-// ---- registry lookup ----
-
-void* rt_get_adr(unsigned long name) {
-  Layout* l = layout();
-  if (!l) return nullptr;
-  void* found = nullptr;
-  l->header.registry_lock.lock();
-  for (auto& t : l->tasks)
-    if (!found && t.state.load() == 1 && t.name == name && !reclaimable(t)) found = &t;
-  for (auto& s : l->sems)
-    if (!found && s.state.load() == 1 && s.name == name) found = &s;
-  for (auto& m : l->mbx)
-    if (!found && m.state.load() == 1 && m.name == name) found = &m;
-  l->header.registry_lock.unlock();
-  if (!found) {
-    for (auto& s : l->shm)
-      if (s.state.load() == 1 && s.name == name) {
-        // shm is mapped per process: the address is this process's mapping (mapping it if needed)
-        return shm_map_existing(name);
-      }
-  }
-  return found;
-}
-
-unsigned long rt_get_name(void* adr) {
-  Layout* l = layout();
-  if (!l) return 0;
-  if (!adr) return MAX_NAM2NUM + l->header.anon_names.fetch_add(1);
-  if (TaskSlot* t = task_of(adr)) return t->name;
-  if (SemObj* s = sem_of(adr); s && s->state.load() == 1) return s->name;
-  if (MbxObj* m = mbx_of(adr); m && m->state.load() == 1) return m->name;
-  return shm_name_of(adr);
+void rt_grow_and_lock_stack(int incr) {
+  if (incr > 0) reflex::rt::prefault_stack(static_cast<std::size_t>(incr));
+  (void)reflex::rt::lock_memory();
 }
 
 }  // extern "C"
+
+namespace reflex::rtai {
+
+// [rt-safe] At a waiting point: honour a pending suspension by another task and FORCE_SOFT.
+void honour_requests(TaskSlot& me) noexcept {
+  if ((me.usp_flags & me.usp_flags_mask & FORCE_SOFT) != 0) {
+    me.usp_flags &= ~static_cast<std::uint32_t>(FORCE_SOFT);
+    rt_make_soft_real_time();
+  }
+  me.self_lock.lock();
+  if (me.suspdepth > 0) {
+    prepare_park(me, WaitKind::suspend, me.index);
+    if (park(me.self_lock, me, std::nullopt, false) != Wake::ok) me.wait_kind = static_cast<std::uint32_t>(WaitKind::none);
+  }
+  me.self_lock.unlock();
+}
+
+}  // namespace reflex::rtai

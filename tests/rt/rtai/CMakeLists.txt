@@ -2,8 +2,13 @@
 set(RTAI_TEST_LIBS reflex_rtai_static)
 reflex_test(NAME rtai_names_time_test SOURCES names_time_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit" TIMEOUT 60)
 reflex_test(NAME rtai_periodic_test SOURCES periodic_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit" TIMEOUT 60)
+reflex_test(NAME rtai_codes_test SOURCES codes_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit" TIMEOUT 120)
+reflex_test(NAME rtai_stack_test SOURCES stack_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit" TIMEOUT 60)
 reflex_test(NAME rtai_sem_mbx_msg_test SOURCES sem_mbx_msg_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
+reflex_test(NAME rtai_api_test SOURCES api_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 120)
+reflex_test(NAME rtai_signal_test SOURCES signal_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 120)
 reflex_test(NAME rtai_process_test SOURCES process_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
+reflex_test(NAME rtai_lifecycle_test SOURCES lifecycle_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 120)
 reflex_test(NAME rtai_priority_test SOURCES priority_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "concurrency" TIMEOUT 60)
 # Pins two SCHED_FIFO tasks to one CPU and checks their order: another test running beside it
 # (ctest -j) on that CPU delays the low task and scrambles the trace, so it runs alone.

@@ -69,7 +69,7 @@ TEST(RtaiRegistry, NamedObjectsAreFoundByNameAndNamesAreUnique) {
   EXPECT_NE(rt_get_name(nullptr), rt_get_name(nullptr));  // made-up names are unique
   EXPECT_EQ(rt_sem_delete(s), 0);
   EXPECT_EQ(rt_get_adr(nam2num("NSEM")), nullptr);
-  EXPECT_EQ(rt_sem_delete(s), RTE_OBJINV);
+  EXPECT_EQ(rt_sem_delete(s), -EFAULT);  // RTAI LXRT: no semaphore any more
   EXPECT_EQ(rt_mbx_delete(m), 0);
 }
 
@@ -79,7 +79,7 @@ TEST(RtaiRegistry, TaskHandleIsPerThread) {
   EXPECT_EQ(rt_whoami(), t);
   EXPECT_EQ(rt_get_adr(nam2num("MAIN")), static_cast<void*>(t));
   EXPECT_EQ(rt_get_prio(t), 10);
-  EXPECT_EQ(rt_task_init(nam2num("MAIN2"), 1, 0, 0), nullptr);  // one task per thread
+  EXPECT_EQ(rt_task_init(nam2num("MAIN2"), 1, 0, 0), t);  // RTAI: a thread that is a task gets it back
   RT_TASK* other = nullptr;
   std::thread([&] { other = rt_task_init_schmod(nam2num("MAIN"), 1, 0, 0, SCHED_OTHER, 0xFF); }).join();
   EXPECT_EQ(other, nullptr);  // name taken
@@ -106,6 +106,9 @@ TEST(RtaiShm, SameNameSameMemoryZeroFilled) {
 TEST(RtaiKernelOnly, InterruptHandlersSaySoWithAnError) {
   EXPECT_EQ(rt_request_irq(5, nullptr, nullptr, 0), REFLEX_RTAI_ENOSYS);
   EXPECT_EQ(rt_release_irq(5), REFLEX_RTAI_ENOSYS);
+  EXPECT_EQ(rt_irq_wait(5), -ENOSYS);
+  EXPECT_EQ(rt_request_irq_task(5, nullptr, RT_IRQ_TASK, 0), -ENOSYS);
+  EXPECT_EQ(rtai_lxrt(BIDX, 8, GET_TIME, nullptr).i[LOW], -ENOSYS);
   EXPECT_LT(REFLEX_RTAI_ENOSYS, 0);
 }
 

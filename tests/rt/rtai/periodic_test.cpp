@@ -1,6 +1,8 @@
 // rt_task_wait_period: exact one-period advance, RTE_TMROVRN on late releases (the task is made
 // late deterministically by busy-sleeping over several periods), catch-up versus skip, overrun
 // counts, and rt_get_exectime. Assertions are on counts and orders, never on absolute latencies.
+#include <atomic>
+#include <thread>
 #include <vector>
 
 #include "rtai_test_env.hpp"
@@ -65,6 +67,66 @@ TEST(RtaiPeriodic, OnTimeWaitsReturnZeroAndAdvanceByExactlyOnePeriod) {
   EXPECT_GT(zeros, 0);
 }
 
+// RTAI's latency test: expected = start; each loop adds one period, then waits; the measured
+// latency rt_get_time() - expected must never be negative (it was about -1 period when the first
+// wait released at `start`).
+TEST(RtaiPeriodic, FirstReleaseIsStartPlusPeriodAndLatenciesAreNeverNegative) {
+  Task task;
+  ASSERT_NE(task.t, nullptr);
+  const RTIME period = nano2count(2'000'000);
+  RTIME expected = rt_get_time() + 3 * period;
+  const RTIME start = expected;
+  ASSERT_EQ(rt_task_make_periodic(task.t, start, period), 0);
+  EXPECT_GE(rt_get_time(), start) << "the caller making itself periodic waits until start";
+  EXPECT_EQ(next_period(), start + period);
+  int negative = 0, on_time = 0;
+  for (int i = 0; i < 20; ++i) {
+    expected += period;
+    if (rt_task_wait_period() == 0) {
+      ++on_time;
+      negative += rt_get_time() < expected;
+    }
+  }
+  EXPECT_GT(on_time, 0);
+  EXPECT_EQ(negative, 0);
+}
+
+TEST(RtaiPeriodic, NullTaskIsTheCaller) {
+  Task task;
+  ASSERT_NE(task.t, nullptr);
+  const RTIME period = nano2count(1'000'000);
+  const RTIME start = rt_get_time() + period;
+  ASSERT_EQ(rt_task_make_periodic(nullptr, start, period), 0);
+  EXPECT_GE(rt_get_time(), start);
+  const int rc = rt_task_wait_period();
+  EXPECT_TRUE(rc == 0 || rc == RTE_TMROVRN) << rc;
+  EXPECT_GE(rt_get_time(), start + period);
+  ASSERT_EQ(rt_task_make_periodic_relative_ns(nullptr, 1'000'000, 1'000'000), 0);
+  int no_task = 0;
+  std::thread([&] { no_task = rt_task_make_periodic(nullptr, rt_get_time(), period); }).join();
+  EXPECT_EQ(no_task, -EINVAL);  // a thread that is no task
+}
+
+TEST(RtaiPeriodic, AnotherTaskMadePeriodicIsReleasedAtStartPlusPeriodByItsFirstWait) {
+  const RTIME period = nano2count(2'000'000);
+  std::atomic<RT_TASK*> other{nullptr};
+  std::atomic<bool> go{false};
+  RTIME start = 0, woke = 0;
+  std::thread th([&] {
+    other.store(rt_task_init_schmod(0, 40, 0, 0, SCHED_OTHER, 0xFF));
+    while (!go.load()) std::this_thread::yield();
+    rt_task_wait_period();
+    woke = rt_get_time();
+    rt_task_delete(nullptr);
+  });
+  ASSERT_TRUE(rtai_test::eventually([&] { return other.load() != nullptr; }));
+  start = rt_get_time() + period;
+  ASSERT_EQ(rt_task_make_periodic(other.load(), start, period), 0);  // does not block the caller
+  go.store(true);
+  th.join();
+  EXPECT_GE(woke, start + period);
+}
+
 TEST(RtaiPeriodic, CatchUpReturnsEveryMissedReleaseWithTimerOverrun) {
   const auto [first, late] = late_burst(RT_OVERRUN_CATCH_UP);
   EXPECT_GE(late, kLateBy);            // each passed release is returned once, late
@@ -97,11 +159,13 @@ TEST(RtaiPeriodic, PeriodicModeRoundsPeriodsToTheTimerTick) {
   EXPECT_EQ(next_period() - b, tick * 3 + tick / 3);  // oneshot: exact
 }
 
-TEST(RtaiPeriodic, WaitWithoutPeriodIsAnError) {
+TEST(RtaiPeriodic, WaitWithoutPeriodOverrunsAndWithoutTaskIsAnError) {
+  EXPECT_EQ(rt_task_wait_period(), RTE_OBJINV);  // no task
   Task task;
   ASSERT_NE(task.t, nullptr);
-  EXPECT_EQ(rt_task_wait_period(), RTE_OBJINV);
+  EXPECT_EQ(rt_task_wait_period(), RTE_TMROVRN);  // RTAI: a task with no period is always late
   EXPECT_EQ(rt_task_set_overrun_policy(task.t, 7), -EINVAL);
+  EXPECT_EQ(rt_task_make_periodic(reinterpret_cast<RT_TASK*>(&task), 0, 1), -EINVAL);  // not a task
 }
 
 TEST(RtaiExectime, CountsCpuTimeSinceMadePeriodic) {

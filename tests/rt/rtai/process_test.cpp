@@ -15,27 +15,9 @@
 
 namespace {
 
-RTIME ms(long long v) { return nano2count(v * 1'000'000); }
-
-// Runs `body` in a forked child; returns its exit code (the body's return value), or -1.
-template <class F>
-int in_child(F body, pid_t* pid_out = nullptr) {
-  const pid_t pid = ::fork();
-  if (pid == 0) ::_exit(body());
-  if (pid_out) {
-    *pid_out = pid;
-    return 0;
-  }
-  int st = 0;
-  if (::waitpid(pid, &st, 0) != pid) return -1;
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
-
-int wait_child(pid_t pid) {
-  int st = 0;
-  if (::waitpid(pid, &st, 0) != pid) return -1;
-  return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-}
+using rtai_test::in_child;
+using rtai_test::ms;
+using rtai_test::wait_child;
 
 TEST(RtaiProcess, ChildFindsAndSignalsSemaphoreAndSendsThroughMailbox) {
   SEM* s = rt_sem_init(nam2num("XSEM"), 0);
@@ -134,7 +116,7 @@ TEST(RtaiProcess, TasksOfDeadProcessesDisappearFromTheRegistry) {
   RT_TASK* t = nullptr;
   std::thread([&] { t = rt_task_init_schmod(nam2num("GHOST"), 1, 0, 0, SCHED_OTHER, 0xFF); }).join();
   EXPECT_NE(t, nullptr);  // the name is free again
-  EXPECT_EQ(rt_task_delete(t), 0);
+  EXPECT_EQ(rt_get_adr(nam2num("GHOST")), nullptr);  // and that task ended with its thread
 }
 
 TEST(RtaiProcess, UnprivilegedChildIsBestEffortOrRefusedWhenStrict) {

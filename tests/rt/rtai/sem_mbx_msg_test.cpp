@@ -12,18 +12,8 @@
 
 namespace {
 
-RTIME ms(long long v) { return nano2count(v * 1'000'000); }
-
-// Spin (yielding) until pred or a generous bound; only used to wait for another thread to block.
-template <class P>
-bool eventually(P pred) {
-  const RTIME end = rt_get_time_ns() + 10'000'000'000LL;
-  while (!pred()) {
-    if (rt_get_time_ns() > end) return false;
-    sched_yield();
-  }
-  return true;
-}
+using rtai_test::eventually;
+using rtai_test::ms;
 
 TEST(RtaiSem, WaitIfAndTimedReturnCodes) {
   SEM* s = rt_sem_init(nam2num("S1"), 2);
@@ -120,11 +110,11 @@ TEST(RtaiMbx, SendReceiveIfTimedAndOverwrite) {
   EXPECT_EQ(rt_mbx_send(m, const_cast<char*>("abcd"), 4), 0);
   EXPECT_EQ(rt_mbx_send_if(m, const_cast<char*>("efghi"), 5), 5);  // does not fit: nothing sent
   EXPECT_EQ(rt_mbx_send_wp(m, const_cast<char*>("efghi"), 5), 1);  // what fits: 1 byte not sent
-  EXPECT_EQ(rt_mbx_send_timed(m, const_cast<char*>("xy"), 2, ms(5)), 2);  // full until the timeout
+  EXPECT_EQ(rt_mbx_send_timed(m, const_cast<char*>("xy"), 2, ms(5)), RTE_TIMOUT);  // full until the timeout
   EXPECT_EQ(rt_mbx_receive_if(m, buf, 9), 9);  // only 8 there: nothing received
   EXPECT_EQ(rt_mbx_receive(m, buf, 8), 0);
   EXPECT_EQ(std::string(buf, 8), "abcdefgh");
-  EXPECT_EQ(rt_mbx_receive_timed(m, buf, 1, ms(5)), 1);  // empty until the timeout
+  EXPECT_EQ(rt_mbx_receive_timed(m, buf, 1, ms(5)), RTE_TIMOUT);  // empty until the timeout
   EXPECT_EQ(rt_mbx_receive_wp(m, buf, 4), 4);
   EXPECT_EQ(rt_mbx_ovrwr_send(m, const_cast<char*>("12345678"), 8), 0);
   EXPECT_EQ(rt_mbx_ovrwr_send(m, const_cast<char*>("AB"), 2), 0);  // drops the 2 oldest bytes
@@ -149,7 +139,7 @@ TEST(RtaiMbx, BlockingSendLargerThanTheBufferStreamsThrough) {
   rt_mbx_delete(m);
 }
 
-TEST(RtaiMbx, DeleteReleasesABlockedReceiverWithItsBytesNotReceived) {
+TEST(RtaiMbx, DeleteReleasesABlockedReceiverWithObjRem) {
   MBX* m = rt_mbx_init(nam2num("M3"), 4);
   ASSERT_NE(m, nullptr);
   ASSERT_EQ(rt_mbx_send(m, const_cast<char*>("abc"), 3), 0);
@@ -160,11 +150,8 @@ TEST(RtaiMbx, DeleteReleasesABlockedReceiverWithItsBytesNotReceived) {
   ASSERT_TRUE(eventually([&] { return rt_mbx_send_if(m, const_cast<char*>("wxyz"), 4) == 0; }));
   EXPECT_EQ(rt_mbx_delete(m), 0);  // before or after the receiver took "wxyz": it must return either way
   rx.join();
-  EXPECT_TRUE(rc == 5 || rc == 1) << rc;  // bytes not received
+  EXPECT_EQ(rc, RTE_OBJREM);  // RTAI NEWERR: deleted while waiting, whatever part had arrived
   EXPECT_EQ(std::string(buf, 3), "abc");
-  if (rc == 1) {
-    EXPECT_EQ(std::string(buf, 7), "abcwxyz");
-  }
   EXPECT_EQ(rt_mbx_send(m, buf, 1), RTE_OBJINV);
 }
 
@@ -173,7 +160,7 @@ TEST(RtaiMsg, SendReceiveRpcReturnBetweenThreads) {
   ASSERT_NE(me, nullptr);
   unsigned long msg = 0;
   EXPECT_EQ(rt_receive_if(nullptr, &msg), nullptr);  // nobody sending
-  EXPECT_EQ(rt_receive_timed(nullptr, &msg, ms(5)), nullptr);
+  EXPECT_EQ(rt_receive_timed(nullptr, &msg, ms(5)), reinterpret_cast<RT_TASK*>(RTE_TIMOUT));
   RT_TASK* client = nullptr;
   unsigned long reply = 0;
   RT_TASK* rpc_ret = nullptr;
@@ -199,7 +186,7 @@ TEST(RtaiMsg, SendReceiveRpcReturnBetweenThreads) {
   EXPECT_EQ(send_if_ret, nullptr);
   EXPECT_EQ(rpc_ret, me);
   EXPECT_EQ(reply, 42ul);
-  EXPECT_EQ(rt_send_timed(me, 1, ms(1)), nullptr);  // to itself: refused
+  EXPECT_EQ(rt_send_timed(me, 1, ms(1)), MSG_ERR);  // to itself: refused
   rt_task_delete(me);
 }
 
