@@ -22,4 +22,4 @@ reflex_target(reflex_rtai)
 # Installed as libreflex_rtai.so + <prefix>/include/reflex-rtai/rtai_*.h (the pkg-config file that
 # points there comes with packaging).
 install(TARGETS reflex_rtai LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR})
-install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/reflex-rtai FILES_MATCHING PATTERN "rtai_*.h")
+install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/reflex-rtai FILES_MATCHING PATTERN "rtai*.h")

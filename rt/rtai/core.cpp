@@ -2,6 +2,7 @@
 #include "rt/rtai/core.hpp"
 
 #include <linux/futex.h>
+#include <sched.h>
 #include <sys/syscall.h>
 #include <time.h>
 #include <unistd.h>
@@ -345,6 +346,17 @@ bool request_unblock(TaskSlot& t) noexcept {
   t.wake_seq.fetch_add(1, std::memory_order_release);
   futex(&t.wake_seq, FUTEX_WAKE, 1, nullptr, 0);
   return true;
+}
+
+void apply_prio(TaskSlot& t, int prio) noexcept {
+  if (t.prio == prio) return;
+  t.prio = prio;
+  if (t.hard || t.policy != SCHED_OTHER) {
+    sched_param sp{};
+    const int p = 99 - prio;
+    sp.sched_priority = p < 1 ? 1 : (p > 99 ? 99 : p);
+    ::sched_setscheduler(t.tid, t.hard ? SCHED_FIFO : t.policy, &sp);
+  }
 }
 
 void poll_notify(Registry& r) noexcept {

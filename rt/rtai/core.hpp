@@ -102,8 +102,8 @@ struct TaskSlot {
   std::int64_t period_counts;
   std::uint64_t releases;
   std::uint64_t overruns;
-  std::int64_t periodic_since_counts;
-  std::int64_t cpu_at_periodic_ns;
+  std::int64_t periodic_since_counts;  // the task's start (rt_get_exectime's exectime[1])
+  std::int64_t cpu_at_periodic_ns;     // CPU time of its thread then
   // Intertask messages (under Header::msg_lock).
   std::uint32_t senders_head;   // queue of tasks blocked in rt_send/rt_rpc to this task
   std::uint32_t recv_waiting;
@@ -265,6 +265,10 @@ bool request_unblock(TaskSlot& t) noexcept;
 
 /// [rt-safe] At a waiting point of the caller: honour FORCE_SOFT and a suspension asked by another task.
 void honour_requests(TaskSlot& me) noexcept;
+
+/// [rt-safe] Set a task's current (inherited) RTAI priority, and its thread's Linux priority when
+/// it runs SCHED_FIFO/RR (by tid, any process; needs privileges, else only the queue order changes).
+void apply_prio(TaskSlot& t, int prio) noexcept;
 
 /// [rt-safe] rt_poll support: state that pollers watch changed (one fence when nobody polls).
 void poll_notify(Registry& r) noexcept;

@@ -79,6 +79,19 @@ TaskSlot* find_sender(Registry& r, TaskSlot& me, TaskSlot* src) noexcept {
   return nullptr;
 }
 
+// RTAI's priority inheritance through messages: a receiver runs at least at the priority of the
+// tasks queued to send to it and of the rpc callers waiting for its rt_return (msg_lock held).
+void msg_reprio(Registry& r, TaskSlot& rcv) noexcept {
+  int best = rcv.base_prio;
+  for (std::uint32_t i = rcv.senders_head; i != kNone; i = r.tasks[i].next) best = r.tasks[i].prio < best ? r.tasks[i].prio : best;
+  for (std::uint32_t i = 0; i < r.lim.tasks; ++i) {
+    const TaskSlot& s = r.tasks[i];
+    if (s.state.load(std::memory_order_relaxed) == 1 && s.msg_state == 2 && s.send_to == rcv.index && s.prio < best)
+      best = s.prio;
+  }
+  if (best != rcv.prio) apply_prio(rcv, best);
+}
+
 RT_TASK* msg_send(RT_TASK* to, unsigned long msg, std::optional<TimePoint> deadline, bool only_if, bool rpc,
                   void* reply, const XSend& x) noexcept {
   TaskSlot* dst = task_of(to);
@@ -126,6 +139,7 @@ RT_TASK* msg_send(RT_TASK* to, unsigned long msg, std::optional<TimePoint> deadl
     enqueue(r, dst->senders_head, *me, false);
   }
   prepare_park(*me, me->msg_state == 1 ? WaitKind::msg_send : WaitKind::msg_return, dst->index);
+  msg_reprio(r, *dst);
   const Wake w = park(lock, *me, deadline, true);
   RT_TASK* rc = handle(dst);
   if (w != Wake::ok) {
@@ -136,6 +150,7 @@ RT_TASK* msg_send(RT_TASK* to, unsigned long msg, std::optional<TimePoint> deadl
     std::memcpy(reply, &me->reply, sizeof(unsigned long));
   }
   me->msg_state = 0;
+  if (w != Wake::ok && dst->state.load(std::memory_order_acquire) == 1) msg_reprio(r, *dst);
   if (w == Wake::ok && x.kind == kRpcx && me->x_reply_len >= 0 && x.rbuf) {  // a reply staged by another process
     const int n = me->x_reply_len < x.rsize ? me->x_reply_len : x.rsize;
     std::memcpy(x.rbuf, r.stage(*me), static_cast<std::size_t>(n));
@@ -159,6 +174,7 @@ RT_TASK* msg_receive(RT_TASK* from, void* msg, std::optional<TimePoint> deadline
     if (!peek) {
       dequeue(r, me->senders_head, *s);
       release_sender(*s);
+      msg_reprio(r, *me);
     }
     lock.unlock();
     return handle(s);
@@ -181,6 +197,7 @@ RT_TASK* msg_receive(RT_TASK* from, void* msg, std::optional<TimePoint> deadline
     if (x.extended) deliver(r, s, msg, x);  // the sender waits for us: its buffer is still there
     else if (msg) std::memcpy(msg, &me->recv_msg, sizeof(unsigned long));  // a plain sender may be gone on
     if (s.msg_state == 2 && s.x_kind == kSendx) release_sender(s);  // its buffer is copied: done
+    msg_reprio(r, *me);
     rc = handle(&s);
   } else {
     me->wait_kind = static_cast<std::uint32_t>(WaitKind::none);
@@ -215,6 +232,7 @@ RT_TASK* msg_return(RT_TASK* task, unsigned long result, const void* buf, int si
     t->msg_state = 0;
     grant(*t, Wake::ok);
     done = t;
+    msg_reprio(r, *me);
   }
   r.h->msg_lock.unlock();
   return handle(done);

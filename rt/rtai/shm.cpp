@@ -287,9 +287,10 @@ void* global_heap() {
   return g;
 }
 
+// RTAI: the first call allocates (zero-filled), later calls with the name share it; size 0 only finds.
 void* named_alloc(void* heap_base, unsigned long name, int size) {
   HeapHeader* h = heap_of(heap_base);
-  if (!h || size <= 0) return nullptr;
+  if (!h) return nullptr;
   char* base = static_cast<char*>(heap_base);
   h->lock.lock();
   void* p = nullptr;
@@ -298,7 +299,7 @@ void* named_alloc(void* heap_base, unsigned long name, int size) {
       ++n.refs;
       p = base + n.offset;
     }
-  if (!p) {
+  if (!p && size > 0) {
     for (auto& n : h->named) {
       if (n.offset) continue;
       if ((p = heap_alloc(*h, static_cast<std::uint64_t>(size)))) {
@@ -337,7 +338,7 @@ void* _rt_shm_alloc(void* start, unsigned long name, int size, int /*suprt*/, in
 
 void* rt_shm_alloc(unsigned long name, int size, int suprt) { return _rt_shm_alloc(nullptr, name, size, suprt, 0); }
 void* rt_heap_open(unsigned long name, int size, int suprt) {
-  if (name == GLOBAL_HEAP_ID && size <= 0) return g_current_heap = global_heap();
+  if (name == GLOBAL_HEAP_ID) return global_heap();  // RTAI: opening the global heap leaves the task's heap
   return _rt_shm_alloc(nullptr, name, size, suprt, 1);
 }
 

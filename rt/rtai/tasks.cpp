@@ -52,8 +52,8 @@ void reset_task(TaskSlot& t, std::uint64_t name, int prio, int policy, std::uint
   t.overrun_policy = RT_OVERRUN_CATCH_UP;
   t.resume_counts = t.period_counts = 0;
   t.releases = t.overruns = 0;
-  t.periodic_since_counts = 0;
-  t.cpu_at_periodic_ns = -1;
+  t.periodic_since_counts = static_cast<std::int64_t>(Tsc::read().count);  // RTAI: exectime from the task's start
+  t.cpu_at_periodic_ns = -1;  // set by the task's thread once it is the task
   t.senders_head = kNone;
   t.recv_waiting = 0;
   t.recv_filter = kNone;
@@ -237,6 +237,7 @@ RT_TASK* rt_task_init_schmod(unsigned long name, int priority, int /*stack_size*
   TaskSlot* t = make_task(*r, name, priority, policy, static_cast<std::uint32_t>(cpus_allowed), false, max_msg_size);
   if (!t) return nullptr;
   set_self(t);
+  t->cpu_at_periodic_ns = task_cpu_ns(*t);
   t_exit.t = t;
   const bool ok = apply_sched(*t, policy, true);
   // RTAI gives the task port I/O (iopl(3)) so that inb/outb work from user space.

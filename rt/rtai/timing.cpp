@@ -155,10 +155,11 @@ int rt_task_make_periodic(RT_TASK* task, RTIME start_time, RTIME period) {
   t->resume_counts = start_time;
   t->period_counts = period;
   t->releases = t->overruns = 0;
-  t->periodic_since_counts = now_counts();
-  t->cpu_at_periodic_ns = task_cpu_ns(*t);
   t->periodic = 1;
   t->suspdepth = 0;  // RTAI: making a task periodic resumes it
+  if (t != self() && t->parked.load(std::memory_order_acquire) &&
+      t->wait_kind == static_cast<std::uint32_t>(WaitKind::suspend))
+    grant(*t, Wake::ok);
   t->self_lock.unlock();
   // RTAI delays the task until `start`; the caller making itself periodic blocks here (another
   // task's first rt_task_wait_period releases it at start + period all the same).
@@ -223,11 +224,6 @@ int rt_set_resume_time(RT_TASK* task, RTIME new_resume_time) {
 void rt_get_exectime(RT_TASK* task, RTIME* exectime) {
   TaskSlot* t = task ? task_of(task) : self();
   if (!t || !exectime) return;
-  if (!t->periodic) {
-    exectime[0] = exectime[1] = 0;
-    exectime[2] = now_counts();
-    return;
-  }
   const std::int64_t now_cpu = task_cpu_ns(*t);
   const std::int64_t used = (now_cpu >= 0 && t->cpu_at_periodic_ns >= 0) ? now_cpu - t->cpu_at_periodic_ns : 0;
   exectime[0] = nano2count(used);

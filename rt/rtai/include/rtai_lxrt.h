@@ -363,8 +363,8 @@ int rt_set_resume_time(RT_TASK *rt_task, RTIME new_resume_time);
 int rt_task_wait_period_overruns(unsigned long *overruns_r);
 int rt_task_set_overrun_policy(RT_TASK *task, int policy);
 
-/* exectime[0]: CPU time used since the task was made periodic, exectime[1]: when it was made
- * periodic, exectime[2]: now — all in counts (RTAI's layout). [non-rt] for tasks of other processes. */
+/* exectime[0]: CPU time the task used since it started, exectime[1]: when it started,
+ * exectime[2]: now — all in counts (RTAI's layout). [non-rt] for tasks of other processes. */
 void rt_get_exectime(RT_TASK *task, RTIME *exectime);
 
 /* rt_printk / rtai_print_to_screen: formatted into 256 bytes as in RTAI, written to stderr in one

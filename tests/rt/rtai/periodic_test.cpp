@@ -168,7 +168,7 @@ TEST(RtaiPeriodic, WaitWithoutPeriodOverrunsAndWithoutTaskIsAnError) {
   EXPECT_EQ(rt_task_make_periodic(reinterpret_cast<RT_TASK*>(&task), 0, 1), -EINVAL);  // not a task
 }
 
-TEST(RtaiExectime, CountsCpuTimeSinceMadePeriodic) {
+TEST(RtaiExectime, CountsCpuTimeSinceTheTaskStarted) {
   Task task;
   ASSERT_NE(task.t, nullptr);
   ASSERT_EQ(rt_task_make_periodic_relative_ns(task.t, 0, kPeriodNs), 0);
