@@ -3,8 +3,10 @@
 # load, alternating rounds so slow drifts of this noisy VM hit both tools alike. Both are run with
 # -q -h and their histograms summed over the rounds; median and p99 come from the summed 1-us
 # histograms by the same rule for both. Target: reflex/cyclictest within 10% for median and p99.
-# Also reports reflex-latency's own overhead (kernel wake-up -> task body), and the same run through
-# the RTAI API (--api=rtai: rt_task_wait_period) against the core layer.
+# Also reports reflex-latency's own overhead (kernel wake-up -> task body), and the RTAI API against
+# the core (POSIX) layer: reflex-latency --api=rtai (rt_task_wait_period) and the RTAI-style
+# latency/display pair of tests/bench/rtai (rtai_latency + rtai_display, an LXRT program as RTAI's
+# testsuite writes it); target: their medians within 10% of the core's, and never negative.
 #   tests/bench/latency/run.sh BUILD_DIR [seconds-per-round] [rounds]
 # Results: BUILD_DIR/bench/latency/{results.json,summary.txt,compare.png,reflex-load.png}
 set -euo pipefail
@@ -12,12 +14,16 @@ build=${1:?usage: run.sh BUILD_DIR [seconds-per-round] [rounds]}
 secs=${2:-5}
 rounds=${3:-3}
 ours=$build/bin/reflex-latency
+rtai_lat=$build/bin/rtai_latency
+rtai_disp=$build/bin/rtai_display
 ct=$(command -v cyclictest || true)
 py=/usr/bin/python3
 out=$build/bench/latency
 mkdir -p "$out"
 [[ -x $ours ]] || { echo "run.sh: $ours not built (cmake --build $build --target reflex-latency)" >&2; exit 1; }
 [[ -n $ct ]] || { echo "run.sh: cyclictest not installed (apt-get install rt-tests)" >&2; exit 1; }
+[[ -x $rtai_lat && -x $rtai_disp ]] || { echo "run.sh: $rtai_lat / $rtai_disp not built (cmake --build $build --target rtai_latency rtai_display)" >&2; exit 1; }
+export REFLEX_RTAI_NAMESPACE=reflex-rtai-latbench-$$   # the RTAI pair's own registry, removed at the end
 ncpu=$(nproc)
 cpu=$((ncpu - 1))                       # measured CPU: the last one (the RT CPU by reflex convention)
 others=$(seq -s, 0 $((ncpu - 2)) 2>/dev/null || true)
@@ -33,7 +39,7 @@ fi
 
 stress_pid=
 stop_load() { if [[ -n $stress_pid ]]; then kill -TERM -- "-$stress_pid" 2>/dev/null || kill "$stress_pid" 2>/dev/null || true; wait "$stress_pid" 2>/dev/null || true; stress_pid=; fi; }
-trap stop_load EXIT
+trap 'stop_load; rm -f /dev/shm/$REFLEX_RTAI_NAMESPACE /dev/shm/$REFLEX_RTAI_NAMESPACE.*' EXIT
 start_load() {
   # CPU + memory stressor on the other CPUs (setsid: its own process group, stopped as one)
   setsid stress-ng --quiet --cpu "$(echo "$others" | tr ',' '\n' | wc -l)" --vm 1 --vm-bytes 64M --taskset "$others" --timeout 0 &
@@ -48,6 +54,11 @@ for cond in idle load; do
     "$ct" $common > "$out/ct-$cond-$r.txt"
     "$ours" $common --json="$out/reflex-$cond-$r.json" > "$out/reflex-$cond-$r.txt"
     "$ours" $common --api=rtai > "$out/rtai-$cond-$r.txt"
+    # The RTAI-style pair: the display stops the measurement after $secs s (an rpc, as in RTAI).
+    "$rtai_lat" -p $interval -c $cpu -P $prio -h $hist > "$out/pair-$cond-$r.txt" 2> "$out/pair-$cond-$r.err" &
+    lat_pid=$!
+    "$rtai_disp" "$secs" > "$out/display-$cond-$r.txt" 2>&1
+    wait $lat_pid
   done
   if [[ $cond == load ]]; then
     # One run of the tool's own --load mode and plot, for the record (stress-ng is already running
@@ -82,14 +93,15 @@ def pct(b, over, q):
 
 res = {}
 for cond in ("idle", "load"):
-    for tool, prefix in (("cyclictest", "ct"), ("reflex", "reflex"), ("reflex-rtai", "rtai")):
+    for tool, prefix in (("cyclictest", "ct"), ("reflex", "reflex"), ("reflex-rtai", "rtai"), ("rtai-pair", "pair")):
         tot, over, mx = {}, 0, 0
         for r in range(1, rounds + 1):
             b, o, m = parse(os.path.join(out, f"{prefix}-{cond}-{r}.txt"))
             for k, v in b.items(): tot[k] = tot.get(k, 0) + v
             over += o; mx = max(mx, m)
         res.setdefault(cond, {})[tool] = {"p50_us": pct(tot, over, .5), "p99_us": pct(tot, over, .99),
-                                          "max_us": mx, "samples": sum(tot.values()) + over, "hist": tot}
+                                          "max_us": mx, "samples": sum(tot.values()) + over, "hist": tot,
+                                          "min_us": min((k for k, v in tot.items() if v), default=None)}
     ovh = [json.load(open(os.path.join(out, f"reflex-{cond}-{r}.json")))["thread"]["0"]["reflex"]["overhead_ns"] for r in range(1, rounds + 1)]
     res[cond]["reflex_overhead_ns"] = {"mean": sum(o["mean"] for o in ovh) / len(ovh), "p99": max(o["p99"] for o in ovh), "max": max(o["max"] for o in ovh)}
     be = [json.load(open(os.path.join(out, f"reflex-{cond}-{r}.json")))["reflex"]["best_effort"] for r in range(1, rounds + 1)]
@@ -109,21 +121,30 @@ for cond in ("idle", "load"):
     o = res[cond]["reflex_overhead_ns"]
     lines.append(f"{cond:10} reflex-latency overhead (wake-up -> body): mean {o['mean']:.0f} ns, p99 {o['p99']:.0f} ns, max {o['max']:.0f} ns"
                  + ("  [BEST-EFFORT run]" if res[cond]["reflex_best_effort"] else ""))
+rtai_ok = True
 for cond in ("idle", "load"):
-    c, a = res[cond]["reflex"], res[cond]["reflex-rtai"]
-    lines.append(f"{cond:10} RTAI API (--api=rtai) vs core: p50 {a['p50_us']} vs {c['p50_us']} us, p99 {a['p99_us']} vs {c['p99_us']} us")
+    c = res[cond]["reflex"]
+    for name, key in (("reflex-latency --api=rtai", "reflex-rtai"), ("RTAI latency/display pair", "rtai-pair")):
+        a = res[cond][key]
+        good = (a["p50_us"] is not None and c["p50_us"] is not None and
+                (abs(a["p50_us"] - c["p50_us"]) <= 0.10 * c["p50_us"] or abs(a["p50_us"] - c["p50_us"]) <= 1) and
+                (a["min_us"] is None or a["min_us"] >= 0))
+        rtai_ok &= good
+        lines.append(f"{cond:10} {name} vs core: p50 {a['p50_us']} vs {c['p50_us']} us, p99 {a['p99_us']} vs "
+                     f"{c['p99_us']} us, min {a['min_us']} us  {'ok' if good else 'MISSED'}")
 lines.append("verdict: " + ("within 10% of cyclictest" if ok else "NOT within 10% on some metric"))
+lines.append("verdict RTAI: " + ("medians within 10% of the core's, no negative latency" if rtai_ok else "MISSED on some metric"))
 txt = "\n".join(lines)
 print(txt)
 open(os.path.join(out, "summary.txt"), "w").write(txt + "\n")
 for cond in res:
-    for t in ("cyclictest", "reflex", "reflex-rtai"): res[cond][t]["hist"] = {str(k): v for k, v in sorted(res[cond][t]["hist"].items())}
+    for t in ("cyclictest", "reflex", "reflex-rtai", "rtai-pair"): res[cond][t]["hist"] = {str(k): v for k, v in sorted(res[cond][t]["hist"].items())}
 json.dump(res, open(os.path.join(out, "results.json"), "w"), indent=1)
 try:
     import matplotlib; matplotlib.use("Agg"); import matplotlib.pyplot as plt
     fig, axs = plt.subplots(1, 2, figsize=(12, 4.5), sharey=True)
     for ax, cond in zip(axs, ("idle", "load")):
-        for t, col in (("cyclictest", "tab:blue"), ("reflex", "tab:red"), ("reflex-rtai", "tab:green")):
+        for t, col in (("cyclictest", "tab:blue"), ("reflex", "tab:red"), ("reflex-rtai", "tab:green"), ("rtai-pair", "tab:purple")):
             h = {int(k): v for k, v in res[cond][t]["hist"].items()}
             if not h: continue
             xs = list(range(0, max(h) + 2))

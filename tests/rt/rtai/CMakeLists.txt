@@ -24,3 +24,13 @@ add_dependencies(rtai_example_test rtai_example)
 
 # No allocation on the hot calls (malloc hooked in the test binary). no-asan: ASan owns malloc.
 reflex_test(NAME rtai_noalloc_test SOURCES noalloc_test.cpp LIBS ${RTAI_TEST_LIBS} LABELS "unit;no-asan" TIMEOUT 60)
+
+# Install into a temporary prefix, then build RTAI-style programs with gcc and clang and nothing but
+# pkg-config reflex-rtai, and run them. It installs the whole build tree, so it depends on every
+# installed target (built by `all`). no-asan: the programs are plain C builds (see the install test).
+reflex_test(NAME rtai_installed_programs_test SOURCES installed_programs_test.cpp LABELS "integration;no-asan" TIMEOUT 600)
+target_compile_definitions(rtai_installed_programs_test PRIVATE
+  REFLEX_BUILD_DIR="${CMAKE_BINARY_DIR}"
+  REFLEX_RTAI_PROGRAMS="${CMAKE_CURRENT_SOURCE_DIR}/programs"
+  REFLEX_RTAI_BENCH="${PROJECT_SOURCE_DIR}/tests/bench/rtai"
+  REFLEX_RTAI_EXAMPLE_SRC="${CMAKE_CURRENT_SOURCE_DIR}/rtai_example.c")
