@@ -26,7 +26,7 @@
 
 namespace reflex::rtai {
 
-inline constexpr std::uint32_t kLayoutVersion = 2;
+inline constexpr std::uint32_t kLayoutVersion = 3;  // bump with every change of the structs below
 inline constexpr std::uint32_t kNone = 0xFFFFFFFFu;
 
 /// Sizes of a namespace, fixed at its creation. [init-only] limits_from_env() reads
@@ -45,7 +45,7 @@ enum class Wake : std::int32_t { ok = 0, timeout = 1, removed = 2, unblocked = 3
 
 /// What a parked task waits in (for reclaim, deletion and rt_task_masked_unblock).
 enum class WaitKind : std::uint32_t { none = 0, sem, cond, mbx_data, mbx_space, msg_send, msg_return, msg_receive,
-                                      sleep, suspend, poll };
+                                      sleep, suspend, poll, bits };
 
 /// A process-shared robust mutex in shm (priority inheritance optional). Initialised once when the
 /// region is created and never destroyed, so a slot can be reused while late waiters still touch it.
@@ -121,6 +121,10 @@ struct TaskSlot {
   std::int32_t x_ssize, x_rsize;
   std::int32_t x_staged;        // bytes of the request copied to this task's staging area
   std::int32_t x_reply_len;     // bytes of the reply a receiver in another process staged
+  // rt_bits_wait: what the task waits for (under the bits object's lock).
+  std::int32_t bits_testfun;
+  std::uint32_t reserved2;
+  std::uint64_t bits_testmasks;
   std::uint8_t reserved[64];
 };
 
@@ -142,6 +146,9 @@ struct SemObj {
   std::uint32_t turn;    // a mailbox's send or receive turn: owner tracked for dead-holder release
   std::int32_t barrier;  // rt_sem_wait_barrier: its size once used as a barrier
   std::int32_t named_refs;  // rt_named_sem_init users; 0 for plain objects
+  std::uint32_t is_bits;    // an RTAI event-flags object (rtai_bits.h) living in the semaphore table
+  std::uint32_t reserved0;
+  std::uint64_t bits_mask;
   std::uint8_t reserved[32];
 };
 

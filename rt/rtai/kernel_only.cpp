@@ -15,18 +15,22 @@
 #include "rt/rtai/core.hpp"
 #include "rt/rtai/include/rtai_comedi.h"
 #include "rt/rtai/include/rtai_lxrt.h"
+#include "rt/rtai/include/rtai_msg.h"
 #include "rt/rtai/include/rtai_netrpc.h"
 
 using namespace reflex::rtai;
 
 namespace {
 
-int no_kernel(const char* what, const char* instead) {
-  const std::string m = std::string(what) + " needs a kernel RTAI; reflex's user-space RTAI returns -ENOSYS" +
+int say_enosys(const char* what, const char* why, const char* instead) {
+  const std::string m = std::string(what) + why + "; reflex's user-space RTAI returns -ENOSYS" +
                         (instead && *instead ? std::string(". ") + instead : std::string());
   warn_once(what, m.c_str());
   return -ENOSYS;
 }
+
+int no_kernel(const char* what, const char* instead) { return say_enosys(what, " needs a kernel RTAI", instead); }
+int not_yet(const char* what, const char* instead) { return say_enosys(what, " is not implemented", instead); }
 
 constexpr const char* kIrq = "Handle the device from a thread (poll/read on its fd, or a UIO/GPIO character device)";
 constexpr const char* kNet = "netrpc links RTAI kernels over a network; use a socket or DDS between machines";
@@ -141,6 +145,29 @@ void rt_sched_unlock(void) {
   if (!me || g_sched_lock_depth == 0) return;
   if (--g_sched_lock_depth == 0 && g_sched_lock_saved >= 0) rt_change_prio(me, g_sched_lock_saved);
 }
+
+// ---- proxies and the QNX-like calls: not done yet ----
+
+constexpr const char* kQnx = "Use rt_rpcx / rt_receivex / rt_returnx (what RTAI builds them on)";
+RT_TASK* rt_proxy_attach(RT_TASK*, void*, int, int) {
+  not_yet("rt_proxy_attach", kQnx);
+  return nullptr;
+}
+int rt_proxy_detach(RT_TASK*) { return not_yet("rt_proxy_detach", kQnx); }
+RT_TASK* rt_trigger(RT_TASK*) {
+  not_yet("rt_trigger", kQnx);
+  return nullptr;
+}
+int rt_Send(pid_t, void*, void*, size_t, size_t) { return not_yet("rt_Send", kQnx); }
+pid_t rt_Receive(pid_t, void*, size_t, size_t*) { return not_yet("rt_Receive", kQnx); }
+pid_t rt_Creceive(pid_t, void*, size_t, size_t*, RTIME) { return not_yet("rt_Creceive", kQnx); }
+pid_t rt_Reply(pid_t, void*, size_t) { return not_yet("rt_Reply", kQnx); }
+pid_t rt_Proxy_attach(pid_t, void*, int, int) { return not_yet("rt_Proxy_attach", kQnx); }
+pid_t rt_Proxy_detach(pid_t) { return not_yet("rt_Proxy_detach", kQnx); }
+pid_t rt_Trigger(pid_t) { return not_yet("rt_Trigger", kQnx); }
+pid_t rt_Alias_attach(const char*) { return not_yet("rt_Alias_attach", kQnx); }
+pid_t rt_Name_locate(const char*, const char*) { return not_yet("rt_Name_locate", kQnx); }
+int rt_Name_detach(pid_t) { return not_yet("rt_Name_detach", kQnx); }
 
 // ---- netrpc: between machines only; node 0 (local) calls are inline in rtai_netrpc.h ----
 

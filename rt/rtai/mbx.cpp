@@ -173,6 +173,7 @@ MBX* mbx_create(unsigned long name, int size, int qtype, bool named) noexcept {
           s->lock.lock();
           sem_reset(*s, 1, turn_type);
           s->turn = 1;
+          s->is_bits = 0;
           s->creator = me;
           s->state.store(1, std::memory_order_release);
           s->lock.unlock();

@@ -14,7 +14,7 @@ namespace {
 // Leave the queue `t` is parked in (t is dead or is the caller; no object lock held).
 void leave_wait(Registry& r, TaskSlot& t) noexcept {
   const auto kind = static_cast<WaitKind>(t.wait_kind);
-  if (kind == WaitKind::sem || kind == WaitKind::cond) {
+  if (kind == WaitKind::sem || kind == WaitKind::cond || kind == WaitKind::bits) {
     if (SemObj* s = r.sem_by_ref(t.wait_obj)) {
       s->lock.lock();
       sem_unqueue(r, *s, t);

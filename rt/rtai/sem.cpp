@@ -366,6 +366,7 @@ SEM* sem_create(unsigned long name, int value, int type, bool named) noexcept {
       s.name = name;
       s.creator = me;
       s.turn = 0;
+      s.is_bits = 0;
       s.named_refs = named ? 1 : 0;
       sem_reset(s, value, type);
       s.state.store(1, std::memory_order_release);

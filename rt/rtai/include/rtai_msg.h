@@ -63,6 +63,23 @@ RT_TASK *rt_receivex_if(RT_TASK *task, void *msg, int size, long *len);
 RT_TASK *rt_receivex_until(RT_TASK *task, void *msg, int size, long *len, RTIME time);
 RT_TASK *rt_receivex_timed(RT_TASK *task, void *msg, int size, long *len, RTIME delay);
 
+/* Not supported yet (declared so that programs build; each returns -ENOSYS, or NULL for tasks, and
+ * says so once on stderr): RTAI's proxies and its QNX-like pid-addressed messages and names. Use
+ * rt_rpcx/rt_receivex/rt_returnx, which they are built on in RTAI. */
+RT_TASK *rt_proxy_attach(RT_TASK *task, void *msg, int nbytes, int priority);
+int rt_proxy_detach(RT_TASK *proxy);
+RT_TASK *rt_trigger(RT_TASK *proxy);
+int rt_Send(pid_t pid, void *smsg, void *rmsg, size_t ssize, size_t rsize);
+pid_t rt_Receive(pid_t pid, void *msg, size_t maxsize, size_t *msglen);
+pid_t rt_Creceive(pid_t pid, void *msg, size_t maxsize, size_t *msglen, RTIME delay);
+pid_t rt_Reply(pid_t pid, void *msg, size_t size);
+pid_t rt_Proxy_attach(pid_t pid, void *msg, int nbytes, int priority);
+pid_t rt_Proxy_detach(pid_t pid);
+pid_t rt_Trigger(pid_t pid);
+pid_t rt_Alias_attach(const char *name);
+pid_t rt_Name_locate(const char *host, const char *name);
+int rt_Name_detach(pid_t pid);
+
 #ifdef __cplusplus
 }
 #endif

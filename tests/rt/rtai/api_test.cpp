@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "rtai_test_env.hpp"
+#include "rtai_bits.h"
 #include "rtai_mbx.h"
 #include "rtai_msg.h"
 #include "rtai_sem.h"
@@ -257,6 +258,35 @@ TEST(RtaiHeap, GlobalHeapAndNamedBlocksAreSharedByName) {
   EXPECT_EQ(rt_get_name(x), nam2num("MYHEAP"));  // inside that heap's block
   rt_hfree(x);
   EXPECT_EQ(rt_heap_close(nam2num("MYHEAP"), h), 64 * 1024);
+}
+
+TEST(RtaiBits, WaitersAreReleasedWhenTheirTestHoldsAndApplyTheirExitFunction) {
+  BITS* b = rt_bits_init(nam2num("BITS1"), 0xF0);
+  ASSERT_NE(b, nullptr);
+  unsigned long seen = 0;
+  EXPECT_EQ(rt_bits_wait_if(b, ALL_SET, 0x30, CLR_BITS, 0x10, &seen), 1);  // holds: exit applied
+  EXPECT_EQ(seen, 0xF0ul);
+  EXPECT_EQ(rt_get_bits(b), 0xE0ul);
+  EXPECT_EQ(rt_bits_wait_if(b, ANY_SET, 0x0F, NOP_BITS, 0, &seen), 0);
+  EXPECT_EQ(rt_bits_wait_timed(b, ALL_SET, 0x01, NOP_BITS, 0, ms(2), &seen), BITS_TIMOUT);
+  std::atomic<int> rc{-1};
+  std::atomic<unsigned long> got{0};
+  std::thread th([&] {
+    unsigned long m = 0;
+    rc.store(rt_bits_wait(b, ALL_SET_AND_ANY_CLR, 0x3ul | (0x100ul << 32), SET_BITS, 0x1000, &m));
+    got.store(m);
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(rt_bits_signal(b, SET_BITS, 0x1), 0xE1ul);  // not yet: 0x2 missing
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(rc.load(), -1);
+  EXPECT_EQ(rt_bits_signal(b, SET_BITS, 0x2), 0xE3ul);
+  th.join();
+  EXPECT_EQ(rc.load(), 0);
+  EXPECT_EQ(got.load(), 0xE3ul);
+  EXPECT_EQ(rt_get_bits(b), 0x10E3ul);  // the waiter's exit function
+  EXPECT_EQ(rt_bits_reset(b, 0), 0x10E3ul);
+  EXPECT_EQ(rt_bits_delete(b), 0);
 }
 
 TEST(RtaiThreads, CreateInitJoinAndPrintk) {
