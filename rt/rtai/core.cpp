@@ -1,7 +1,9 @@
 // reflex::rtai core: the registry region, parking on futexes, queues, time conversions (see core.hpp).
 #include "rt/rtai/core.hpp"
 
+#include <fcntl.h>
 #include <linux/futex.h>
+#include <signal.h>
 #include <sched.h>
 #include <sys/syscall.h>
 #include <time.h>
@@ -53,6 +55,7 @@ Registry g_reg;
 Registry* g_reg_ptr = nullptr;
 shm::Region* g_region = nullptr;  // leaked on purpose: threads may still run during exit
 std::atomic<pid_t> g_pid{0};      // getpid() is a syscall: cached, refreshed in a forked child
+std::atomic<std::uint64_t> g_starttime{0};  // this process's start time (tells a reused pid apart)
 thread_local TaskSlot* t_self = nullptr;
 thread_local pid_t t_self_pid = 0;
 thread_local pid_t t_self_tid = 0;
@@ -170,9 +173,11 @@ void open_registry() {
   Clock::init();
   g_namespace = ns_name();
   g_pid.store(::getpid());
+  g_starttime.store(shm::process_starttime(::getpid()));
   pthread_atfork(nullptr, nullptr, [] {  // a forked child is no task yet
     t_self = nullptr;
     g_pid.store(::getpid());
+    g_starttime.store(0);  // read again (allocation-free) when the child first creates something
   });
   if (!create_registry()) {
     const auto info = shm::Region::inspect(g_namespace);
@@ -240,7 +245,51 @@ Registry* registry() noexcept {
 
 Registry* registry_if_open() noexcept { return g_reg_ptr; }
 
+namespace {
+
+// State letter and start time of `pid` from /proc/<pid>/stat, read into a stack buffer: this runs in
+// blocked real-time waiters (the reaper), which must not allocate. False if the process is gone.
+bool proc_stat(std::int32_t pid, char& state, std::uint64_t& starttime) noexcept {
+  char path[40];
+  std::snprintf(path, sizeof path, "/proc/%d/stat", static_cast<int>(pid));
+  const int fd = ::open(path, O_RDONLY | O_CLOEXEC);
+  if (fd < 0) return false;
+  char buf[1024];
+  std::size_t len = 0;
+  for (;;) {
+    const ssize_t n = ::read(fd, buf + len, sizeof buf - 1 - len);
+    if (n > 0) len += static_cast<std::size_t>(n);
+    if (n > 0 && len < sizeof buf - 1) continue;
+    if (n < 0 && errno == EINTR) continue;
+    break;
+  }
+  ::close(fd);
+  buf[len] = '\0';
+  const char* p = std::strrchr(buf, ')');  // comm may contain spaces and parentheses
+  if (p == nullptr || p[1] != ' ') return false;
+  p += 2;
+  state = *p;
+  // fields after comm start at field 3 (state); starttime is field 22
+  for (int field = 3; field < 22; ++field) {
+    p = std::strchr(p, ' ');
+    if (p == nullptr) return false;
+    ++p;
+  }
+  starttime = std::strtoull(p, nullptr, 10);
+  return true;
+}
+
+}  // namespace
+
 pid_t my_pid() noexcept { return g_pid.load(std::memory_order_relaxed); }
+std::uint64_t my_starttime() noexcept {
+  std::uint64_t s = g_starttime.load(std::memory_order_relaxed);
+  if (s == 0) {
+    char state = 0;
+    if (proc_stat(my_pid(), state, s)) g_starttime.store(s, std::memory_order_relaxed);
+  }
+  return s;
+}
 
 TaskSlot* self() noexcept {
   // The slot must still be this thread's: freed (its thread died? never the caller) or reused, it is not.
@@ -463,13 +512,20 @@ bool name_in_use(Registry& r, std::uint64_t name) noexcept {
 Creator this_creator() noexcept {
   Creator c{};
   c.pid = my_pid();
-  c.starttime = shm::process_starttime(c.pid);
+  c.starttime = my_starttime();
   return c;
 }
 
+
 bool creator_gone(const Creator& c) noexcept {
   if (c.pid == my_pid()) return false;
-  return !shm::process_alive(c.pid, c.starttime);
+  if (c.pid <= 0) return true;
+  if (::kill(c.pid, 0) != 0 && errno == ESRCH) return true;
+  char state = 0;
+  std::uint64_t start = 0;
+  if (!proc_stat(c.pid, state, start)) return false;  // exists (kill said so) but unreadable: alive
+  if (state == 'Z' || state == 'X') return true;     // killed, not yet reaped: it holds nothing
+  return c.starttime != 0 && start != 0 && start != c.starttime;  // pid reused by another process
 }
 
 void reap_if_due(Registry& r) noexcept {

@@ -233,6 +233,7 @@ TaskSlot* self_or_implicit() noexcept;
 void set_self(TaskSlot* t) noexcept;
 /// [rt-safe] This process's pid (cached; refreshed after fork).
 pid_t my_pid() noexcept;
+std::uint64_t my_starttime() noexcept;  // of this process, for Creator / TaskSlot
 
 /// [rt-safe] The task's thread or process died (its life mutex was left OWNER_DIED).
 inline bool task_dead(const TaskSlot& t) noexcept { return t.life.owner_died(); }

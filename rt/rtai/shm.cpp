@@ -215,7 +215,10 @@ unsigned long shm_name_of(const void* adr) noexcept {
 }
 
 void shm_delete_record(Registry& /*r*/, ShmRec& s) noexcept {
-  ::shm_unlink(object_name(s.name).c_str());
+  // Named into a stack buffer: the reaper (in blocked real-time waiters) calls this, and must not allocate.
+  char n[256];
+  std::snprintf(n, sizeof n, "/%s.shm.%llu", namespace_name().c_str(), static_cast<unsigned long long>(s.name));
+  ::shm_unlink(n);
   for (auto& u : s.users) u = ShmRec::User{};
   s.name = 0;
   s.state.store(0, std::memory_order_release);

@@ -32,7 +32,7 @@ void reset_task(TaskSlot& t, std::uint64_t name, int prio, int policy, std::uint
   t.name = name;
   t.pid = my_pid();
   t.tid = static_cast<std::int32_t>(::syscall(SYS_gettid));
-  t.starttime = shm::process_starttime(t.pid);
+  t.starttime = my_starttime();
   t.base_prio = t.prio = prio;
   t.policy = policy;
   t.cpus = cpus;

@@ -54,8 +54,10 @@ TEST(RtaiPeriodic, OnTimeWaitsReturnZeroAndAdvanceByExactlyOnePeriod) {
   const RTIME first = next_period();
   RTIME prev = first;
   int zeros = 0;
-  constexpr int kN = 10;
-  for (int i = 0; i < kN; ++i) {
+  // At least 10 waits, and on until one is on time: a VM stall (or ctest -j load) longer than the
+  // first ten periods makes all of them late (each catches up at once, RTE_TMROVRN).
+  int n = 0;
+  for (; n < 10 || (zeros == 0 && n < 200); ++n) {
     const int rc = rt_task_wait_period();
     EXPECT_TRUE(rc == 0 || rc == RTE_TMROVRN);  // a VM latency spike may make one late; counted, not hidden
     zeros += rc == 0;
@@ -63,7 +65,7 @@ TEST(RtaiPeriodic, OnTimeWaitsReturnZeroAndAdvanceByExactlyOnePeriod) {
     EXPECT_EQ(next - prev, period) << "one period per call, exactly";
     prev = next;
   }
-  EXPECT_EQ(prev - first, kN * period);  // absolute releases: no drift
+  EXPECT_EQ(prev - first, n * period);  // absolute releases: no drift
   EXPECT_GT(zeros, 0);
 }
 

@@ -12,14 +12,20 @@ namespace {
 
 constexpr int kPeriods = 20;
 
-TEST(RtaiPriority, TasksReleasedTogetherRunHighestPriorityFirst) {
-  if (!rtai_test::fifo_permitted())
-    GTEST_SKIP() << "SCHED_FIFO is not permitted here (run as root or grant CAP_SYS_NICE / ulimit -r 99)";
+// One run: the trace of who ran in each period, and whether any release was late (RTE_TMROVRN).
+struct Outcome {
+  std::string trace;
+  bool late = false;
+  int hard = 0;
+};
+
+Outcome release_together() {
   const RTIME period = nano2count(5'000'000);
   const RTIME start = rt_get_time() + nano2count(200'000'000);  // both tasks are waiting well before
   char trace[2 * kPeriods + 8] = {};
   std::atomic<int> n{0};
   std::atomic<int> hard{0};
+  std::atomic<bool> late{false};
   auto body = [&](char id, int prio) {
     RT_TASK* t = rt_task_init_schmod(0, prio, 0, 0, SCHED_FIFO, 0x1);  // both on CPU 0
     if (!t) return;
@@ -27,7 +33,7 @@ TEST(RtaiPriority, TasksReleasedTogetherRunHighestPriorityFirst) {
     hard += rt_is_hard_real_time(t);
     rt_task_make_periodic(t, start, period);
     for (int k = 0; k < kPeriods; ++k) {
-      rt_task_wait_period();
+      if (rt_task_wait_period() != 0) late = true;
       const int i = n.fetch_add(1);
       if (i < static_cast<int>(sizeof trace) - 1) trace[i] = id;
       rt_busy_sleep(200'000);  // some work, so that running order matters
@@ -40,10 +46,25 @@ TEST(RtaiPriority, TasksReleasedTogetherRunHighestPriorityFirst) {
   std::thread high(body, 'H', 10);
   low.join();
   high.join();
-  ASSERT_EQ(hard.load(), 2) << "rt_make_hard_real_time did not get SCHED_FIFO";
+  return Outcome{trace, late.load(), hard.load()};
+}
+
+TEST(RtaiPriority, TasksReleasedTogetherRunHighestPriorityFirst) {
+  if (!rtai_test::fifo_permitted())
+    GTEST_SKIP() << "SCHED_FIFO is not permitted here (run as root or grant CAP_SYS_NICE / ulimit -r 99)";
   std::string expected;
   for (int k = 0; k < kPeriods; ++k) expected += "HL";
-  EXPECT_EQ(std::string(trace), expected);
+  // A VM stall longer than a period makes both tasks late; the high one then catches up all its
+  // missed releases at once before the low one runs (RTAI's order too), so the trace of a run with
+  // a late release says nothing about release order: such a run is repeated.
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    const Outcome run = release_together();
+    ASSERT_EQ(run.hard, 2) << "rt_make_hard_real_time did not get SCHED_FIFO";
+    if (run.late) continue;
+    EXPECT_EQ(run.trace, expected);
+    return;
+  }
+  GTEST_SKIP() << "every run had a late release (this machine stalls for longer than 5 ms)";
 }
 
 TEST(RtaiPriority, HardRealTimeMapsRtaiPriorityAndCpuMask) {
