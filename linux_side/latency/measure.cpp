@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <ctime>
 #include <latch>
+#include <optional>
 #include <thread>
 
 #include "rt/periodic.hpp"
@@ -33,6 +34,42 @@ struct alignas(64) Live {
   std::atomic<long long> sum{0};
   std::atomic<bool> done{false};
 };
+
+// --api=rtai: the measuring thread becomes an RTAI task (RTAI priority 0 is the highest: Linux FIFO
+// priority p is RTAI 99 - p) and, with a priority, hard real time. Null (and `err` set) on failure.
+RT_TASK* rtai_enter(const Options& o, int cpu, std::optional<Error>& err) {
+  const int mask = cpu >= 0 ? (1 << cpu) : 0xFF;
+  RT_TASK* task = rt_task_init_schmod(0, o.priority > 0 ? 99 - o.priority : 99, 0, 0,
+                                      o.priority > 0 ? SCHED_FIFO : SCHED_OTHER, mask);
+  if (!task) err = Error{Errc::permission_denied, "rt_task_init_schmod failed (see its message above)"};
+  else if (o.priority > 0) rt_make_hard_real_time();
+  return task;
+}
+
+// --api=rtai's measuring loop: the task's own periodic timer, RTAI counts (TSC ticks). RTAI's
+// semantics: make_periodic(start) waits until `start` and the first release is start + period, so
+// start = the common origin (in counts) gives the core loop's first release. Overruns are skipped
+// (the release measured is the newest passed one), as the core loop does. No allocation.
+template <class Record>
+void rtai_measure(RT_TASK* task, long interval_us, std::int64_t origin_ns, const std::atomic<bool>& halt,
+                  unsigned long loops, const unsigned long& cycles, std::uint64_t& overruns, Record&& record) {
+  const RTIME period = nano2count(static_cast<RTIME>(interval_us) * 1000);
+  const RTIME now_c = rt_get_time();
+  const std::int64_t now_ns = monotonic_now().time_since_epoch().count();
+  const RTIME start = now_c + nano2count(origin_ns - now_ns);
+  rt_task_set_overrun_policy(task, RT_OVERRUN_SKIP);
+  rt_task_make_periodic(task, start, period);
+  while (!halt.load(std::memory_order_relaxed) && (loops == 0 || cycles < loops)) {
+    const RTIME release = next_period();
+    unsigned long missed = 0;
+    rt_task_wait_period_overruns(&missed);
+    const RTIME now = rt_get_time();  // the task body starts here
+    RTIME rel = release;
+    if (missed > 1) rel += static_cast<RTIME>(missed - 1) * period;  // skip: released for the newest passed one
+    overruns += missed > 1 ? missed - 1 : 0;
+    record(Duration(count2nano(now - rel)));
+  }
+}
 
 }  // namespace
 
@@ -101,15 +138,7 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
     threads.emplace_back([&, i] {
       auto& t = res.threads[i];
       auto& lv = live[i];
-      RT_TASK* rtai_task = nullptr;
-      if (o.api == "rtai") {
-        // RTAI priority 0 is the highest: Linux FIFO priority p is RTAI 99 - p.
-        const int mask = t.cpu >= 0 ? (1 << t.cpu) : 0xFF;
-        rtai_task = rt_task_init_schmod(0, o.priority > 0 ? 99 - o.priority : 99, 0, 0,
-                                        o.priority > 0 ? SCHED_FIFO : SCHED_OTHER, mask);
-        if (!rtai_task) errors[i] = Error{Errc::permission_denied, "rt_task_init_schmod failed (see its message above)"};
-        else if (o.priority > 0) rt_make_hard_real_time();
-      }
+      RT_TASK* rtai_task = o.api == "rtai" ? rtai_enter(o, t.cpu, errors[i]) : nullptr;
       rt::RtSetup s;
       s.priority = o.priority;
       if (t.cpu >= 0) s.cpus = {t.cpu};
@@ -162,25 +191,8 @@ Result<RunResult> run(const Options& o, const std::atomic<bool>& stop, const Pro
         lv.sum.store(sum, std::memory_order_relaxed);
       };
       if (rtai_task != nullptr) {
-        // ---- RTAI API loop: the task's own periodic timer, RTAI counts (TSC ticks) ----
-        // RTAI semantics: make_periodic(start) waits until `start`, the first release is start +
-        // period, so start = the common origin (in counts) gives the core loop's first release.
-        const RTIME period = nano2count(static_cast<RTIME>(t.summary.interval_us) * 1000);
-        const RTIME now_c = rt_get_time();
-        const std::int64_t now_ns = monotonic_now().time_since_epoch().count();
-        const RTIME start = now_c + nano2count(origin_ns.load(std::memory_order_relaxed) - now_ns);
-        rt_task_set_overrun_policy(rtai_task, RT_OVERRUN_SKIP);
-        rt_task_make_periodic(rtai_task, start, period);
-        while (!halt.load(std::memory_order_relaxed) && (o.loops == 0 || cycles < o.loops)) {
-          const RTIME release = next_period();
-          unsigned long missed = 0;
-          rt_task_wait_period_overruns(&missed);
-          const RTIME now = rt_get_time();  // the task body starts here
-          RTIME rel = release;
-          if (missed > 1) rel += static_cast<RTIME>(missed - 1) * period;  // skip: released for the newest passed one
-          t.overruns += missed > 1 ? missed - 1 : 0;
-          record(Duration(count2nano(now - rel)));
-        }
+        rtai_measure(rtai_task, t.summary.interval_us, origin_ns.load(std::memory_order_relaxed), halt, o.loops, cycles,
+                     t.overruns, record);
         rt_task_delete(rtai_task);
       } else {
       // ---- measuring loop: no allocation, no lock, no log from here ----

@@ -1,6 +1,7 @@
 // reflex::rtai core: the registry region, parking on futexes, queues, time conversions (see core.hpp).
 #include "rt/rtai/core.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <linux/futex.h>
 #include <signal.h>
@@ -14,6 +15,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <memory>
 #include <mutex>
 #include <new>
 #include <set>
@@ -169,6 +171,53 @@ bool create_registry() {
   return true;
 }
 
+// Opens the registry another process created; false with the reason if it cannot be used.
+bool attach_registry(std::string& why) {
+  const auto info = shm::Region::inspect(g_namespace);
+  auto o = shm::Region::open(g_namespace, "reflex.rtai", kLayoutVersion, info.payload_size);
+  if (!o) {
+    why = o.error().message;
+    return false;
+  }
+  auto region = std::make_unique<shm::Region>(std::move(*o));
+  auto* base = static_cast<std::byte*>(region->payload());
+  auto* h = reinterpret_cast<Header*>(base);
+  if (shm::wait_initialised(h->initialised, g_namespace) != shm::InitWait::ready ||
+      h->total_bytes > info.payload_size) {
+    why = "registry /" + g_namespace + " was never completely initialised (stop the programs using it, or remove /dev/shm/" +
+          g_namespace + ")";
+    return false;
+  }
+  g_region = region.release();
+  bind(g_reg, base);
+  return true;
+}
+
+// True if a process other than this one has /dev/shm/<name> mapped (read from /proc/<pid>/maps;
+// processes whose maps cannot be read are not counted: they are other users', who cannot map it).
+bool mapped_elsewhere(const std::string& name) {
+  const std::string needle = "/dev/shm/" + name;
+  DIR* d = ::opendir("/proc");
+  if (!d) return true;
+  bool found = false;
+  const pid_t me = ::getpid();
+  while (dirent* e = ::readdir(d)) {
+    const long pid = std::strtol(e->d_name, nullptr, 10);
+    if (pid <= 0 || pid == me) continue;
+    std::FILE* f = std::fopen(("/proc/" + std::string(e->d_name) + "/maps").c_str(), "re");
+    if (!f) continue;
+    char line[512];
+    while (!found && std::fgets(line, sizeof line, f)) {
+      const char* at = std::strstr(line, needle.c_str());
+      if (at && (at[needle.size()] == '\n' || at[needle.size()] == ' ' || at[needle.size()] == '\0')) found = true;
+    }
+    std::fclose(f);
+    if (found) break;
+  }
+  ::closedir(d);
+  return found;
+}
+
 void open_registry() {
   Clock::init();
   g_namespace = ns_name();
@@ -179,27 +228,26 @@ void open_registry() {
     g_pid.store(::getpid());
     g_starttime.store(0);  // read again (allocation-free) when the child first creates something
   });
-  if (!create_registry()) {
-    const auto info = shm::Region::inspect(g_namespace);
-    auto o = shm::Region::open(g_namespace, "reflex.rtai", kLayoutVersion, info.payload_size);
-    if (!o) {
-      std::fprintf(stderr, "reflex-rtai: %s (an older reflex's registry? remove /dev/shm/%s)\n",
-                   o.error().message.c_str(), g_namespace.c_str());
-      return;
-    }
-    g_region = new shm::Region(std::move(*o));
-    auto* base = static_cast<std::byte*>(g_region->payload());
-    auto* h = reinterpret_cast<Header*>(base);
-    for (int i = 0; i < 2000 && h->initialised.load(std::memory_order_acquire) == 0; ++i)
-      std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    if (h->initialised.load(std::memory_order_acquire) == 0 || h->total_bytes > info.payload_size) {
-      std::fprintf(stderr, "reflex-rtai: registry /%s was never initialised (remove /dev/shm/%s)\n",
-                   g_namespace.c_str(), g_namespace.c_str());
-      return;
-    }
-    bind(g_reg, base);
+  if (create_registry()) {
+    g_reg_ptr = &g_reg;
+    return;
   }
-  g_reg_ptr = &g_reg;
+  std::string why;
+  if (attach_registry(why)) {
+    g_reg_ptr = &g_reg;
+    return;
+  }
+  // A registry nobody can use (another reflex version's layout, or a creator that died while laying
+  // it out) is replaced when its creator is gone and no process maps it any more (RTAI's objects do
+  // not outlive a reboot either); otherwise it is reported.
+  if (shm::Region::inspect(g_namespace).stale && !mapped_elsewhere(g_namespace)) {
+    if (shm::Region::unlink(g_namespace) && create_registry()) {
+      std::fprintf(stderr, "reflex-rtai: replaced the unused registry /%s (%s)\n", g_namespace.c_str(), why.c_str());
+      g_reg_ptr = &g_reg;
+      return;
+    }
+  }
+  std::fprintf(stderr, "reflex-rtai: %s\n", why.c_str());
 }
 
 long futex(std::atomic<std::uint32_t>* w, int op, std::uint32_t val, const timespec* ts, std::uint32_t mask) {
@@ -402,8 +450,7 @@ void apply_prio(TaskSlot& t, int prio) noexcept {
   t.prio = prio;
   if (t.hard || t.policy != SCHED_OTHER) {
     sched_param sp{};
-    const int p = 99 - prio;
-    sp.sched_priority = p < 1 ? 1 : (p > 99 ? 99 : p);
+    sp.sched_priority = linux_prio(prio);
     ::sched_setscheduler(t.tid, t.hard ? SCHED_FIFO : t.policy, &sp);
   }
 }

@@ -274,6 +274,13 @@ bool request_unblock(TaskSlot& t) noexcept;
 /// [rt-safe] At a waiting point of the caller: honour FORCE_SOFT and a suspension asked by another task.
 void honour_requests(TaskSlot& me) noexcept;
 
+/// [rt-safe] RTAI's LXRT priority mapping, the one place it is written: Linux priority 99 - prio,
+/// clamped to 1..99 (RTAI 0 is the most urgent).
+inline int linux_prio(int rtai_prio) noexcept {
+  const int p = 99 - rtai_prio;
+  return p < 1 ? 1 : (p > 99 ? 99 : p);
+}
+
 /// [rt-safe] Set a task's current (inherited) RTAI priority, and its thread's Linux priority when
 /// it runs SCHED_FIFO/RR (by tid, any process; needs privileges, else only the queue order changes).
 void apply_prio(TaskSlot& t, int prio) noexcept;

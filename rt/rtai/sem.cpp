@@ -18,11 +18,6 @@ namespace reflex::rtai {
 
 namespace {
 
-int linux_prio_of(int rtai_prio) noexcept {
-  const int p = 99 - rtai_prio;
-  return p < 1 ? 1 : (p > 99 ? 99 : p);
-}
-
 // Priority inheritance for resource semaphores: the owner runs at least at the priority of its
 // best waiter (RTAI's pass_prio). Works across processes via the owner's tid (needs privileges;
 // without them the owner keeps its priority, which only delays, never breaks, correctness).
@@ -31,7 +26,7 @@ void inherit(TaskSlot& owner, int prio) noexcept {
   owner.prio = prio;
   if (owner.hard || owner.policy != SCHED_OTHER) {
     sched_param sp{};
-    sp.sched_priority = linux_prio_of(prio);
+    sp.sched_priority = linux_prio(prio);
     ::sched_setscheduler(owner.tid, SCHED_FIFO, &sp);
   }
 }
@@ -41,7 +36,7 @@ void restore_prio(TaskSlot& t) noexcept {
   t.prio = t.base_prio;
   if (t.hard || t.policy != SCHED_OTHER) {
     sched_param sp{};
-    sp.sched_priority = linux_prio_of(t.prio);
+    sp.sched_priority = linux_prio(t.prio);
     ::sched_setscheduler(t.tid, t.hard ? SCHED_FIFO : t.policy, &sp);
   }
 }

@@ -23,11 +23,6 @@ namespace reflex::rtai {
 
 namespace {
 
-int linux_prio(int rtai_prio) noexcept {
-  const int p = 99 - rtai_prio;
-  return p < 1 ? 1 : (p > 99 ? 99 : p);
-}
-
 void reset_task(TaskSlot& t, std::uint64_t name, int prio, int policy, std::uint32_t cpus, bool implicit, int max_msg) {
   t.name = name;
   t.pid = my_pid();

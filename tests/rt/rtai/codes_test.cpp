@@ -1,7 +1,7 @@
 // RTAI's return codes (new error scheme, the x86 default) and the smaller semantics the issue
 // lists: one time base for counts and the _ns calls, rt_shm_alloc of an existing name with size 0,
 // rt_get_adr on shm taking no reference, rt_task_yield returning int, iopl in rt_task_init_schmod,
-// configurable limits.
+// configurable limits, replacing an unused registry of another reflex version.
 #include <sys/io.h>
 
 #include <atomic>
@@ -14,6 +14,7 @@
 #include "rtai_msg.h"
 #include "rtai_sem.h"
 #include "rtai_shm.h"
+#include "shared/shm_region.hpp"
 
 namespace {
 
@@ -219,6 +220,69 @@ TEST(RtaiLimits, DefaultsAreRaisedAndConfigurable) {
   for (int i = 0; i < 1000; ++i) sems.push_back(rt_sem_init(0, 0));
   for (SEM* s : sems) EXPECT_NE(s, nullptr);
   for (SEM* s : sems) rt_sem_delete(s);
+}
+
+// Runs only in the fresh process RtaiRegistry starts, in the namespace it names.
+TEST(RtaiRegistryChild, MakesATaskInTheGivenNamespace) {
+  if (!std::getenv("REFLEX_RTAI_TEST_NAMESPACE")) GTEST_SKIP() << "started by RtaiRegistry only";
+  RT_TASK* t = rt_task_init_schmod(nam2num("NEWREG"), 20, 0, 0, SCHED_OTHER, 0xFF);
+  ASSERT_NE(t, nullptr);
+  rt_task_delete(t);
+}
+
+// Starts this binary in namespace `ns`; returns its exit status and output.
+int run_child_in(const std::string& ns, std::string& out) {
+  const std::string cmd = "REFLEX_RTAI_TEST_NAMESPACE=" + ns + " /proc/" + std::to_string(::getpid()) +
+                          "/exe --gtest_filter=RtaiRegistryChild.* 2>&1";
+  FILE* p = ::popen(cmd.c_str(), "r");
+  if (!p) return -1;
+  char buf[256];
+  while (std::fgets(buf, sizeof buf, p)) out += buf;
+  return ::pclose(p);
+}
+
+// A registry another reflex version left (layout version 1, its creator dead) would make every call
+// fail until someone removed /dev/shm by hand: when no process maps it, it is replaced. One that a
+// live process still maps is left alone (that process uses it) and the error says why.
+TEST(RtaiRegistry, AnUnusedRegistryOfAnotherLayoutIsReplaced) {
+  namespace shm = reflex::shm;
+  const std::string ns = "reflex-rtai-test-old-" + std::to_string(::getpid());
+  auto leave_old_registry = [&] {  // created by a process that then dies (_exit: no destructor unlinks)
+    return in_child([&] {
+      auto r = shm::Region::create(ns, "reflex.rtai", 1, 4096, shm::CreateOptions{});
+      if (!r) return 1;
+      new shm::Region(std::move(*r));
+      return 0;
+    });
+  };
+  ASSERT_EQ(leave_old_registry(), 0);
+  ASSERT_TRUE(shm::Region::inspect(ns).stale);
+  std::string out;
+  EXPECT_EQ(run_child_in(ns, out), 0) << out;
+  EXPECT_NE(out.find("replaced the unused registry"), std::string::npos) << out;
+  EXPECT_NE(out.find("[  PASSED  ] 1 test"), std::string::npos) << out;
+  EXPECT_GT(shm::Region::inspect(ns).layout_version, 1u);  // this version's registry now
+  EXPECT_TRUE(shm::Region::unlink(ns));
+
+  ASSERT_EQ(leave_old_registry(), 0);
+  pid_t user = 0;
+  SEM* ready = rt_sem_init(nam2num("OLDRDY"), 0);
+  ASSERT_NE(ready, nullptr);
+  in_child([&] {  // a live process of the old version that still has it mapped
+    auto o = shm::Region::open(ns, "reflex.rtai", 1, 4096);
+    rt_sem_signal(ready);
+    if (!o) return 1;
+    for (;;) ::pause();
+  }, &user);
+  ASSERT_GE(rt_sem_wait_timed(ready, ms(20'000)), 0);
+  out.clear();
+  EXPECT_NE(run_child_in(ns, out), 0) << out;
+  EXPECT_NE(out.find("layout version 1"), std::string::npos) << out;
+  EXPECT_EQ(shm::Region::inspect(ns).layout_version, 1u);  // not replaced under its user
+  ::kill(user, SIGKILL);
+  ::waitpid(user, nullptr, 0);
+  rt_sem_delete(ready);
+  EXPECT_TRUE(shm::Region::unlink(ns));
 }
 
 }  // namespace

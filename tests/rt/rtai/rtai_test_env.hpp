@@ -22,10 +22,12 @@ namespace rtai_test {
 class NamespaceEnv : public ::testing::Environment {
  public:
   void SetUp() override {
-    const std::string ns = "reflex-rtai-test-" + std::to_string(::getpid());
+    // REFLEX_RTAI_TEST_NAMESPACE: a test that starts this binary again names the namespace to use.
+    const char* given = std::getenv("REFLEX_RTAI_TEST_NAMESPACE");
+    const std::string ns = given && *given ? given : "reflex-rtai-test-" + std::to_string(::getpid());
     ::setenv("REFLEX_RTAI_NAMESPACE", ns.c_str(), 1);
     ASSERT_STREQ(reflex_rtai_namespace(), ns.c_str());
-    pid_ = ::getpid();
+    pid_ = given && *given ? 0 : ::getpid();  // a given namespace is the starter's to remove
   }
   void TearDown() override {
     if (::getpid() == pid_) reflex_rtai_unlink();
