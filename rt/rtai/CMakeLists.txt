@@ -2,7 +2,7 @@
 # reflex_rtai: SHARED library for C programs (`cc prog.c -Irt/rtai/include -lreflex_rtai`; only the
 # C API is exported, see exports.map). reflex_rtai_static: the same objects as a static library, for
 # reflex's own C++ code and tests (one copy of reflex::Clock per binary).
-set(REFLEX_RTAI_SOURCES core.cpp reap.cpp tasks.cpp timing.cpp sem.cpp mbx.cpp msg.cpp shm.cpp registry.cpp bits.cpp kernel_only.cpp)
+set(REFLEX_RTAI_SOURCES core.cpp reap.cpp tasks.cpp timing.cpp sem.cpp mbx.cpp msg.cpp shm.cpp registry.cpp bits.cpp msgq.cpp kernel_only.cpp)
 
 add_library(reflex_rtai_static STATIC ${REFLEX_RTAI_SOURCES})
 target_include_directories(reflex_rtai_static PUBLIC $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)

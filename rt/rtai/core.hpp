@@ -317,6 +317,11 @@ bool name_in_use(Registry& r, std::uint64_t name) noexcept;
 void* shm_map_borrowed(unsigned long name) noexcept;
 unsigned long shm_name_of(const void* adr) noexcept;
 void shm_delete_record(Registry& r, ShmRec& s) noexcept;  // caller holds registry_lock
+/// [rt-safe] The first-fit heap of rt_heap_open, laid out in `size` bytes at `base` (process-shared,
+/// its own robust lock; offsets inside, so every process's mapping of the block can use it).
+void block_heap_init(void* base, std::uint64_t size) noexcept;
+void* block_heap_alloc(void* base, std::uint64_t n) noexcept;
+void block_heap_free(void* base, void* p) noexcept;
 const std::string& namespace_name() noexcept;
 
 /// [rt-safe] Semaphore primitives shared by SEM, CND, barriers and the mailboxes' turns.

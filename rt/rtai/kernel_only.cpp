@@ -1,6 +1,6 @@
 // The RTAI calls a user-space emulation cannot give meaning to (interrupt handlers, the RTC, the
-// kernel's own timers and signal hooks, netrpc between machines, comedi's kernel drivers, raw LXRT
-// syscalls): each returns RTAI's "not supported" answer (-ENOSYS, NULL, or nothing for void calls)
+// kernel's own timers and signal hooks, netrpc between machines, the FIFO devices, comedi's kernel
+// drivers, raw LXRT syscalls): each returns RTAI's "not supported" answer (-ENOSYS, NULL, or nothing for void calls)
 // and says so once on stderr, naming what to use instead. Also rt_printk (user space: stderr), the
 // Linux syscall server (not needed: a reflex hard task may call Linux directly) and the scheduler
 // lock (approximated by the highest RTAI priority). See rt/rtai/README.md, "not supported".
@@ -14,6 +14,7 @@
 
 #include "rt/rtai/core.hpp"
 #include "rt/rtai/include/rtai_comedi.h"
+#include "rt/rtai/include/rtai_fifos.h"
 #include "rt/rtai/include/rtai_lxrt.h"
 #include "rt/rtai/include/rtai_msg.h"
 #include "rt/rtai/include/rtai_netrpc.h"
@@ -34,6 +35,8 @@ int not_yet(const char* what, const char* instead) { return say_enosys(what, " i
 
 constexpr const char* kIrq = "Handle the device from a thread (poll/read on its fd, or a UIO/GPIO character device)";
 constexpr const char* kNet = "netrpc links RTAI kernels over a network; use a socket or DDS between machines";
+constexpr const char* kFifo =
+    "RTAI's FIFOs are its kernel module's /dev/rtf devices; use a mailbox, shared memory or a pipe";
 constexpr const char* kComedi = "Use comedilib (libcomedi) directly from the task: its calls are ordinary syscalls";
 
 int vprint(const char* format, va_list ap) {
@@ -188,6 +191,48 @@ void* rt_get_net_rpc_ret(MBX*, unsigned long long*, unsigned long long*, void*, 
 int rt_set_netrpc_timeout(int, RTIME) { return no_kernel("rt_set_netrpc_timeout", kNet); }
 int rt_send_req_rel_port(unsigned long, int, unsigned long, MBX*, int) { return no_kernel("rt_send_req_rel_port", kNet); }
 int reflex_rtai_netrpc_remote(const char* what) { return no_kernel(what, kNet); }
+
+// ---- RTAI FIFOs: the /dev/rtf character devices of RTAI's kernel module ----
+
+int rtf_create(unsigned int, int) { return no_kernel("rtf_create", kFifo); }
+int rtf_destroy(unsigned int) { return no_kernel("rtf_destroy", kFifo); }
+int rtf_put(unsigned int, const void*, int) { return no_kernel("rtf_put", kFifo); }
+int rtf_put_if(unsigned int, const void*, int) { return no_kernel("rtf_put_if", kFifo); }
+int rtf_ovrwr_put(unsigned int, const void*, int) { return no_kernel("rtf_ovrwr_put", kFifo); }
+int rtf_get(unsigned int, void*, int) { return no_kernel("rtf_get", kFifo); }
+int rtf_get_if(unsigned int, void*, int) { return no_kernel("rtf_get_if", kFifo); }
+int rtf_get_avbs(unsigned int) { return no_kernel("rtf_get_avbs", kFifo); }
+int rtf_get_frbs(unsigned int) { return no_kernel("rtf_get_frbs", kFifo); }
+int rtf_reset_lxrt(unsigned int) { return no_kernel("rtf_reset_lxrt", kFifo); }
+int rtf_resize_lxrt(unsigned int, int) { return no_kernel("rtf_resize_lxrt", kFifo); }
+int rtf_sem_init_lxrt(unsigned int, int) { return no_kernel("rtf_sem_init_lxrt", kFifo); }
+int rtf_sem_post_lxrt(unsigned int) { return no_kernel("rtf_sem_post_lxrt", kFifo); }
+int rtf_sem_trywait_lxrt(unsigned int) { return no_kernel("rtf_sem_trywait_lxrt", kFifo); }
+int rtf_sem_destroy_lxrt(unsigned int) { return no_kernel("rtf_sem_destroy_lxrt", kFifo); }
+int rtf_named_create_lxrt(const char*, int) { return no_kernel("rtf_named_create_lxrt", kFifo); }
+int rtf_create_named_lxrt(const char*) { return no_kernel("rtf_create_named_lxrt", kFifo); }
+int rtf_getfifobyname_lxrt(const char*) { return no_kernel("rtf_getfifobyname_lxrt", kFifo); }
+int rtf_reset(int) { return no_kernel("rtf_reset", kFifo); }
+int rtf_resize(int, int) { return no_kernel("rtf_resize", kFifo); }
+int rtf_suspend_timed(int, int) { return no_kernel("rtf_suspend_timed", kFifo); }
+int rtf_open_sized(const char*, int, int) { return no_kernel("rtf_open_sized", kFifo); }
+int rtf_evdrp(int, void*, int) { return no_kernel("rtf_evdrp", kFifo); }
+int rtf_read_all_at_once(int, void*, int) { return no_kernel("rtf_read_all_at_once", kFifo); }
+int rtf_read_timed(int, void*, int, int) { return no_kernel("rtf_read_timed", kFifo); }
+int rtf_read_if(int, void*, int) { return no_kernel("rtf_read_if", kFifo); }
+int rtf_write_timed(int, void*, int, int) { return no_kernel("rtf_write_timed", kFifo); }
+int rtf_overwrite(int, void*, int) { return no_kernel("rtf_overwrite", kFifo); }
+int rtf_write_if(int, void*, int) { return no_kernel("rtf_write_if", kFifo); }
+int rtf_sem_init(int, int) { return no_kernel("rtf_sem_init", kFifo); }
+int rtf_sem_wait(int) { return no_kernel("rtf_sem_wait", kFifo); }
+int rtf_sem_trywait(int) { return no_kernel("rtf_sem_trywait", kFifo); }
+int rtf_sem_timed_wait(int, int) { return no_kernel("rtf_sem_timed_wait", kFifo); }
+int rtf_sem_post(int) { return no_kernel("rtf_sem_post", kFifo); }
+int rtf_sem_destroy(int) { return no_kernel("rtf_sem_destroy", kFifo); }
+int rtf_set_async_sig(int, int) { return no_kernel("rtf_set_async_sig", kFifo); }
+int rtf_getfifobyname(const char*) { return no_kernel("rtf_getfifobyname", kFifo); }
+int rtf_named_create(const char*, int) { return no_kernel("rtf_named_create", kFifo); }
+int rtf_create_named(const char*) { return no_kernel("rtf_create_named", kFifo); }
 
 // ---- comedi's kernel interface (kcomedi) ----
 

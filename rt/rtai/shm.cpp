@@ -188,6 +188,25 @@ void* g_current_heap = nullptr;  // the heap rt_heap_open gave last (RTAI: the t
 
 }  // namespace
 
+void block_heap_init(void* base, std::uint64_t size) noexcept { heap_init(base, size); }
+
+void* block_heap_alloc(void* base, std::uint64_t n) noexcept {
+  HeapHeader* h = heap_of(base);
+  if (!h) return nullptr;
+  h->lock.lock();
+  void* p = heap_alloc(*h, n);
+  h->lock.unlock();
+  return p;
+}
+
+void block_heap_free(void* base, void* p) noexcept {
+  HeapHeader* h = heap_of(base);
+  if (!h) return;
+  h->lock.lock();
+  heap_free(*h, p);
+  h->lock.unlock();
+}
+
 void* shm_map_borrowed(unsigned long name) noexcept {
   Registry* r = registry();
   if (!r) return nullptr;

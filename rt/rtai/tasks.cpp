@@ -394,6 +394,26 @@ void rt_make_soft_real_time(void) {
   t->hard = 0;
 }
 
+// RTAI: the task of the Linux process/thread `pid` is made soft at once (returned; NULL if `pid`
+// has no task). Here its thread is put back to its soft policy by tid, from this process.
+RT_TASK* rt_force_task_soft(int pid) {
+  Registry* r = registry();
+  if (!r || pid <= 0) return nullptr;
+  for (std::uint32_t i = 0; i < r->lim.tasks; ++i) {
+    TaskSlot& t = r->tasks[i];
+    if (t.state.load(std::memory_order_acquire) != 1 || t.tid != pid || task_dead(t)) continue;
+    if (t.hard) {
+      sched_param sp{};
+      const bool rt_policy = t.policy == SCHED_FIFO || t.policy == SCHED_RR;
+      sp.sched_priority = rt_policy ? linux_prio(t.prio) : 0;
+      (void)::sched_setscheduler(t.tid, rt_policy ? t.policy : SCHED_OTHER, &sp);
+      t.hard = 0;
+    }
+    return handle(&t);
+  }
+  return nullptr;
+}
+
 int rt_is_hard_real_time(RT_TASK* task) {
   TaskSlot* t = task ? task_of(task) : self();
   return t && t->hard ? 1 : 0;

@@ -292,6 +292,7 @@ void rt_linux_use_fpu(int use_fpu_flag);
 void rt_make_hard_real_time(void);
 void rt_make_soft_real_time(void);  /* back to the policy given at init */
 int rt_is_hard_real_time(RT_TASK *task);
+RT_TASK *rt_force_task_soft(int pid); /* the task of Linux pid/tid `pid` made soft at once; NULL: no task */
 #define rt_is_soft_real_time(rt_task) (!rt_is_hard_real_time((rt_task)))
 void rt_allow_nonroot_hrt(void);    /* kept for source compatibility: privileges come from root / CAP_SYS_NICE */
 /* [init-only] Touch `incr` bytes of stack and lock memory (RTAI has it as a macro). */

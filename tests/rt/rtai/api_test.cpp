@@ -1,6 +1,8 @@
 // The rest of the LXRT API RTAI programs use, with RTAI's semantics: barriers, condition variables,
 // rt_poll, named objects, extended messages (in a process and across processes), suspension,
 // heaps and named allocations, rt_printk, RTAI's thread helpers.
+#include <sys/syscall.h>
+
 #include <atomic>
 #include <cstring>
 #include <string>
@@ -12,6 +14,7 @@
 #include "rtai_msg.h"
 #include "rtai_sem.h"
 #include "rtai_shm.h"
+#include "rtai_tbx.h"
 
 namespace {
 
@@ -289,6 +292,32 @@ TEST(RtaiBits, WaitersAreReleasedWhenTheirTestHoldsAndApplyTheirExitFunction) {
   EXPECT_EQ(rt_bits_delete(b), 0);
 }
 
+// rt_force_task_soft(pid), as RTAI's makesoft uses it: another task (here another thread) is put
+// back to its soft policy at once; a pid without a task gives NULL.
+TEST(RtaiForceSoft, AHardTaskIsMadeSoftFromOutside) {
+  if (!rtai_test::fifo_permitted())
+    GTEST_SKIP() << "SCHED_FIFO is not permitted here (run as root or grant CAP_SYS_NICE / ulimit -r 99)";
+  std::atomic<pid_t> tid{0};
+  std::atomic<RT_TASK*> task{nullptr};
+  std::atomic<bool> done{false};
+  std::thread th([&] {
+    task.store(rt_task_init_schmod(nam2num("FSOFT"), 10, 0, 0, SCHED_OTHER, 0xFF));
+    rt_make_hard_real_time();
+    tid.store(static_cast<pid_t>(::syscall(SYS_gettid)));
+    while (!done.load()) rt_sleep(ms(1));
+    rt_task_delete(nullptr);
+  });
+  ASSERT_TRUE(eventually([&] { return tid.load() != 0; }));
+  ASSERT_EQ(rt_is_hard_real_time(task.load()), 1);
+  EXPECT_EQ(::sched_getscheduler(tid.load()), SCHED_FIFO);
+  EXPECT_EQ(rt_force_task_soft(tid.load()), task.load());
+  EXPECT_EQ(rt_is_hard_real_time(task.load()), 0);
+  EXPECT_EQ(::sched_getscheduler(tid.load()), SCHED_OTHER);  // the policy it was given at init
+  EXPECT_EQ(rt_force_task_soft(::getppid()), nullptr);       // no task there
+  done.store(true);
+  th.join();
+}
+
 TEST(RtaiThreads, CreateInitJoinAndPrintk) {
   struct Arg {
     std::atomic<int> ran{0};
@@ -307,6 +336,92 @@ TEST(RtaiThreads, CreateInitJoinAndPrintk) {
   EXPECT_EQ(rt_get_adr(nam2num("THR1")), nullptr);
   EXPECT_EQ(rt_printk("%s", ""), 0);
   EXPECT_EQ(rt_printk("%d", 12345), 5);
+}
+
+// Message queues (rtai_tbx.h): priority order (FIFO among equals), the _if and _timed answers,
+// messages larger than a slot (the queue's pool), peeking with rt_msg_evdrp, a blocked receiver
+// woken by a send, deletion waking a blocked receiver with RTE_OBJREM.
+TEST(RtaiMsgq, PriorityOrderIfTimedAndPool) {
+  RT_MSGQ* q = rt_msgq_init(nam2num("MQ1"), 4, 8);
+  ASSERT_NE(q, nullptr);
+  int prio = -1;
+  char buf[64] = {};
+  EXPECT_EQ(rt_msg_receive_if(q, buf, 8, &prio), 8);  // empty
+  EXPECT_EQ(rt_msg_receive_timed(q, buf, 8, &prio, ms(5)), RTE_TIMOUT);
+  EXPECT_EQ(rt_msg_send(q, const_cast<char*>("low"), 4, 5), 0);
+  EXPECT_EQ(rt_msg_send(q, const_cast<char*>("hi1"), 4, 1), 0);
+  EXPECT_EQ(rt_msg_send(q, const_cast<char*>("hi2"), 4, 1), 0);
+  char big[40];
+  std::memset(big, 'x', sizeof big);
+  big[39] = 0;
+  EXPECT_EQ(rt_msg_send(q, big, 40, 3), 0);  // larger than a slot
+  EXPECT_EQ(rt_msg_send_if(q, const_cast<char*>("full"), 5, 1), 5);  // all 4 slots used
+  EXPECT_EQ(rt_msg_send_timed(q, const_cast<char*>("full"), 5, 1, ms(5)), RTE_TIMOUT);
+  EXPECT_EQ(rt_msg_evdrp(q, buf, 8, &prio), 0);
+  EXPECT_STREQ(buf, "hi1");
+  const char* order[] = {"hi1", "hi2", nullptr, "low"};
+  const int prios[] = {1, 1, 3, 5};
+  for (int k = 0; k < 4; ++k) {
+    std::memset(buf, 0, sizeof buf);
+    EXPECT_EQ(rt_msg_receive(q, buf, k == 2 ? 40 : 8, &prio), k == 2 ? 0 : 4);  // bytes not received
+    EXPECT_EQ(prio, prios[k]);
+    if (order[k]) EXPECT_STREQ(buf, order[k]);
+    else EXPECT_EQ(std::memcmp(buf, big, 40), 0);
+  }
+  EXPECT_EQ(rt_get_adr(nam2num("MQ1")), static_cast<void*>(q));
+  EXPECT_EQ(rt_msgq_delete(q), 0);
+}
+
+TEST(RtaiMsgq, BlockedReceiverIsWokenBySendAndByDeletion) {
+  RT_MSGQ* q = rt_msgq_init(nam2num("MQ2"), 2, 16);
+  ASSERT_NE(q, nullptr);
+  std::atomic<int> first{-100}, second{-100};
+  char got[16] = {};
+  std::thread rx([&] {
+    int prio = 0;
+    first.store(rt_msg_receive(q, got, 16, &prio));
+    char again[16];
+    second.store(rt_msg_receive(q, again, 16, &prio));
+  });
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(rt_msg_send(q, const_cast<char*>("hello"), 6, 2), 0);
+  ASSERT_TRUE(eventually([&] { return first.load() != -100; }));
+  EXPECT_EQ(first.load(), 10);  // 16 asked, 6 received
+  EXPECT_STREQ(got, "hello");
+  std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  EXPECT_EQ(rt_msgq_delete(q), 0);
+  ASSERT_TRUE(eventually([&] { return second.load() != -100; }));
+  EXPECT_EQ(second.load(), RTE_OBJREM);
+  rx.join();
+}
+
+// A broadcast reaches every receiver waiting at that moment (their count is returned); with no
+// receiver waiting it reaches none and queues nothing.
+TEST(RtaiMsgq, BroadcastReachesEveryWaitingReceiver) {
+  RT_MSGQ* q = rt_msgq_init(nam2num("MQ3"), 2, 16);
+  ASSERT_NE(q, nullptr);
+  EXPECT_EQ(rt_msg_broadcast(q, const_cast<char*>("none"), 5, 1), 0);
+  char buf[16];
+  EXPECT_EQ(rt_msg_receive_if(q, buf, 16, nullptr), 16);  // nothing was queued
+  std::atomic<int> done{0}, ok{0};
+  std::vector<std::thread> rx;
+  for (int k = 0; k < 3; ++k)
+    rx.emplace_back([&] {
+      char got[16] = {};
+      if (rt_msg_receive_timed(q, got, 16, nullptr, ms(20000)) == 12 && std::strcmp(got, "all") == 0) ++ok;
+      ++done;
+    });
+  SEM* received = static_cast<SEM*>(rt_get_adr((std::uint64_t{0xB0u + 2} << 56) | nam2num("MQ3")));
+  SEM* receivers = static_cast<SEM*>(rt_get_adr((std::uint64_t{0xB0u} << 56) | nam2num("MQ3")));
+  ASSERT_NE(received, nullptr);
+  ASSERT_NE(receivers, nullptr);
+  ASSERT_TRUE(eventually([&] { return rt_sem_count(received) + rt_sem_count(receivers) == -3; }));
+  EXPECT_EQ(rt_msg_broadcast(q, const_cast<char*>("all"), 4, 1), 3);
+  for (auto& t : rx) t.join();
+  EXPECT_EQ(done.load(), 3);
+  EXPECT_EQ(ok.load(), 3);
+  EXPECT_EQ(rt_msg_receive_if(q, buf, 16, nullptr), 16);  // taken by all three, then gone
+  EXPECT_EQ(rt_msgq_delete(q), 0);
 }
 
 }  // namespace

@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "rtai_test_env.hpp"
+#include "rtai_fifos.h"
 #include "rtai_mbx.h"
 #include "rtai_sem.h"
 #include "rtai_shm.h"
@@ -110,6 +111,14 @@ TEST(RtaiKernelOnly, InterruptHandlersSaySoWithAnError) {
   EXPECT_EQ(rt_request_irq_task(5, nullptr, RT_IRQ_TASK, 0), -ENOSYS);
   EXPECT_EQ(rtai_lxrt(BIDX, 8, GET_TIME, nullptr).i[LOW], -ENOSYS);
   EXPECT_LT(REFLEX_RTAI_ENOSYS, 0);
+}
+
+TEST(RtaiKernelOnly, FifosSaySoWithAnError) {
+  char buf[8] = {};
+  EXPECT_EQ(rtf_create(3, 1000), -ENOSYS);
+  EXPECT_EQ(rtf_put(3, buf, 8), -ENOSYS);
+  EXPECT_EQ(rtf_get(3, buf, 8), -ENOSYS);
+  EXPECT_EQ(rtf_destroy(3), -ENOSYS);
 }
 
 }  // namespace
