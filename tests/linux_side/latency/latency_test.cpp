@@ -10,6 +10,7 @@
 
 #include "linux_side/latency/cyclictest_format.hpp"
 #include "linux_side/latency/options.hpp"
+#include "rtai_lxrt.h"
 
 using namespace reflex;
 using namespace reflex::latency;
@@ -250,9 +251,16 @@ TEST(LatencyJson, CyclictestKeysPlusReflex) {
   EXPECT_TRUE(j["reflex"]["rt"].contains("cpu_dma_latency_held"));
 }
 
+// The RTAI registry of its own (REFLEX_RTAI_NAMESPACE, inherited by reflex-latency): the default
+// one is shared by every RTAI program on the machine and may hold another reflex version's layout,
+// which reflex-latency rightly refuses (exit 1) — that, not the measurement, failed this test.
 TEST(LatencyRtaiApi, MeasuresThroughRtTaskWaitPeriod) {
+  const std::string ns = "reflex-rtai-latency-test-" + std::to_string(getpid());
+  ASSERT_EQ(::setenv("REFLEX_RTAI_NAMESPACE", ns.c_str(), 1), 0);
   int rc = -1;
   const std::string out = run_cmd(std::string(REFLEX_LATENCY_BIN) + " --api=rtai -l 60 -i 1000 -q -t 2", &rc);
+  EXPECT_STREQ(reflex_rtai_namespace(), ns.c_str());
+  reflex_rtai_unlink();
   ASSERT_EQ(rc, 0) << out;
   auto p = parse_cyclictest_output(out);
   ASSERT_TRUE(p) << p.error().message;
