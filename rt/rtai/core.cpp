@@ -456,10 +456,11 @@ void apply_prio(TaskSlot& t, int prio) noexcept {
 }
 
 void poll_notify(Registry& r) noexcept {
-  // Pairs with rt_poll: it counts itself in `pollers` (a full barrier) before reading poll_seq and
-  // checking the objects; here the state change is ordered before reading `pollers`.
-  std::atomic_thread_fence(std::memory_order_seq_cst);
-  if (r.h->pollers.load(std::memory_order_relaxed) == 0) return;
+  // Pairs with rt_poll: it counts itself in `pollers` (a seq_cst read-modify-write) before reading
+  // poll_seq and checking the objects. Reading `pollers` with a read-modify-write too orders the
+  // state change before it: either rt_poll's increment comes later and synchronises with this one
+  // (it sees the change), or this one sees the poller. (Not a fence: ThreadSanitizer has no fences.)
+  if (r.h->pollers.fetch_add(0, std::memory_order_seq_cst) == 0) return;
   r.h->poll_seq.fetch_add(1, std::memory_order_release);
   futex(&r.h->poll_seq, FUTEX_WAKE, INT_MAX, nullptr, 0);
 }

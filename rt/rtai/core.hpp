@@ -285,7 +285,7 @@ inline int linux_prio(int rtai_prio) noexcept {
 /// it runs SCHED_FIFO/RR (by tid, any process; needs privileges, else only the queue order changes).
 void apply_prio(TaskSlot& t, int prio) noexcept;
 
-/// [rt-safe] rt_poll support: state that pollers watch changed (one fence when nobody polls).
+/// [rt-safe] rt_poll support: state that pollers watch changed (one atomic read-modify-write when nobody polls).
 void poll_notify(Registry& r) noexcept;
 
 /// [rt-safe] Counts (TSC ticks, or ns on the monotonic fallback) <-> typed time. A deadline in

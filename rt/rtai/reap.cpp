@@ -30,17 +30,25 @@ void leave_wait(Registry& r, TaskSlot& t) noexcept {
   t.wait_kind = static_cast<std::uint32_t>(WaitKind::none);
 }
 
+// Whether `task` owns `s` (its owner is written under its lock, so it is read under it too).
+bool owned_by(SemObj& s, std::uint32_t task) noexcept {
+  s.lock.lock();
+  const bool mine = s.owner == task;
+  s.lock.unlock();
+  return mine;
+}
+
 // Give up the turns and resource semaphores `t` owns (their next waiters get them).
 void release_owned(Registry& r, TaskSlot& t) noexcept {
   for (std::uint32_t i = 0; i < r.lim.sems; ++i) {
     SemObj& s = r.sems[i];
-    if (s.state.load(std::memory_order_acquire) == 1 && s.owner == t.index) sem_release_for(r, s, t.index);
+    if (s.state.load(std::memory_order_acquire) == 1 && owned_by(s, t.index)) sem_release_for(r, s, t.index);
   }
   for (std::uint32_t i = 0; i < r.lim.mbx; ++i) {
     MbxObj& m = r.mbx[i];
     if (m.state.load(std::memory_order_acquire) != 1) continue;
     for (SemObj* s : {&m.sndsem, &m.rcvsem})
-      if (s->owner == t.index) sem_release_for(r, *s, t.index);
+      if (owned_by(*s, t.index)) sem_release_for(r, *s, t.index);
   }
 }
 
@@ -103,9 +111,17 @@ void forget_task(Registry& r, TaskSlot& t) noexcept {
 }
 
 void free_dead_holder(Registry& r, std::uint64_t name) noexcept {
-  for (std::uint32_t i = 0; i < r.lim.tasks; ++i) {
-    TaskSlot& t = r.tasks[i];
-    if (t.state.load(std::memory_order_acquire) == 1 && t.name == name && task_dead(t)) reclaim_task(r, t);
+  // A task's name is written under registry_lock (its owner may be deleting it right now): read
+  // it there; reclaim (which takes the lock itself) after.
+  std::uint32_t holders[8];
+  std::uint32_t n = 0;
+  r.h->registry_lock.lock();
+  for (std::uint32_t i = 0; i < r.lim.tasks && n < 8; ++i)
+    if (r.tasks[i].state.load(std::memory_order_acquire) == 1 && r.tasks[i].name == name) holders[n++] = i;
+  r.h->registry_lock.unlock();
+  for (std::uint32_t k = 0; k < n; ++k) {
+    TaskSlot& t = r.tasks[holders[k]];
+    if (t.state.load(std::memory_order_acquire) == 1 && task_dead(t)) reclaim_task(r, t);
   }
   AliveCache alive;
   r.h->registry_lock.lock();
