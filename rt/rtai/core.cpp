@@ -55,7 +55,10 @@ std::string g_namespace;
 std::once_flag g_once;
 Registry g_reg;
 Registry* g_reg_ptr = nullptr;
-shm::Region* g_region = nullptr;  // leaked on purpose: threads may still run during exit
+// The mapping lives in static storage and is never destroyed (threads may still run during exit);
+// not on the heap, where a pointer only stored (and so optimised away) looks like a leak.
+alignas(shm::Region) std::byte g_region_storage[sizeof(shm::Region)];
+shm::Region* g_region = nullptr;
 std::atomic<pid_t> g_pid{0};      // getpid() is a syscall: cached, refreshed in a forked child
 std::atomic<std::uint64_t> g_starttime{0};  // this process's start time (tells a reused pid apart)
 thread_local TaskSlot* t_self = nullptr;
@@ -161,7 +164,7 @@ bool create_registry() {
   opts.reclaim_stale = false;  // the registry outlives its creator, as RTAI's kernel objects do
   auto r = shm::Region::create(g_namespace, "reflex.rtai", kLayoutVersion, probe.total_bytes, opts);
   if (!r) return false;
-  g_region = new shm::Region(std::move(*r));
+  g_region = new (g_region_storage) shm::Region(std::move(*r));
   auto* base = static_cast<std::byte*>(g_region->payload());
   Header* h = new (base) Header{};
   h->limits = l;
@@ -179,8 +182,7 @@ bool attach_registry(std::string& why) {
     why = o.error().message;
     return false;
   }
-  auto region = std::make_unique<shm::Region>(std::move(*o));
-  auto* base = static_cast<std::byte*>(region->payload());
+  auto* base = static_cast<std::byte*>(o->payload());
   auto* h = reinterpret_cast<Header*>(base);
   if (shm::wait_initialised(h->initialised, g_namespace) != shm::InitWait::ready ||
       h->total_bytes > info.payload_size) {
@@ -188,7 +190,7 @@ bool attach_registry(std::string& why) {
           g_namespace + ")";
     return false;
   }
-  g_region = region.release();
+  g_region = new (g_region_storage) shm::Region(std::move(*o));
   bind(g_reg, base);
   return true;
 }
