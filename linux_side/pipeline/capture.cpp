@@ -11,6 +11,7 @@
 
 #include "linux_side/pipeline/capture_loop.hpp"
 #include "linux_side/pipeline/role.hpp"
+#include "linux_side/pipeline/sim_truth.hpp"
 #include "linux_side/pipeline/sources.hpp"
 #include "rt/periodic.hpp"
 #include "rt/sched.hpp"
@@ -36,7 +37,7 @@ void capture_scheduling(const RobotConfig& cfg, const std::string& who) {
 /// Frames from the source into the pool until stop, the frame budget or the source's end. A
 /// source that keeps failing (not a camera being reopened: a recording or file that cannot be
 /// read) for two seconds of frames is given up on: false, said, and the run stops.
-bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRecorder* rec) {
+bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRecorder* rec, SimTruthWriter* truth) {
   auto& h = ctx.shm().header();
   auto& cb = ctx.shm().camera(static_cast<std::size_t>(cam));
   auto& pool = ctx.pool();
@@ -44,7 +45,7 @@ bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRec
   CapturePacer pacer(src, h.start_time, ctx.cfg.cameras[static_cast<std::size_t>(cam)].period());
   publish_source_state(src, cb);
   std::uint64_t published = 0;
-  unsigned failing = 0;
+  unsigned failing = 0, truth_failures = 0;
   const auto give_up = static_cast<unsigned>(2 * ctx.cfg.cameras[static_cast<std::size_t>(cam)].fps);
   while (!ctx.stopping()) {
     if (h.frame_budget && published >= h.frame_budget) break;
@@ -82,6 +83,8 @@ bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRec
     if (rec) (void)rec->write(slot->data.data(), meta->bytes_used, meta->sequence, info.capture_time);
     (void)pool.publish(slot->index, info);
     ++published;
+    if (truth && !truth->frame(meta->sequence, *synthetic_truth(src)) && truth_failures++ == 0)
+      std::fprintf(stderr, "%s: writing SIM_TRUTH / POSE into the RTDB failed\n", ctx.who.c_str());
     cb.last_frame.store(meta->sequence, std::memory_order_relaxed);
     cb.frames.fetch_add(1, std::memory_order_release);
   }
@@ -98,7 +101,12 @@ int run_capture(const RoleArgs& a) {
     return 2;
   }
   const std::string who = "capture " + a.camera;
-  auto ctx = RoleContext::open(a, who, RoleNeeds{cam, true, false, false});
+  // The first synthetic camera's capture publishes the field's truth (one writer per robot).
+  int first_synthetic = -1;
+  for (std::size_t c = 0; c < cfg.cameras.size() && first_synthetic < 0; ++c)
+    if (cfg.cameras[c].source == SourceKind::synthetic) first_synthetic = static_cast<int>(c);
+  const bool writes_truth = first_synthetic == cam;
+  auto ctx = RoleContext::open(a, who, RoleNeeds{cam, true, writes_truth, false});
   if (!ctx) return role_failed(who, ctx.error());
   auto src = make_source(cfg, cam);
   if (!src) return role_failed(who, src.error());
@@ -109,6 +117,9 @@ int run_capture(const RoleArgs& a) {
     if (!r) return role_failed(who, r.error());
     rec = std::move(*r);
   }
+  std::unique_ptr<SimTruthWriter> truth;
+  if (writes_truth && synthetic_truth(**src))
+    truth = std::make_unique<SimTruthWriter>((*ctx)->db(), cfg.cameras[static_cast<std::size_t>(cam)].period(), who.c_str());
   capture_scheduling(cfg, who);
   auto& h = (*ctx)->shm().header();
   auto& cb = (*ctx)->shm().camera(static_cast<std::size_t>(cam));
@@ -117,7 +128,7 @@ int run_capture(const RoleArgs& a) {
     if ((*ctx)->stopping()) return 0;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  const bool ok = capture_frames(**ctx, cam, **src, rec.get());
+  const bool ok = capture_frames(**ctx, cam, **src, rec.get(), truth.get());
   cb.finished.store(1, std::memory_order_release);
   (*src)->stop();
   return ok ? 0 : 1;

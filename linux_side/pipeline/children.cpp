@@ -86,6 +86,9 @@ pid_t Children::spawn_bridge() const {
   if (pid == 0) {
     sig_.restore_in_child();
     ::prctl(PR_SET_PDEATHSIG, SIGTERM);
+    // reflex-vision's stdout is its summary (--json: one JSON document); the bridge's own final
+    // table goes with the other children's messages, to stderr.
+    ::dup2(STDERR_FILENO, STDOUT_FILENO);
     ::execv(argv[0], argv.data());
     std::fprintf(stderr, "reflex-vision: exec %s: %s\n", argv[0], std::strerror(errno));
     ::_exit(127);

@@ -47,6 +47,7 @@ class SyntheticSource final : public capture::FrameSource {
   }
   void stop() override {}
   bool self_paced() const override { return false; }
+  const sim::FrameTruth& truth() const noexcept { return sim_.truth(); }
   std::string describe() const override {
     return "synthetic " + name_ + " " + std::to_string(fmt_.width) + "x" + std::to_string(fmt_.height) + " seed " +
            std::to_string(seed_);
@@ -200,6 +201,11 @@ class VideoSource final : public capture::FrameSource {
 };
 
 }  // namespace
+
+const sim::FrameTruth* synthetic_truth(const capture::FrameSource& src) noexcept {
+  const auto* s = dynamic_cast<const SyntheticSource*>(&src);
+  return s ? &s->truth() : nullptr;
+}
 
 capture::V4l2Config v4l2_config(const CameraConfig& c) {
   capture::V4l2Config v;

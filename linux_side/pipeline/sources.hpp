@@ -12,12 +12,16 @@
 #include "linux_side/capture/frame_source.hpp"
 #include "linux_side/capture/v4l2_source.hpp"
 #include "linux_side/pipeline/config.hpp"
+#include "linux_side/sim/truth.hpp"
 #include "shared/error.hpp"
 
 namespace reflex::pipeline {
 
 /// [init-only] The source configured for camera `camera` of cfg.
 Result<std::unique_ptr<capture::FrameSource>> make_source(const RobotConfig& cfg, int camera);
+
+/// The truth of the frame a synthetic source rendered last; nullptr for any other source.
+const sim::FrameTruth* synthetic_truth(const capture::FrameSource& src) noexcept;
 
 /// [init-only] What a `source: v4l2` camera asks of its driver: device, size, rate, controls.
 capture::V4l2Config v4l2_config(const CameraConfig& c);

@@ -61,11 +61,4 @@ inline std::vector<pid_t> pids_named(const std::string& comm, pid_t parent = 0) 
   return out;
 }
 
-/// A run that was not about hard-task timing may still end 3 on a loaded machine (a hard task
-/// late or a frame unscanned is said and counted, never hidden): accept that, nothing else.
-inline bool clean_or_late(int rc, const nlohmann::json& s) {
-  if (rc == 0) return true;
-  return rc == 3 && (s.value("hard_misses", 0) + s.value("hard_frames_skipped", 0)) > 0;
-}
-
 }  // namespace reflex::testing

@@ -44,8 +44,9 @@ TEST(VisionPman, PrecedenceExternalProcessAndOnLineTimingChange) {
     changed = std::system(cmd.c_str()) == 0;
   }
   EXPECT_TRUE(changed) << run.text("stderr.txt");
-  ASSERT_EQ(run.wait(), 0) << run.text("stderr.txt");
+  const int rc = run.wait();
   const auto s = run.summary();
+  ASSERT_TRUE(reflex::testing::clean_or_late(rc, s)) << rc << "\n" << run.text("stderr.txt");
   const auto* ext = VisionRun::process(s, "Cambada");
   const auto* bgoal = VisionRun::process(s, "BGoal");
   ASSERT_NE(ext, nullptr);

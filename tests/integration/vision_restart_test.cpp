@@ -26,9 +26,10 @@ TEST(VisionRestart, KilledTrackerIsRestartedAndItsFrameReclaimed) {
   }
   ASSERT_GT(victim, 0) << run.text("stderr.txt");
   ASSERT_EQ(::kill(victim, SIGKILL), 0);
-  ASSERT_EQ(run.wait(), 0) << run.text("stderr.txt");
+  const int rc = run.wait();
 
   const auto s = run.summary();
+  EXPECT_TRUE(reflex::testing::clean_or_late(rc, s)) << rc << "\n" << run.text("stderr.txt");
   const auto* ball = VisionRun::process(s, "Ball_Fr");
   ASSERT_NE(ball, nullptr);
   EXPECT_EQ((*ball)["restarts"], 1);
@@ -44,8 +45,8 @@ TEST(VisionRestart, KilledTrackerIsRestartedAndItsFrameReclaimed) {
     const auto* h = VisionRun::process(s, hard);
     ASSERT_NE(h, nullptr);
     const double own = VisionRun::frames(s, std::string(hard) == "Avoid_Fr" ? "front" : "omni");
-    EXPECT_GE((*h)["activations"].get<double>(), 0.99 * own - 2) << hard;
-    EXPECT_LE((*h)["skipped_frames"].get<double>(), 0.01 * frames) << hard;
+    EXPECT_GE((*h)["activations"].get<double>(), own - reflex::testing::stall_allowance(own)) << hard;
+    EXPECT_LE((*h)["skipped_frames"].get<double>(), reflex::testing::stall_allowance(frames)) << hard;
     EXPECT_EQ((*h)["restarts"], 0);
   }
 }

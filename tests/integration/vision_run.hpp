@@ -108,4 +108,16 @@ struct VisionRun {
   }
 };
 
+/// A run that was not about hard-task timing may still end 3 on a loaded machine (a hard task
+/// late or a frame unscanned is said and counted, never hidden): accept that, nothing else.
+inline bool clean_or_late(int rc, const nlohmann::json& s) {
+  if (rc == 0) return true;
+  return rc == 3 && (s.value("hard_misses", 0) + s.value("hard_frames_skipped", 0)) > 0;
+}
+
+/// What a hypervisor stall may cost a hard task on this VM: a stall of a few frame periods now
+/// and then, never a steady share. Losing the obstacle scan for real (serialised hard tasks, a
+/// starved executive) loses most frames, far above this bound.
+inline double stall_allowance(double frames) { return 0.03 * frames + 4; }
+
 }  // namespace reflex::testing

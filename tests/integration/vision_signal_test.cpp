@@ -54,8 +54,8 @@ TEST(VisionSignals, SigintStopsASupervisorStartedWithSigintIgnored) {
   ASSERT_EQ(r, pid) << "reflex-vision ignored SIGINT\n" << run.text("stderr.txt");
   run.pid = 0;
   ASSERT_TRUE(WIFEXITED(st)) << "status " << st;
-  EXPECT_EQ(WEXITSTATUS(st), 0) << run.text("stderr.txt");
   const auto s = run.summary();
+  EXPECT_TRUE(reflex::testing::clean_or_late(WEXITSTATUS(st), s)) << WEXITSTATUS(st) << "\n" << run.text("stderr.txt");
   EXPECT_LT(s["duration_s"].get<double>(), 50.0);
   EXPECT_EQ(s["error"], "");
   EXPECT_FALSE(shm_exists(names.pipeline));

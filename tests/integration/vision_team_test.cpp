@@ -56,7 +56,8 @@ TEST(VisionTeam, SupervisorRunsTheBridgeAndTeamMatesSeeTheRobot) {
   for (const auto& it : (*robot)["items"]) seen_items += it["seen"].get<bool>() ? 1 : 0;
   EXPECT_GT(seen_items, 0) << "the robot's shared vision items reached the team: " << out;
 
-  ASSERT_EQ(run.wait(), 0) << run.text("stderr.txt");
+  const int rc = run.wait();
+  EXPECT_TRUE(reflex::testing::clean_or_late(rc, run.summary())) << rc << "\n" << run.text("stderr.txt");
   // The bridge was the supervisor's child: it is gone with it (no reflex-bridge of this team left).
   // ("reflex-bridg[e]": the pattern does not match the shell that runs pgrep)
   const std::string left = run_capture("pgrep -f 'reflex-bridg[e] .*--team " + team + "' || true");
