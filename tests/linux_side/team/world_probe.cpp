@@ -69,10 +69,17 @@ int main(int argc, char** argv) {
   std::signal(SIGINT, on_signal);
   const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(for_s);
   bool ok = true;
+  // Items this run writes with values of its own are not filled (a reader must never see the fill
+  // between the two writes).
+  const auto given = [&](const std::string& n) {
+    return (n == "POSE" && !pose.empty()) || ((n == "BALL_FR" || n == "BALL_OM") && !ball.empty()) ||
+           (n == "OBSTACLES_OM" && !obstacle.empty()) || (n == "SIM_TRUTH" && !truth.empty()) ||
+           (n == "VISION_HEALTH" && health > 0);
+  };
   do {
   if (fill >= 0)
     for (const auto& it : db->items(db->self()))
-      if (it.shared && it.name.rfind("WORLD_", 0) != 0) {
+      if (it.shared && it.name.rfind("WORLD_", 0) != 0 && !given(it.name)) {
         std::vector<std::byte> b(it.size, std::byte{static_cast<unsigned char>(fill)});
         ok &= db->put_raw(it.id, b).has_value();
       }

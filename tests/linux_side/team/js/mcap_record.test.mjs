@@ -20,10 +20,10 @@ test("a recording holds every team sample, readable by @mcap/core, and replays",
   L.removeRegions(team, agents);
   const procs = [];
   try {
-    await L.probe(team, "robot1", ["--fill", "66"]);
-    await L.probe(team, "robot2", ["--fill", "77"]);
-    procs.push(L.probeLoop(team, "robot1", ["--pose", "2,1,0", "--ball-fr", "1.5,0.5,0.8"]),
-               L.probeLoop(team, "robot2", ["--pose", "-3,-2,0", "--ball-fr", "1,0,0.6"]));
+    // The filled items are written by the looping writers: a region whose creator exited and
+    // that nobody maps is a crashed run's, replaced by a clean one on the next open (the RTDB).
+    procs.push(L.probeLoop(team, "robot1", ["--fill", "66", "--pose", "2,1,0", "--ball-fr", "1.5,0.5,0.8"]),
+               L.probeLoop(team, "robot2", ["--fill", "77", "--pose", "-3,-2,0", "--ball-fr", "1,0,0.6"]));
     for (const a of agents) procs.push(L.bridge(team, domain, a));
     const wallStart = BigInt(Date.now() - 1000) * 1_000_000n;
     const out = await L.run(`${L.bin}/reflex-monitor`, ["--team", team, "--domain", String(domain), "--profile", L.profile, "--rtdb-conf", L.conf,

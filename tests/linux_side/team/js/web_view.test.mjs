@@ -21,8 +21,6 @@ test("the web view shows the team and follows its data", { skip: why ?? false, t
   const procs = [];
   try {
     // The robots' trackers: fresh results every 50 ms (a sighting older than 1 s is no ball).
-    await L.probe(team, "robot1", ["--fill", "66"]);
-    await L.probe(team, "robot2", ["--fill", "66"]);
     let tracker1 = L.probeLoop(team, "robot1", ["--pose", "2,1,0", "--ball-fr", "1.5,0.5,0.8", "--obstacle-om", "0.5,1.0",
       "--truth", "2,1,0,3.6,1.4", "--health", "4"]);
     procs.push(tracker1, L.probeLoop(team, "robot2", ["--pose", "-3,-2,1.5707963", "--ball-fr", "1,0,0.6", "--health", "2"]));
