@@ -359,27 +359,4 @@ Result<void> CameraModel::save(const std::string& path) const {
   return {};
 }
 
-// ---- GroundLut ------------------------------------------------------------------------------
-
-Result<GroundLut> GroundLut::build(const CameraModel& model) {
-  GroundLut lut;
-  lut.w_ = model.width();
-  lut.h_ = model.height();
-  const auto n = static_cast<std::size_t>(lut.w_) * static_cast<std::size_t>(lut.h_);
-  std::vector<ImagePoint> px(n);
-  for (int v = 0; v < lut.h_; ++v)
-    for (int u = 0; u < lut.w_; ++u) px[static_cast<std::size_t>(v) * static_cast<std::size_t>(lut.w_) + static_cast<std::size_t>(u)] = {double(u), double(v)};
-  std::vector<std::optional<GroundPoint>> g(n);
-  model.image_to_ground(px, g);
-  lut.x_.resize(n);
-  lut.y_.resize(n);
-  lut.valid_.resize(n);
-  for (std::size_t i = 0; i < n; ++i) {
-    lut.valid_[i] = g[i].has_value() ? 1 : 0;
-    lut.x_[i] = g[i] ? static_cast<float>(g[i]->x) : 0.f;
-    lut.y_[i] = g[i] ? static_cast<float>(g[i]->y) : 0.f;
-  }
-  return lut;
-}
-
 }  // namespace reflex::geometry

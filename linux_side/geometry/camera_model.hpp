@@ -128,26 +128,4 @@ class CameraModel {
   std::array<double, 8> k_{};  // k1 k2 p1 p2 k3 k4 k5 k6
 };
 
-/// A per-pixel floor lookup table built once from a model: what a hard task uses instead of
-/// image_to_ground (which calls OpenCV). [rt-safe] lookups, [init-only] build.
-class GroundLut {
- public:
-  static Result<GroundLut> build(const CameraModel& model);
-  int width() const noexcept { return w_; }
-  int height() const noexcept { return h_; }
-  /// [rt-safe] Floor point under pixel (u, v); false at/above the horizon or outside the image.
-  bool lookup(int u, int v, GroundPoint& out) const noexcept {
-    if (u < 0 || v < 0 || u >= w_ || v >= h_) return false;
-    const auto i = static_cast<std::size_t>(v) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(u);
-    if (!valid_[i]) return false;
-    out = GroundPoint{x_[i], y_[i]};
-    return true;
-  }
-
- private:
-  int w_ = 0, h_ = 0;
-  std::vector<float> x_, y_;
-  std::vector<std::uint8_t> valid_;
-};
-
 }  // namespace reflex::geometry

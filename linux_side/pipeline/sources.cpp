@@ -10,6 +10,7 @@
 #include <sstream>
 #include <vector>
 
+#include "linux_side/capture/colour_range.hpp"
 #include "linux_side/capture/v4l2_source.hpp"
 #include "linux_side/sim/config.hpp"
 #include "linux_side/sim/simulator.hpp"
@@ -140,21 +141,10 @@ class VideoSource final : public capture::FrameSource {
       if (!cap_.read(bgr_) || bgr_.empty()) return fail(Errc::io, path_ + ": cannot read after rewinding");
     }
     if (bgr_.cols != fmt_.width || bgr_.rows != fmt_.height) cv::resize(bgr_, bgr_, cv::Size(fmt_.width, fmt_.height));
-    cv::cvtColor(bgr_, yuv_, cv::COLOR_BGR2YUV);
     if (dst.size() < fmt_.bytes()) return fail(Errc::invalid_argument, "destination too small");
-    // Pack YUV 4:4:4 into YUYV 4:2:2 (U and V averaged over each pixel pair).
-    for (int y = 0; y < fmt_.height; ++y) {
-      const auto* s = yuv_.ptr<std::uint8_t>(y);
-      auto* d = dst.data() + static_cast<std::size_t>(y) * static_cast<std::size_t>(fmt_.width) * 2;
-      for (int x = 0; x + 1 < fmt_.width; x += 2) {
-        d[0] = s[0];
-        d[1] = static_cast<std::uint8_t>((s[1] + s[4] + 1) / 2);
-        d[2] = s[3];
-        d[3] = static_cast<std::uint8_t>((s[2] + s[5] + 1) / 2);
-        s += 6;
-        d += 4;
-      }
-    }
+    // Studio range, as the cameras deliver it (one convention end to end: linux_side/capture/colour_range.hpp).
+    if (!capture::bgr_to_yuyv(bgr_, capture::ColourRange::studio, dst))
+      return fail(Errc::invalid_argument, path_ + ": frame is not 8-bit BGR of an even width");
     capture::FrameMeta m;
     m.sequence = n_++;
     m.capture_time = Clock::now();
@@ -171,7 +161,7 @@ class VideoSource final : public capture::FrameSource {
   bool loop_ = true;
   std::string path_;
   cv::VideoCapture cap_;
-  cv::Mat bgr_, yuv_;
+  cv::Mat bgr_;
   std::uint64_t n_ = 0;
 };
 

@@ -9,95 +9,21 @@
 #include <cstring>
 
 #include "linux_side/rtdb/include/reflex_items.h"
-#include "linux_side/vision/colour_config.hpp"
+#include "linux_side/vision/ball_detector.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
 namespace reflex::pipeline {
 
-// ---- geometry ------------------------------------------------------------------------------------
-
-Result<std::unique_ptr<CameraGround>> CameraGround::create(const geometry::CameraModel& model) {
-  std::unique_ptr<CameraGround> g(new CameraGround());
-  g->w_ = model.width();
-  g->h_ = model.height();
-  const auto n = static_cast<std::size_t>(g->w_) * static_cast<std::size_t>(g->h_);
-  std::vector<geometry::ImagePoint> px(n);
-  for (int v = 0; v < g->h_; ++v)
-    for (int u = 0; u < g->w_; ++u) px[static_cast<std::size_t>(v * g->w_ + u)] = {double(u), double(v)};
-  if (model.kind() == geometry::CameraKind::perspective) {
-    std::vector<geometry::Vec3> rays(n);
-    if (!model.image_to_rays(px, rays)) return fail(Errc::invalid_argument, "camera '" + model.spec().name + "': no rays");
-    g->perspective_ = true;
-    g->centre_ = model.camera_position();
-    g->rx_.resize(n);
-    g->ry_.resize(n);
-    g->rz_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      g->rx_[i] = static_cast<float>(rays[i].x);
-      g->ry_[i] = static_cast<float>(rays[i].y);
-      g->rz_[i] = static_cast<float>(rays[i].z);
-    }
-  } else {
-    std::vector<std::optional<geometry::GroundPoint>> gp(n);
-    model.image_to_ground(px, gp);
-    g->gx_.resize(n);
-    g->gy_.resize(n);
-    g->valid_.resize(n);
-    for (std::size_t i = 0; i < n; ++i) {
-      g->valid_[i] = gp[i].has_value();
-      if (gp[i]) {
-        g->gx_[i] = static_cast<float>(gp[i]->x);
-        g->gy_[i] = static_cast<float>(gp[i]->y);
-      }
-    }
-  }
-  return g;
-}
-
-bool CameraGround::to_ground(float u, float v, float height_m, vision::GroundPos& out) const noexcept {
-  const int iu = static_cast<int>(std::lround(u)), iv = static_cast<int>(std::lround(v));
-  if (iu < 0 || iv < 0 || iu >= w_ || iv >= h_) return false;
-  const auto i = static_cast<std::size_t>(iv) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(iu);
-  if (perspective_) {
-    const double dz = rz_[i];
-    if (dz >= -1e-6) return false;  // at or above the horizon
-    const double t = (height_m - centre_.z) / dz;
-    if (t <= 0) return false;
-    out.x = static_cast<float>(centre_.x + t * rx_[i]);
-    out.y = static_cast<float>(centre_.y + t * ry_[i]);
-    return true;
-  }
-  if (!valid_[i]) return false;
-  out.x = gx_[i];
-  out.y = gy_[i];
-  return true;
-}
+// ---- assets --------------------------------------------------------------------------------------
 
 Result<std::unique_ptr<VisionAssets>> VisionAssets::load(const RobotConfig& cfg) {
   auto a = std::make_unique<VisionAssets>();
-  vision::ColourConfig colours = vision::default_colour_config();
-  if (!cfg.colours.empty()) {
-    auto c = vision::load_colour_config(cfg.colours);
-    if (!c) return Unexpected<Error>{c.error()};
-    colours = std::move(*c);
-  }
-  a->table = vision::compile(colours);
   for (const auto& cam : cfg.cameras) {
     const auto path = cam.calibration.empty() ? "config/cameras/" + cam.name + ".yaml" : cam.calibration;
-    auto m = geometry::CameraModel::load(path);
-    if (!m) {
-      a->warnings.push_back("camera '" + cam.name + "': no geometry (" + m.error().message + "): ground positions off");
-      a->ground.push_back(nullptr);
-      continue;
-    }
-    if (m->width() != cam.width || m->height() != cam.height) {
-      auto s = m->scaled_to(cam.width, cam.height);
-      if (!s) return Unexpected<Error>{Error{s.error().code, path + ": " + s.error().message}};
-      m = std::move(s);
-    }
-    auto g = CameraGround::create(*m);
-    if (!g) return Unexpected<Error>{g.error()};
-    a->ground.push_back(std::move(*g));
+    auto c = vision::load_camera_assets(cam.name, path, cam.width, cam.height, cfg.colours);
+    if (!c) return Unexpected<Error>{c.error()};
+    for (auto& w : c->warnings) a->warnings.push_back(std::move(w));
+    a->cameras.push_back(std::move(*c));
   }
   return a;
 }
@@ -172,8 +98,11 @@ Result<std::unique_ptr<TaskRunner>> TaskRunner::create(const RobotConfig& cfg, i
   vision::TrackerSetup setup;
   setup.width = cam.width;
   setup.height = cam.height;
-  setup.table = &assets.table;
-  setup.geometry = assets.ground[static_cast<std::size_t>(r->camera_)].get();
+  const auto& ca = assets.cameras[static_cast<std::size_t>(r->camera_)];
+  setup.table = ca.table.get();
+  setup.geometry = ca.ground.get();
+  setup.scan = ca.vision.has_scan ? &ca.vision.scan : nullptr;
+  setup.self_mask = ca.vision.self_mask;
   auto t = vision::make_tracker(p.tracker, setup);
   if (!t) return fail(t.error().code, "process " + p.name + ": " + t.error().message);
   r->tracker_ = std::move(*t);
@@ -207,6 +136,8 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
   res.found = res.ok && (item_kind_ == Item::obstacles ? true : out.object.found);
   if (item_kind_ == Item::lines) res.found = res.ok && out.lines.n_points > 0;
   res.pixels = out.object.pixels_visited;
+  res.budget_hit = res.ok && item_kind_ == Item::ball && (out.object.flags & vision::kBallBudgetHit);
+  budget_hits_ += res.budget_hit ? 1 : 0;
   if (cost_->enabled()) CostModel::spin_cpu_until(cpu_start, cost_->cost(res.pixels, cost_scale_));
   if (extra_ > Duration::zero()) CostModel::spin_cpu_until(CostModel::thread_cpu(), extra_);
   if (res.ok) write_item(out, f.info.source_sequence);

@@ -10,7 +10,7 @@
 #include <string>
 #include <vector>
 
-#include "linux_side/geometry/camera_model.hpp"
+#include "linux_side/vision/camera_assets.hpp"
 #include "linux_side/pipeline/config.hpp"
 #include "linux_side/rtdb/rtdb.hpp"
 #include "linux_side/vision/tracker.hpp"
@@ -20,30 +20,14 @@
 
 namespace reflex::pipeline {
 
-/// vision::ImageToGround over a camera model: per-pixel rays precomputed at init (perspective),
-/// or the radial floor table (omni), so to_ground() is a table lookup. [rt-safe] to_ground.
-class CameraGround final : public vision::ImageToGround {
- public:
-  static Result<std::unique_ptr<CameraGround>> create(const geometry::CameraModel& model);
-  bool to_ground(float u, float v, float height_m, vision::GroundPos& out) const noexcept override;
-
- private:
-  CameraGround() = default;
-  int w_ = 0, h_ = 0;
-  bool perspective_ = false;
-  geometry::Vec3 centre_{};
-  std::vector<float> rx_, ry_, rz_;       // perspective: ray directions per pixel
-  std::vector<float> gx_, gy_;            // omni: floor point per pixel
-  std::vector<std::uint8_t> valid_;
-};
-
-/// Colour table and per-camera geometry, loaded once per process.
+/// Per camera: colour table, the one image-to-ground model, scan geometry and self mask
+/// (vision::CameraAssets), loaded once per process.
 struct VisionAssets {
-  vision::ColourTable table;
-  std::vector<std::unique_ptr<CameraGround>> ground;  // per camera index (nullptr: no geometry)
+  std::vector<vision::CameraAssets> cameras;  // per camera index
   std::vector<std::string> warnings;
-  /// [init-only] Colours from cfg.colours (built-in defaults when it is empty), geometry from
-  /// each camera's calibration (scaled to the camera's size).
+  /// [init-only] Each camera from its calibration file (config/cameras/<name>.yaml unless
+  /// cameras.<name>.calibration says otherwise), at the camera's size; colours from the camera
+  /// file's `colours`, else cfg.colours, else the built-in defaults.
   static Result<std::unique_ptr<VisionAssets>> load(const RobotConfig& cfg);
 };
 
@@ -68,6 +52,7 @@ class CostModel {
 struct RunResult {
   bool ok = false;        // the tracker ran (frame valid)
   bool found = false;
+  bool budget_hit = false;  // the tracker's pixel cap cut its search short (ball)
   std::uint32_t pixels = 0;
 };
 
@@ -86,6 +71,8 @@ class TaskRunner {
   std::uint64_t rtdb_errors() const noexcept { return rtdb_errors_; }
   rtdb::DbError last_rtdb_error() const noexcept { return last_rtdb_error_; }
   std::uint64_t track_errors() const noexcept { return track_errors_; }
+  /// Activations whose search the tracker's pixel cap cut short (see vision::BallDetector).
+  std::uint64_t budget_hits() const noexcept { return budget_hits_; }
 
  private:
   TaskRunner() = default;
@@ -100,7 +87,7 @@ class TaskRunner {
   std::unique_ptr<CostModel> cost_;
   rtdb::Rtdb* db_ = nullptr;
   int item_ = -1;
-  std::uint64_t rtdb_errors_ = 0, track_errors_ = 0;
+  std::uint64_t rtdb_errors_ = 0, track_errors_ = 0, budget_hits_ = 0;
   rtdb::DbError last_rtdb_error_ = rtdb::DbError::no_data;
   void note(const Expected<void, rtdb::DbError>& r) noexcept {
     if (!r) {

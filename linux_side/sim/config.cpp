@@ -1,6 +1,7 @@
 // Loaders for config/field.yaml and config/sim.yaml (yaml-cpp), with file:line: key: errors.
 #include "linux_side/sim/config.hpp"
 
+#include <cstdio>
 #include <filesystem>
 #include <functional>
 
@@ -52,6 +53,59 @@ Result<YAML::Node> read_yaml(const std::string& path) {
   do {                                                        \
     if (auto r_ = (expr); !r_) return Unexpected<Error>{r_.error()}; \
   } while (0)
+
+Result<void> load_effects(const Reader& r, const YAML::Node& fx, EffectsSpec& e) {
+  if (!fx.IsMap()) return fail(Errc::parse, at(r.file, fx, "effects") + "expected a mapping of effect to level");
+  auto in = [](double lo, double hi) { return [lo, hi](double v) { return v >= lo && v <= hi; }; };
+  struct Num {
+    const char* key;
+    double* out;
+    double lo, hi;
+  };
+  const Num nums[] = {
+      {"noise_sigma", &e.noise_sigma, 0, 50},          {"chroma_specks", &e.chroma_specks, 0, 0.2},
+      {"illumination_gradient", &e.illumination_gradient, 0, 0.9}, {"vignetting", &e.vignetting, 0, 0.9},
+      {"exposure_ms", &e.exposure_ms, 0.1, 200},        {"exposure", &e.exposure, 0.1, 4},
+      {"white_balance_shift", &e.white_balance_shift, -0.5, 0.5}, {"ball_shading", &e.ball_shading, 0, 2},
+      {"specular", &e.specular, 0, 2},                 {"ball_texture", &e.ball_texture, 0, 2},
+      {"shadows", &e.shadows, 0, 2},                   {"carpet_variation", &e.carpet_variation, 0, 3},
+      {"self_body", &e.self_body, 0, 2},               {"clutter", &e.clutter, 0, 3},
+  };
+  for (const auto& kv : fx) {
+    const auto key = kv.first.as<std::string>();
+    bool known = false;
+    for (const auto& n : nums) {
+      if (key != n.key) continue;
+      known = true;
+      char rule[64];
+      std::snprintf(rule, sizeof rule, "must be in %g..%g", n.lo, n.hi);
+      REFLEX_TRY(r.num(fx, "effects", n.key, *n.out, in(n.lo, n.hi), rule));
+    }
+    if (known) continue;
+    if (key == "motion_blur") {
+      // A level (0..3) or, as older files have it, true/false (= 1 / 0).
+      const YAML::Node n = kv.second;
+      bool b = false;
+      if (YAML::convert<bool>::decode(n, b)) {
+        e.motion_blur = b ? 1.0 : 0.0;
+      } else {
+        REFLEX_TRY(r.num(fx, "effects", "motion_blur", e.motion_blur, in(0, 3), "must be in 0..3 (or true/false)"));
+      }
+    } else if (key == "colour_range") {
+      const auto v = kv.second.IsScalar() ? kv.second.Scalar() : std::string();
+      if (const auto cr = capture::colour_range_from_name(v)) {
+        e.colour_range = *cr;
+      } else {
+        return fail(Errc::invalid_argument, at(r.file, kv.second, "effects.colour_range") + "'" + v + "' is not studio or full");
+      }
+    } else {
+      std::string list = "motion_blur, colour_range";
+      for (const auto& n : nums) list += std::string(", ") + n.key;
+      return fail(Errc::parse, at(r.file, kv.first, "effects." + key) + "unknown effect (known: " + list + ")");
+    }
+  }
+  return {};
+}
 
 }  // namespace
 
@@ -159,18 +213,7 @@ Result<SimSpec> load_sim(const std::string& path) {
   };
   REFLEX_TRY(range("ball_kick_speed", s.kick_speed_min, s.kick_speed_max));
   REFLEX_TRY(range("kick_interval_s", s.kick_interval_min_s, s.kick_interval_max_s));
-  if (fx) {
-    REFLEX_TRY(r.num(fx, "effects", "noise_sigma", s.effects.noise_sigma, [](double v) { return v >= 0 && v <= 50; }, "must be in 0..50"));
-    REFLEX_TRY(r.num(fx, "effects", "illumination_gradient", s.effects.illumination_gradient, [](double v) { return v >= 0 && v <= 0.9; }, "must be in 0..0.9"));
-    REFLEX_TRY(r.num(fx, "effects", "vignetting", s.effects.vignetting, [](double v) { return v >= 0 && v <= 0.9; }, "must be in 0..0.9"));
-    if (fx["motion_blur"]) {
-      try {
-        s.effects.motion_blur = fx["motion_blur"].as<bool>();
-      } catch (const YAML::Exception&) {
-        return fail(Errc::parse, at(path, fx["motion_blur"], "effects.motion_blur") + "not true/false");
-      }
-    }
-  }
+  if (fx) REFLEX_TRY(load_effects(r, fx, s.effects));
   if (auto v = validate(s); !v) return fail(v.error().code, path + ": " + v.error().message);
   return s;
 }

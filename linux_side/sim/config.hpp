@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <string>
 
+#include "linux_side/capture/colour_range.hpp"
 #include "shared/error.hpp"
 
 namespace reflex::sim {
@@ -24,13 +25,28 @@ struct FieldSpec {
   double ball_radius = 0.11;
 };
 
+using capture::ColourRange;
+
+/// What a real camera adds to the ideal picture. Every effect has a switch (0 / false = off) and a
+/// scale (1 = the realistic level config/sim.yaml ships; the evaluator sweeps 0..2).
 struct EffectsSpec {
-  double noise_sigma = 0.0;            // grey levels, per channel
+  double noise_sigma = 0.0;            // sensor noise, grey levels per channel (chroma 3/4 of it)
+  double chroma_specks = 0.0;          // fraction of pixel pairs with a chroma impulse (demosaicing specks)
   double illumination_gradient = 0.0;  // relative brightness change across the image
   double vignetting = 0.0;             // relative darkening at the corners
-  bool motion_blur = false;            // horizontal blur from the robot's turn rate
+  double motion_blur = 0.0;            // scale of the blur from the robot's turn during the exposure (0 = off)
+  double exposure_ms = 20.0;           // exposure time the motion blur integrates over
+  double exposure = 1.0;               // brightness gain (over 1 saturates highlights)
+  double white_balance_shift = 0.0;    // colour cast: red gain 1 + s, blue gain 1 - s (negative: bluish)
+  double ball_shading = 0.0;           // 0: flat ball; 1: lit top, shadowed bottom (overhead lights)
+  double specular = 0.0;               // highlights on the ball (0 = matte)
+  double ball_texture = 0.0;           // seams and logos on the ball (0 = plain)
+  double shadows = 0.0;                // soft shadows under robots and the ball
+  double carpet_variation = 0.0;       // carpet colour variation and the seams of its rolls
+  double self_body = 0.0;              // our own robot in the image: front bumper, omni body and mirror supports
+  double clutter = 0.0;                // objects on the hall floor beyond the carpet (bags, shoes, chairs)
+  ColourRange colour_range = ColourRange::studio;  // of the frames (linux_side/capture/colour_range.hpp)
 };
-
 struct SimSpec {
   std::uint64_t seed = 7;
   std::string field_path = "config/field.yaml";

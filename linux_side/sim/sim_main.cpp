@@ -1,7 +1,10 @@
 // reflex-sim: run the synthetic field and write N frames of each camera as PNG (YUYV converted
-// to BGR with OpenCV) plus the ground truth as JSON, so a person can look at the field.
+// to BGR in the frames' colour range) plus the ground truth as JSON, so a person can look at the
+// field; --patches writes calibration patches (reflex-calibrate's format) of one camera from the
+// truth's surface labels, numbered as the robot's synthetic source numbers its frames.
 //   reflex-sim --frames 20 --every 10 --out /tmp/sim            (table for people)
 //   reflex-sim --frames 20 --json                               (summary as JSON on stdout)
+//   reflex-sim --frames 12 --every 15 --patches front.patches.yaml --patches-camera front
 #include <chrono>
 #include <cstdio>
 #include <filesystem>
@@ -14,11 +17,70 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include "linux_side/capture/colour_range.hpp"
 #include "linux_side/sim/simulator.hpp"
 #include "linux_side/sim/truth_json.hpp"
+#include "linux_side/vision/calibrate/patches.hpp"
 
 using namespace reflex;
 using namespace reflex::sim;
+
+namespace {
+// Patches of what a person would paint: small squares well inside each surface (a pixel's class
+// by its label), and the ball as a disc over its visible part. Frame `index` of the source.
+void add_patches(const Simulator& sim, CameraId cam, int index, vision::calibrate::PatchSet& ps) {
+  using vision::ColourClass;
+  const int w = sim.width(), h = sim.height();
+  const auto labels = sim.labels(cam);
+  const auto& truth = sim.truth();
+  auto class_of = [&](std::uint8_t l, ColourClass& c) {
+    int obj = -1;
+    switch (Simulator::surface_of(l, &obj)) {
+      case Surface::carpet: c = ColourClass::field; return true;
+      case Surface::line: c = ColourClass::line; return true;
+      case Surface::object:
+        switch (truth.objects[static_cast<std::size_t>(obj)].kind) {
+          case ObjectKind::ball: return false;  // painted as a disc below
+          case ObjectKind::blue_goal:
+          case ObjectKind::blue_post: c = ColourClass::blue; return true;
+          case ObjectKind::yellow_goal:
+          case ObjectKind::yellow_post: c = ColourClass::yellow; return true;
+          case ObjectKind::robot: c = ColourClass::obstacle; return true;
+        }
+        return false;
+      default: return false;
+    }
+  };
+  const int k = std::max(2, w / 160), step = 6 * k;
+  int count[vision::kColourClassCount] = {};
+  for (int y = k + 1; y + k + 1 < h; y += step / 2)
+    for (int x = k + 1 + (y / (step / 2)) % 2 * (step / 2); x + k + 1 < w; x += step) {
+      const std::uint8_t l = labels[static_cast<std::size_t>(y * w + x)];
+      ColourClass c;
+      if (!class_of(l, c) || count[static_cast<int>(c)] >= 16) continue;
+      bool uniform = true;
+      for (int dy = -k - 1; dy <= k + 1 && uniform; ++dy)
+        for (int dx = -k - 1; dx <= k + 1 && uniform; ++dx) uniform = labels[static_cast<std::size_t>((y + dy) * w + x + dx)] == l;
+      if (!uniform) continue;
+      ++count[static_cast<int>(c)];
+      vision::calibrate::Patch p;
+      p.cls = c;
+      p.frame = index;
+      p.points = {{double(x - k), double(y - k)}, {double(x + k), double(y + k)}};
+      ps.patches.push_back(p);
+    }
+  const auto& b = truth.ball().in(cam);
+  if (b.pixels >= 12 && b.centre_projects) {
+    vision::calibrate::Patch p;
+    p.shape = vision::calibrate::Patch::Shape::circle;
+    p.cls = ColourClass::ball;
+    p.frame = index;
+    p.points = {{b.centroid.u, b.centroid.v}};
+    p.radius = 0.75 * std::sqrt(b.pixels / 3.14159265);
+    ps.patches.push_back(p);
+  }
+}
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"reflex-sim: write synthetic front/omni frames as PNG and their ground truth as JSON"};
@@ -27,6 +89,7 @@ int main(int argc, char** argv) {
   double period_ms = 50;
   long long seed = -1;
   bool json = false, no_png = false;
+  std::string patches, patches_camera = "front";
   app.add_option("-c,--config", config, "simulation config (names the field and camera files)")->capture_default_str();
   app.add_option("-n,--frames", frames, "frames to write per camera")->capture_default_str()->check(CLI::Range(1, 100000));
   app.add_option("--every", every, "world steps between written frames")->capture_default_str()->check(CLI::Range(1, 100000));
@@ -36,6 +99,8 @@ int main(int argc, char** argv) {
   app.add_option("--seed", seed, "override the config's seed");
   app.add_option("-o,--out", out, "output folder")->capture_default_str();
   app.add_flag("--no-png", no_png, "truth only");
+  app.add_option("--patches", patches, "write calibration patches of the rendered frames (reflex-calibrate --patches)");
+  app.add_option("--patches-camera", patches_camera, "camera of the patches: front | omni")->capture_default_str();
   app.add_flag("--json", json, "print the summary as JSON");
   CLI11_PARSE(app, argc, argv);
 
@@ -58,6 +123,9 @@ int main(int argc, char** argv) {
   }
 
   std::vector<std::uint8_t> buf(sim->frame_bytes());
+  vision::calibrate::PatchSet ps;
+  ps.width = sim->width();
+  ps.height = sim->height();
   nlohmann::json truth = nlohmann::json::array();
   int ball_front = 0, ball_omni = 0;
   double render_s[2] = {0, 0};
@@ -72,10 +140,11 @@ int main(int argc, char** argv) {
         return 1;
       }
       render_s[static_cast<int>(cam)] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+      // The robot's synthetic source renders its frame n after n steps: this is frame (f + 1) * every.
+      if (!patches.empty() && patches_camera == to_string(cam)) add_patches(*sim, cam, (f + 1) * every, ps);
       if (!no_png) {
-        cv::Mat yuyv(sim->height(), sim->width(), CV_8UC2, buf.data());
-        cv::Mat bgr;
-        cv::cvtColor(yuyv, bgr, cv::COLOR_YUV2BGR_YUYV);
+        const cv::Mat bgr = capture::yuyv_to_bgr(buf.data(), sim->width(), sim->height(),
+                                                 static_cast<std::size_t>(sim->width()) * 2, spec->effects.colour_range);
         char name[64];
         std::snprintf(name, sizeof name, "%s_%04d.png", to_string(cam), f);
         cv::imwrite((std::filesystem::path(out) / name).string(), bgr);
@@ -89,6 +158,12 @@ int main(int argc, char** argv) {
     if (!json && (f % 10 == 9 || f + 1 == frames)) std::fprintf(stderr, "\rframes %d/%d", f + 1, frames);
   }
   if (!json) std::fprintf(stderr, "\n");
+  if (!patches.empty()) {
+    if (auto r = vision::calibrate::save_patches(ps, patches); !r) {
+      std::fprintf(stderr, "reflex-sim: %s\n", r.error().message.c_str());
+      return 1;
+    }
+  }
   const auto truth_path = (std::filesystem::path(out) / "truth.json").string();
   std::ofstream(truth_path) << truth.dump(1) << "\n";
 

@@ -5,8 +5,12 @@
 // Models: the front camera ray-casts spheres (ball), cylinders (posts, robots) and boxes (goals)
 // through the calibrated lens (distortion included); the omni camera is an ideal top-down radial
 // view, so objects appear as their floor footprints (a robot's nearest dark pixel is its nearest
-// point). Effects (noise, illumination gradient, vignetting, motion blur) change pixels, never
-// the truth.
+// point). Both read their rays / floor points from the one geometry::GroundModel the trackers use.
+// Effects (config/sim.yaml effects:, each switched and scaled there: shading and highlights and
+// texture of the ball, soft shadows, carpet variation and seams, white balance, exposure, motion
+// blur, sensor noise and chroma specks, our own bumper / body / mirror supports, clutter beyond the
+// carpet, illumination gradient, vignetting, studio or full colour range) change pixels, never the
+// truth.
 //
 //   auto sim = reflex::sim::Simulator::load("config/sim.yaml", 320, 240);
 //   std::vector<std::uint8_t> buf(sim->frame_bytes());
@@ -20,6 +24,7 @@
 #include <span>
 
 #include "linux_side/geometry/camera_model.hpp"
+#include "linux_side/geometry/ground_model.hpp"
 #include "linux_side/sim/config.hpp"
 #include "linux_side/sim/truth.hpp"
 #include "shared/clock.hpp"
@@ -36,6 +41,9 @@ constexpr const char* to_string(RenderError e) noexcept {
   }
   return "?";
 }
+
+/// What a pixel of a render shows (see Simulator::labels()).
+enum class Surface : std::uint8_t { floor, carpet, line, background, own_robot, clutter, object };
 
 inline constexpr int kMaxWidth = 1280;
 inline constexpr int kMaxHeight = 960;
@@ -70,6 +78,13 @@ class Simulator {
   const FrameTruth& truth() const noexcept;
   /// The camera models at the output resolution (what the trackers should use).
   const geometry::CameraModel& camera(CameraId cam) const noexcept;
+  /// The image-to-ground model the renderer of `cam` reads (at the output resolution).
+  const geometry::GroundModel& ground(CameraId cam) const noexcept;
+  /// Per-pixel surface labels of `cam`'s last render (row-major, width * height); surface_of()
+  /// says what a label is (and, for objects, which one in FrameTruth order). For tests and for
+  /// writing calibration patches from a known scene.
+  std::span<const std::uint8_t> labels(CameraId cam) const noexcept;
+  static Surface surface_of(std::uint8_t label, int* object = nullptr) noexcept;
   const SimSpec& spec() const noexcept;
   const FieldSpec& field() const noexcept;
   int width() const noexcept;

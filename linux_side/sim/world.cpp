@@ -72,6 +72,36 @@ void World::kick(double dir_rad) noexcept {
   ball_.vy = v * std::sin(dir_rad);
 }
 
+void World::roll_ball(double dx, double dy) noexcept {
+  // Rolling by (dx, dy) turns the ball by |d| / r about the horizontal axis up x d (Rodrigues).
+  const double d = std::hypot(dx, dy);
+  if (d < 1e-12) return;
+  const double ang = d / field_.ball_radius, kx = -dy / d, ky = dx / d;  // axis (kx, ky, 0)
+  const double c = std::cos(ang), s = std::sin(ang), t = 1 - c;
+  const double m[9] = {t * kx * kx + c, t * kx * ky, s * ky, t * kx * ky, t * ky * ky + c, -s * kx, -s * ky, s * kx, c};
+  std::array<double, 9> r{};
+  for (int i = 0; i < 3; ++i)
+    for (int j = 0; j < 3; ++j)
+      for (int k = 0; k < 3; ++k) r[static_cast<std::size_t>(3 * i + j)] += m[3 * i + k] * ball_rot_[static_cast<std::size_t>(3 * k + j)];
+  // Re-orthonormalise the rows (Gram-Schmidt) so rounding never accumulates.
+  auto row = [&](int i) { return &r[static_cast<std::size_t>(3 * i)]; };
+  auto normalise = [](double* v) {
+    const double l = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+    for (int k = 0; k < 3; ++k) v[k] /= l;
+  };
+  normalise(row(0));
+  const double d01 = row(0)[0] * row(1)[0] + row(0)[1] * row(1)[1] + row(0)[2] * row(1)[2];
+  for (int k = 0; k < 3; ++k) row(1)[k] -= d01 * row(0)[k];
+  normalise(row(1));
+  const double* a = row(0);
+  const double* b = row(1);
+  double* z = row(2);
+  z[0] = a[1] * b[2] - a[2] * b[1];
+  z[1] = a[2] * b[0] - a[0] * b[2];
+  z[2] = a[0] * b[1] - a[1] * b[0];
+  ball_rot_ = r;
+}
+
 void World::step(Duration dt) noexcept {
   double left = std::chrono::duration<double>(dt).count();
   while (left > 1e-9) {
@@ -163,6 +193,7 @@ void World::substep(double dt) noexcept {
   }
   ball_.x += ball_.vx * dt;
   ball_.y += ball_.vy * dt;
+  roll_ball(ball_.vx * dt, ball_.vy * dt);
   if (std::abs(ball_.x) > wall_x - r) {
     ball_.x = std::copysign(wall_x - r, ball_.x);
     ball_.vx = -0.6 * ball_.vx;

@@ -43,6 +43,9 @@ class World {
   Duration time() const noexcept { return time_; }
   const RobotPose& robot() const noexcept { return robot_; }
   const Disc& ball() const noexcept { return ball_; }
+  /// The ball's orientation (body -> field rotation, row-major 3x3): it rolls without slipping, so
+  /// its texture turns as it moves.
+  const std::array<double, 9>& ball_rotation() const noexcept { return ball_rot_; }
   int robot_count() const noexcept { return sim_.robots; }
   const Disc& other(int i) const noexcept { return others_[static_cast<std::size_t>(i)]; }
   const Box& goal(bool blue) const noexcept { return blue ? blue_goal_ : yellow_goal_; }
@@ -58,6 +61,7 @@ class World {
   double uniform(double a, double b) noexcept;
   void substep(double dt) noexcept;
   void kick(double dir_rad) noexcept;
+  void roll_ball(double dx, double dy) noexcept;
 
   SimSpec sim_;
   FieldSpec field_;
@@ -66,6 +70,7 @@ class World {
   Duration time_{};
   RobotPose robot_;
   Disc ball_;
+  std::array<double, 9> ball_rot_{1, 0, 0, 0, 1, 0, 0, 0, 1};
   std::array<Disc, kMaxRobots> others_{};
   Box blue_goal_{}, yellow_goal_{};
   std::array<Post, 4> posts_{};

@@ -68,6 +68,11 @@ Result<void> validate(const ColourConfig& cfg) {
   if (cfg.version != 1)
     return fail(Errc::version_mismatch, cfg.source + ": version: " + std::to_string(cfg.version) + " is not supported (expected 1)");
   ClassMask seen = 0;
+  for (const auto& c : cfg.classes) seen = static_cast<ClassMask>(seen | bit(c.cls));
+  if (!(seen & bit(cfg.ball_class)))
+    return fail(Errc::invalid_argument, cfg.source + ": ball_class: '" + std::string(to_string(cfg.ball_class)) +
+                                            "' is not one of the classes defined under classes");
+  seen = 0;
   for (const auto& c : cfg.classes) {
     if (seen & bit(c.cls))
       return bad(where(cfg.source, c.line), "classes." + std::string(to_string(c.cls)), "defined twice");
@@ -119,6 +124,13 @@ Result<ColourConfig> parse_colour_config(const std::string& text, const std::str
         cfg.version = kv.second.as<int>();
       } else if (key == "allow_overlap") {
         cfg.allow_overlap = kv.second.as<bool>();
+      } else if (key == "colour_range") {
+        const auto r = capture::colour_range_from_name(kv.second.as<std::string>());
+        if (!r) return bad(where(src, kv.second), key, "'" + kv.second.as<std::string>() + "' is not studio or full");
+        cfg.range = *r;
+      } else if (key == "ball_class") {
+        if (!colour_class_from_name(kv.second.as<std::string>(), cfg.ball_class))
+          return bad(where(src, kv.second), key, "'" + kv.second.as<std::string>() + "' is not a colour class");
       } else if (key == "classes") {
         if (!kv.second.IsMap()) return bad(where(src, kv.second), "classes", "expected a mapping of class name to ranges");
         for (const auto& ck : kv.second) {
@@ -159,7 +171,7 @@ Result<ColourConfig> parse_colour_config(const std::string& text, const std::str
           cfg.classes.push_back(c);
         }
       } else {
-        return bad(where(src, kv.first), key, "unknown key (expected version, allow_overlap, classes)");
+        return bad(where(src, kv.first), key, "unknown key (expected version, colour_range, ball_class, allow_overlap, classes)");
       }
     }
   } catch (const YAML::Exception& e) {
@@ -183,6 +195,8 @@ std::string to_yaml(const ColourConfig& cfg) {
     << YAML::Newline;
   e << YAML::BeginMap;
   e << YAML::Key << "version" << YAML::Value << cfg.version;
+  e << YAML::Key << "colour_range" << YAML::Value << std::string(capture::to_string(cfg.range));
+  e << YAML::Key << "ball_class" << YAML::Value << std::string(to_string(cfg.ball_class));
   e << YAML::Key << "allow_overlap" << YAML::Value << cfg.allow_overlap;
   e << YAML::Key << "classes" << YAML::Value << YAML::BeginMap;
   for (const auto& c : cfg.classes) {
@@ -215,9 +229,11 @@ Result<void> save_colour_config(const ColourConfig& cfg, const std::string& path
   return {};
 }
 
-ColourTable compile(const ColourConfig& cfg) {
+ColourTable compile(const ColourConfig& cfg, ColourRange frames) {
   ColourTable t;
   for (const auto& c : cfg.classes) t.add(c.cls, c.range);
+  t.set_ranges(cfg.range, frames);
+  t.set_ball_class(cfg.ball_class);
   return t;
 }
 

@@ -21,6 +21,9 @@ struct ColourClassConfig {
 
 /// The file format (config/colours.yaml):
 ///   version: 1
+///   colour_range: studio            # optional (default studio): the range the samples were in
+///   ball_class: ball                # optional (default ball): the class the ball tracker searches;
+///                                   # yellow for a yellow FIFA ball (no ball class needed then)
 ///   allow_overlap: false            # optional; true disables the overlap check altogether
 ///   classes:
 ///     ball:  { y: [30, 230], m: [60, 182], p: [110, 160] }
@@ -31,6 +34,8 @@ struct ColourClassConfig {
 /// one lists the other under overlaps.
 struct ColourConfig {
   int version = 1;
+  ColourRange range = ColourRange::studio;     // of the YUV codes the regions are written in
+  ColourClass ball_class = ColourClass::ball;  // what the ball looks like
   bool allow_overlap = false;
   std::vector<ColourClassConfig> classes;
   std::string source = "<memory>";  // file name, for messages
@@ -48,8 +53,9 @@ Result<void> validate(const ColourConfig& cfg);
 std::string to_yaml(const ColourConfig& cfg);
 /// [non-rt] Write to a file (atomically: temp file + rename).
 Result<void> save_colour_config(const ColourConfig& cfg, const std::string& path);
-/// [init-only] The lookup table of a (validated) config.
-ColourTable compile(const ColourConfig& cfg);
+/// [init-only] The lookup table of a (validated) config, for frames in `frames` range (the table
+/// converts them to the calibration's range; see ColourTable::set_ranges).
+ColourTable compile(const ColourConfig& cfg, ColourRange frames = ColourRange::studio);
 
 /// Built-in defaults matched to the synthetic field's palette (the same values as
 /// config/colours.yaml), for tests and tools started without a file.

@@ -22,7 +22,7 @@ bool line_params_for(std::string_view kind, LineParams& p) {
 }
 
 Result<std::unique_ptr<LineTracker>> LineTracker::create(const LineParams& p, int w, int h, const ColourTable& table,
-                                                         const ImageToGround* geo) {
+                                                         const GroundModel* geo) {
   const std::string who = "tracker " + p.kind + ": ";
   if (w <= 0 || h <= 0 || w % 2 || w > 4096 || h > 4096) return fail(Errc::invalid_argument, who + "bad frame size");
   if (p.rays < 4 || p.rays > 1024) return fail(Errc::invalid_argument, who + "rays must be in [4, 1024]");

@@ -33,7 +33,7 @@ bool line_params_for(std::string_view kind, LineParams& out);
 class LineTracker final : public Tracker {
  public:
   static Result<std::unique_ptr<LineTracker>> create(const LineParams& p, int width, int height, const ColourTable& table,
-                                                     const ImageToGround* geometry);
+                                                     const GroundModel* geometry);
   std::string_view kind() const noexcept override { return params_.kind; }
   TrackError track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept override;
   int width() const noexcept override { return w_; }

@@ -19,6 +19,7 @@ bool scan_params_for(std::string_view kind, ScanParams& p) {
     p.angle_to_deg = 80.f;
     p.rays = 48;
     p.sectors = 12;
+    p.max_distance_m = 3.0f;
     return true;
   }
   if (kind == "obstacles_omni") {
@@ -37,7 +38,7 @@ bool scan_params_for(std::string_view kind, ScanParams& p) {
 }
 
 Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, int w, int h, const ColourTable& table,
-                                                           const ImageToGround* geo) {
+                                                           const GroundModel* geo, std::span<const std::uint8_t> mask) {
   const std::string who = "scan " + p.kind + ": ";
   if (w <= 0 || h <= 0 || w % 2 || w > 4096 || h > 4096) return fail(Errc::invalid_argument, who + "bad frame size");
   if (p.sectors < 1 || p.sectors > kMaxSectors)
@@ -47,8 +48,17 @@ Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, 
   if (!(p.r_min >= 0 && p.r_min < p.r_max)) return fail(Errc::invalid_argument, who + "need 0 <= r_min < r_max");
   if (!(p.angle_from_deg < p.angle_to_deg) || p.angle_to_deg - p.angle_from_deg > 360.f)
     return fail(Errc::invalid_argument, who + "need angle_from < angle_to, span <= 360");
-  if (p.min_run < 1) return fail(Errc::invalid_argument, who + "min_run must be >= 1");
+  if (!(p.min_run >= 0 && p.min_run < 0.5f)) return fail(Errc::invalid_argument, who + "min_run must be a fraction of the height in [0, 0.5)");
+  if (!(p.max_distance_m >= 0)) return fail(Errc::invalid_argument, who + "max_distance_m must be >= 0");
+  if (!mask.empty() && mask.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h))
+    return fail(Errc::size_mismatch, who + "self mask has " + std::to_string(mask.size()) + " pixels, frames " + std::to_string(w * h));
   std::unique_ptr<ObstacleScan> s(new ObstacleScan(p, w, h, table));
+  s->min_run_px_ = std::max(2, static_cast<int>(std::lround(p.min_run * static_cast<float>(h))));
+  ClassMask free = p.free_classes;
+  if (free & bit(ColourClass::ball)) free = static_cast<ClassMask>(free | bit(table.ball_class()));
+  for (int m = 0; m < 256; ++m)
+    s->obstacle_[static_cast<std::size_t>(m)] =
+        p.rule == ScanParams::Rule::classes ? (m & p.obstacle_classes) != 0 : (m & free) == 0;
   const double cx = static_cast<double>(p.centre_u) * (w - 1), cy = static_cast<double>(p.centre_v) * (h - 1);
   const double r0 = static_cast<double>(p.r_min) * h, r1 = static_cast<double>(p.r_max) * h;
   const int len = static_cast<int>(std::floor(r1 - r0)) + 1;
@@ -62,6 +72,7 @@ Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, 
     const double a = a_deg * 3.14159265358979323846 / 180.0;
     const double dx = std::sin(a), dy = -std::cos(a);
     int lx = -1, ly = -1;
+    bool gap = false;
     for (int k = 0; k < len; ++k) {
       const double rr = r0 + k;
       const int x = static_cast<int>(std::lround(cx + dx * rr)), y = static_cast<int>(std::lround(cy + dy * rr));
@@ -69,13 +80,20 @@ Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, 
       if (x == lx && y == ly) continue;
       lx = x;
       ly = y;
-      Point pt{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<float>(rr), static_cast<float>(a)};
+      if (!mask.empty() && mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)]) {
+        gap = true;  // our own robot: never an obstacle, and no run continues across it
+        continue;
+      }
+      Point pt{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::uint8_t>(gap ? 1 : 0),
+               static_cast<float>(rr), static_cast<float>(a)};
       if (geo) {
         GroundPos g;
         if (!geo->to_ground(static_cast<float>(x), static_cast<float>(y), 0.f, g)) continue;  // not floor: not scanned
         pt.dist = std::sqrt(g.x * g.x + g.y * g.y);
         pt.bearing = std::atan2(g.y, g.x);
+        if (p.max_distance_m > 0 && pt.dist > p.max_distance_m) break;  // rays run outwards
       }
+      gap = false;
       s->pts_.push_back(pt);
     }
   }
@@ -104,8 +122,7 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
     sec.angle_to_rad = static_cast<float>((params_.angle_from_deg + span * (s + 1) / params_.sectors) * 3.14159265358979323846 / 180.0);
   }
   if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
-  const ClassMask want = bit(params_.target);
-  const int need = params_.min_run;
+  const int need = min_run_px_;
   std::uint32_t reads = 0;
   float nearest = 1e30f;
   for (int r = 0; r < params_.rays; ++r) {
@@ -117,7 +134,8 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
     // Read the whole line even after a hit: constant cost, no scene-dependent branch out.
     for (const Point* p = b; p != e; ++p) {
       const std::uint8_t* pair = f.row(p->y) + (static_cast<std::size_t>(p->x) >> 1) * 4;
-      const bool ob = (table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3]) & want) != 0;
+      const bool ob = obstacle_[table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3])] != 0;
+      if (p->gap) run = 0;
       run = ob ? run + 1 : 0;
       if (run == 1) run_start = p;
       if (run == need && !hit) hit = run_start;

@@ -1,10 +1,16 @@
 // Obstacle scan (the hard tasks Avoid_Fr / Avoid_Om): a fixed set of radial scan lines inside a
-// delimited ring/fan of the image, precomputed at create(). Every activation reads every pixel of
-// every line, so its cost does not depend on the scene: exactly pixels_per_scan() pixel reads,
-// bounded by rays * (r_max - r_min + 1). Output: the nearest obstacle per angular sector.
+// delimited ring/fan of the image, precomputed at create() from the camera's config (its
+// obstacle_scan section), minus the pixels of the camera's self mask (our own bumper, body, mirror
+// supports) and, with geometry, beyond max_distance_m. Every activation reads every pixel of every
+// line, so its cost does not depend on the scene: exactly pixels_per_scan() pixel reads, bounded by
+// rays * (r_max - r_min + 1). An obstacle pixel is "not free" (not field, line or ball: whatever
+// stands on the carpet, any colour) or, by config, one of a set of classes. Output: the nearest
+// obstacle per angular sector.
 #pragma once
 
+#include <array>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -16,7 +22,6 @@ namespace reflex::vision {
 
 struct ScanParams {
   std::string kind = "obstacles";
-  ColourClass target = ColourClass::obstacle;
   /// Scan centre as fractions of width and height (front: bottom centre, omni: image centre).
   float centre_u = 0.5f, centre_v = 0.5f;
   /// Radii of the delimited region as fractions of the image height.
@@ -25,7 +30,16 @@ struct ScanParams {
   float angle_from_deg = -180.f, angle_to_deg = 180.f;
   int rays = 64;
   int sectors = 16;  // <= kMaxSectors, rays % sectors == 0
-  int min_run = 3;   // consecutive obstacle pixels that make a hit (noise rejection)
+  /// Consecutive obstacle pixels that make a hit (noise rejection), as a fraction of the image
+  /// height (0.0125: 3 px at 240 rows, 6 at 480); at least 2 px.
+  float min_run = 0.0125f;
+  /// With geometry: scan the floor up to this distance (m); 0 = the whole ring/fan.
+  float max_distance_m = 0;
+  /// What is an obstacle: not_free = not one of free_classes (field, line, ball: the ball class of
+  /// the colour table); classes = one of obstacle_classes.
+  enum class Rule : std::uint8_t { not_free, classes } rule = Rule::not_free;
+  ClassMask free_classes = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line) | bit(ColourClass::ball));
+  ClassMask obstacle_classes = bit(ColourClass::obstacle);
 };
 
 /// Parameters of "obstacles_front" and "obstacles_omni"; false for another name.
@@ -34,8 +48,10 @@ bool scan_params_for(std::string_view kind, ScanParams& out);
 class ObstacleScan final : public Tracker {
  public:
   /// [init-only] Precomputes every scan line (and, with geometry, each pixel's ground distance).
+  /// `self_mask` (width * height bytes, non-zero = our own robot; may be empty) removes pixels.
   static Result<std::unique_ptr<ObstacleScan>> create(const ScanParams& p, int width, int height, const ColourTable& table,
-                                                      const ImageToGround* geometry);
+                                                      const GroundModel* geometry,
+                                                      std::span<const std::uint8_t> self_mask = {});
   std::string_view kind() const noexcept override { return params_.kind; }
   TrackError track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept override;
   int width() const noexcept override { return w_; }
@@ -51,6 +67,7 @@ class ObstacleScan final : public Tracker {
 
   struct Point {
     std::uint16_t x, y;
+    std::uint8_t gap;  // 1: masked pixels were dropped just before this one (a run restarts)
     float dist;     // ground distance (m) or image radius (px)
     float bearing;  // ground bearing (rad) or image angle
   };
@@ -64,6 +81,8 @@ class ObstacleScan final : public Tracker {
   ScanParams params_;
   int w_, h_;
   const ColourTable* table_;
+  int min_run_px_ = 3;
+  std::array<std::uint8_t, 256> obstacle_{};  // per class mask: 1 = obstacle pixel
   bool metric_ = false;
   std::uint32_t bound_ = 0;
   std::vector<Point> pts_;

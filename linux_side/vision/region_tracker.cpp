@@ -34,26 +34,6 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
   const ClassMask grass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
   p = RegionParams{};
   p.kind = std::string(kind);
-  if (kind == "ball_front" || kind == "ball_omni") {
-    p.target = ColourClass::ball;
-    p.candidate_step = 2;
-    p.min_area = 4;  // a 4 px disc has ~12 px, about half of them keep pure ball chroma after 4:2:2 subsampling
-    p.min_aspect = 0.4f;
-    p.max_aspect = 2.5f;
-    p.min_fill = 0.45f;
-    // The ball lies on the carpet: most of what surrounds it is field or line.
-    // A ball next to a robot is normal (dribbling), and so is one in a goal; an orange mark on a
-    // robot is black all round. So robots and goals are acceptable surroundings, but some carpet
-    // must be there too (a tenth: a far ball on the carpet's edge has the hall floor above it).
-    p.surround = static_cast<ClassMask>(grass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow));
-    p.min_surround = 0.6f;
-    p.must_surround = grass;
-    p.min_must = 0.1f;
-    p.aspect_free_when_cut = true;  // a ball is round: only the image edge makes it look otherwise
-    p.anchor = RegionParams::Anchor::centroid;
-    p.anchor_height_m = 0.11f;  // ball radius (FIFA size 5)
-    return true;
-  }
   if (kind == "blue_goal" || kind == "yellow_goal") {
     p.target = kind == "blue_goal" ? ColourClass::blue : ColourClass::yellow;
     p.candidate_step = 4;
@@ -65,6 +45,7 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     // A goal stands on the field; its keeper (a robot) often stands in front of it.
     p.touch_below = static_cast<ClassMask>(grass | bit(ColourClass::obstacle));
     p.min_touch_below = 0.4f;
+    p.min_width_m = 0.6f;
     p.anchor = RegionParams::Anchor::bottom_centre;
     return true;
   }
@@ -98,20 +79,26 @@ struct RegionTracker::Region {
   std::uint32_t reads = 0;
 };
 
-RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const ImageToGround* g)
+RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
     : params_(p), w_(w), h_(h), table_(&t), geo_(g),
       visited_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0),
       queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0) {}
 
 Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams& p, int width, int height,
-                                                             const ColourTable& table, const ImageToGround* geometry) {
+                                                             const ColourTable& table, const GroundModel* geometry) {
   if (width <= 0 || height <= 0 || width % 2 != 0 || width > 4096 || height > 4096)
     return fail(Errc::invalid_argument, "tracker " + p.kind + ": frame size " + std::to_string(width) + "x" +
                                             std::to_string(height) + " must be positive, even in width, <= 4096");
   if (p.candidate_step < 1 || p.candidate_step > 64)
     return fail(Errc::invalid_argument, "tracker " + p.kind + ": candidate_step " + std::to_string(p.candidate_step) + " must be in [1, 64]");
   if (p.min_area > p.max_area) return fail(Errc::invalid_argument, "tracker " + p.kind + ": min_area > max_area");
-  return std::unique_ptr<RegionTracker>(new RegionTracker(p, width, height, table, geometry));
+  // Pixel counts are for 320x240: scale them to this frame size.
+  RegionParams q = p;
+  const double k = width / 320.0;
+  q.candidate_step = std::clamp(static_cast<int>(std::lround(p.candidate_step * k)), 1, 64);
+  q.min_area = static_cast<std::uint32_t>(std::max(1.0, std::round(p.min_area * k * k)));
+  q.min_height_px = static_cast<int>(std::lround(p.min_height_px * k));
+  return std::unique_ptr<RegionTracker>(new RegionTracker(q, width, height, table, geometry));
 }
 
 namespace {
@@ -204,6 +191,13 @@ bool RegionTracker::validate(const Region& r, float& confidence) const noexcept 
   if (p.touch_below) {
     bel = r.below ? static_cast<float>(r.below_ok) / static_cast<float>(r.below) : 0.f;
     if (bel < p.min_touch_below) return false;
+  }
+  if (p.min_width_m > 0 && geo_) {
+    GroundPos a, b;
+    const float foot = static_cast<float>(r.y1) + 0.5f;
+    if (geo_->to_ground(static_cast<float>(r.x0) - 0.5f, foot, 0.f, a) && geo_->to_ground(static_cast<float>(r.x1) + 0.5f, foot, 0.f, b) &&
+        std::hypot(a.x - b.x, a.y - b.y) < p.min_width_m)
+      return false;
   }
   // Confidence: how far above the validation floor the region is, and how large it is.
   const float size = std::min(1.f, static_cast<float>(r.area) / static_cast<float>(4 * std::max<std::uint32_t>(p.min_area, 1)));

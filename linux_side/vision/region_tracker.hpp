@@ -17,6 +17,8 @@
 
 namespace reflex::vision {
 
+/// Pixel-count parameters (candidate_step, min_area, min_height_px) are given for 320x240 and
+/// scale with the frame width (areas with its square), so a tracker behaves the same at 640x480.
 struct RegionParams {
   std::string kind = "region";
   ColourClass target = ColourClass::ball;
@@ -37,6 +39,8 @@ struct RegionParams {
   float min_must = 0;                       // ...with at least this share of all of them
   ClassMask touch_below = 0;                // colours expected just below the region (goal on the field)
   float min_touch_below = 0;                // fraction of the region's lower-border neighbours in it
+  float min_width_m = 0;                    // with geometry: width of the region's foot on the floor (a goal
+                                            // is 2 m wide; a yellow ball of the goal's colour is 0.22 m)
   /// Where the ground position is taken: at the centroid projected to `anchor_height_m` (ball:
   /// its radius), or at the bottom centre of the bounding box on the floor (goal, post).
   enum class Anchor : std::uint8_t { centroid, bottom_centre } anchor = Anchor::centroid;
@@ -44,8 +48,8 @@ struct RegionParams {
   std::uint32_t forget_after = 20;  // misses after which the last position is dropped
 };
 
-/// Parameters of the registry's kinds (ball_front, ball_omni, blue_goal, yellow_goal, blue_post,
-/// yellow_post). False for another name.
+/// Parameters of the registry's kinds blue_goal, yellow_goal, blue_post, yellow_post (the ball has
+/// its own detector: ball_detector.hpp). False for another name.
 bool region_params_for(std::string_view kind, RegionParams& out);
 
 class RegionTracker final : public Tracker {
@@ -53,7 +57,7 @@ class RegionTracker final : public Tracker {
   /// [init-only] Sizes the work buffers for width x height frames. `table` and `geometry` (may be
   /// null: no ground positions) are borrowed and must outlive the tracker.
   static Result<std::unique_ptr<RegionTracker>> create(const RegionParams& p, int width, int height,
-                                                       const ColourTable& table, const ImageToGround* geometry);
+                                                       const ColourTable& table, const GroundModel* geometry);
 
   std::string_view kind() const noexcept override { return params_.kind; }
   TrackError track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept override;
@@ -66,7 +70,7 @@ class RegionTracker final : public Tracker {
                   TrackerState& next) noexcept;
 
  private:
-  RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const ImageToGround* g);
+  RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g);
   struct Region;
   bool grow(const ImageView& f, int x0, int y0, Region& r) noexcept;
   bool validate(const Region& r, float& confidence) const noexcept;
@@ -74,7 +78,7 @@ class RegionTracker final : public Tracker {
   RegionParams params_;
   int w_, h_;
   const ColourTable* table_;
-  const ImageToGround* geo_;
+  const GroundModel* geo_;
   std::vector<std::uint16_t> visited_;  // epoch per pixel: == epoch_ means visited in this call
   std::vector<std::int32_t> queue_;     // expansion queue (pixel indices), capacity w*h
   std::uint16_t epoch_ = 0;

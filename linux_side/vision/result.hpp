@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <type_traits>
 
+#include "linux_side/geometry/ground_pos.hpp"
 #include "shared/clock.hpp"
 
 namespace reflex::vision {
@@ -16,21 +17,9 @@ struct FrameInfo {
   TimePoint capture_time{};
 };
 
-/// Ground position relative to the robot: x forward, y to the left, metres.
-struct GroundPos {
-  float x = 0, y = 0;
-};
-
-/// Image -> ground mapping of one camera (front: ground plane from the camera pose; omni: radial
-/// distance map). Implementations are immutable after init. [rt-safe] to_ground.
-class ImageToGround {
- public:
-  virtual ~ImageToGround() = default;
-  /// [rt-safe] Where the ray through image pixel (u, v) (pixel centres at integer coordinates)
-  /// meets the horizontal plane `height_m` above the floor (0: the floor; a ball's centre: its
-  /// radius). False if it does not (above the horizon, outside the lens' circle, ...).
-  virtual bool to_ground(float u, float v, float height_m, GroundPos& out) const noexcept = 0;
-};
+/// Ground position relative to the robot: x forward, y left, metres (geometry's type: the ground
+/// model produces it).
+using GroundPos = geometry::GroundPos;
 
 /// Why a tracker did not run. Small enum: RT paths return it without allocating.
 enum class TrackError : std::uint8_t { ok, bad_frame, bad_format, wrong_size, truncated };
@@ -39,7 +28,7 @@ const char* to_string(TrackError e) noexcept;
 struct ObjectResult {
   bool found = false;
   bool on_ground = false;     // ground position valid (geometry given and the point maps)
-  std::uint16_t reserved0 = 0;
+  std::uint16_t flags = 0;    // tracker-specific conditions (ball: kBallBudgetHit, ...)
   float u = 0, v = 0;         // image position (pixels): centroid, or for the ball its centre
   std::int32_t bx = 0, by = 0, bw = 0, bh = 0;  // bounding box (pixels)
   std::uint32_t area = 0;     // region size (pixels)

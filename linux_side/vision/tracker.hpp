@@ -7,10 +7,14 @@
 #include <cstdint>
 #include <string_view>
 
+#include "linux_side/geometry/ground_model.hpp"
 #include "linux_side/vision/image.hpp"
 #include "linux_side/vision/result.hpp"
 
 namespace reflex::vision {
+
+/// Image <-> ground of a camera: the one model (linux_side/geometry/ground_model.hpp).
+using geometry::GroundModel;
 
 /// What a tracker carries from one activation to the next (trivially copyable: it may live in shm).
 struct TrackerState {

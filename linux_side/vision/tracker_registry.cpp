@@ -4,6 +4,7 @@
 #include <array>
 #include <string>
 
+#include "linux_side/vision/ball_detector.hpp"
 #include "linux_side/vision/line_tracker.hpp"
 #include "linux_side/vision/obstacle_scan.hpp"
 #include "linux_side/vision/region_tracker.hpp"
@@ -25,8 +26,16 @@ std::span<const std::string_view> tracker_kinds() noexcept { return kKinds; }
 
 Result<std::unique_ptr<Tracker>> make_tracker(std::string_view kind, const TrackerSetup& s) {
   if (!s.table) return fail(Errc::invalid_argument, "make_tracker(" + std::string(kind) + "): no colour table given");
+  if (BallParams bp; ball_params_for(kind, bp))
+    return up(BallDetector::create(bp, s.width, s.height, *s.table, s.geometry, s.self_mask));
   if (RegionParams rp; region_params_for(kind, rp)) return up(RegionTracker::create(rp, s.width, s.height, *s.table, s.geometry));
-  if (ScanParams sp; scan_params_for(kind, sp)) return up(ObstacleScan::create(sp, s.width, s.height, *s.table, s.geometry));
+  if (ScanParams sp; scan_params_for(kind, sp)) {
+    if (s.scan) {
+      sp = *s.scan;
+      sp.kind = std::string(kind);
+    }
+    return up(ObstacleScan::create(sp, s.width, s.height, *s.table, s.geometry, s.self_mask));
+  }
   if (LineParams lp; line_params_for(kind, lp)) return up(LineTracker::create(lp, s.width, s.height, *s.table, s.geometry));
   std::string known;
   for (auto k : kKinds) known += (known.empty() ? "" : ", ") + std::string(k);

@@ -3,6 +3,7 @@
 // obstacles_front, obstacles_omni. Creation is [init-only]; the trackers' track() is [rt-safe].
 #pragma once
 
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string_view>
@@ -13,10 +14,14 @@
 
 namespace reflex::vision {
 
+struct ScanParams;
+
 struct TrackerSetup {
   int width = 320, height = 240;
   const ColourTable* table = nullptr;        // borrowed; must outlive the tracker
-  const ImageToGround* geometry = nullptr;   // borrowed, optional (no ground positions without it)
+  const GroundModel* geometry = nullptr;     // borrowed, optional (no ground positions without it)
+  const ScanParams* scan = nullptr;          // obstacle kinds: the camera's scan geometry (nullptr: built-in)
+  std::span<const std::uint8_t> self_mask;   // width * height, non-zero = our own robot (empty: none)
 };
 
 /// Every registered kind name.

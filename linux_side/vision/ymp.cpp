@@ -23,13 +23,21 @@ void ColourTable::add(ColourClass c, const YmpRange& r) noexcept {
   rebuild();
 }
 
+void ColourTable::set_ranges(ColourRange calibrated, ColourRange frames) noexcept {
+  calibrated_ = calibrated;
+  frames_ = frames;
+  rebuild();
+}
+
 void ColourTable::rebuild() noexcept {
   y_mask_.fill(0);
   uv_mask_.fill(0);
-  // M and P per (U, V) once; then every defined class tests its region.
+  // M and P per (U, V) once (of the frame code mapped to the calibration's range); then every
+  // defined class tests its region.
   for (int u = 0; u < 256; ++u) {
+    const std::uint8_t uc = capture::convert_c(static_cast<std::uint8_t>(u), frames_, calibrated_);
     for (int v = 0; v < 256; ++v) {
-      const Ymp q = to_ymp(0, static_cast<std::uint8_t>(u), static_cast<std::uint8_t>(v));
+      const Ymp q = to_ymp(0, uc, capture::convert_c(static_cast<std::uint8_t>(v), frames_, calibrated_));
       ClassMask m = 0;
       for (int c = 0; c < kColourClassCount; ++c) {
         if ((defined_ >> c) & 1u) {
@@ -41,8 +49,9 @@ void ColourTable::rebuild() noexcept {
   }
   for (int yv = 0; yv < 256; ++yv) {
     ClassMask m = 0;
+    const double yc = capture::convert_y(static_cast<std::uint8_t>(yv), frames_, calibrated_);
     for (int c = 0; c < kColourClassCount; ++c) {
-      if (((defined_ >> c) & 1u) && ranges_[static_cast<std::size_t>(c)].contains_y(yv)) m = static_cast<ClassMask>(m | (1u << c));
+      if (((defined_ >> c) & 1u) && ranges_[static_cast<std::size_t>(c)].contains_y(yc)) m = static_cast<ClassMask>(m | (1u << c));
     }
     y_mask_[static_cast<std::size_t>(yv)] = m;
   }

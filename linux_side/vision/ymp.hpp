@@ -8,7 +8,11 @@
 #include <cstdint>
 #include <string_view>
 
+#include "linux_side/capture/colour_range.hpp"
+
 namespace reflex::vision {
+
+using capture::ColourRange;
 
 /// The colour classes the trackers know (at most 8: a class mask is one byte). Config files name
 /// them by these lower-case names; any other name is an error.
@@ -66,6 +70,14 @@ class ColourTable {
 
   /// [init-only] Add a class region (OR-ed into the table).
   void add(ColourClass c, const YmpRange& r) noexcept;
+  /// [init-only] Regions are given in the calibration's colour range `calibrated`; the frames to
+  /// classify come in `frames`: the table maps each frame code to the calibration's range first
+  /// (a conversion baked into the table, so classifying costs the same). Default: both studio.
+  void set_ranges(ColourRange calibrated, ColourRange frames) noexcept;
+  /// [init-only] The class the ball tracker searches (ball; yellow for a yellow FIFA ball).
+  void set_ball_class(ColourClass c) noexcept { ball_class_ = c; }
+  ColourClass ball_class() const noexcept { return ball_class_; }
+  ColourRange frame_range() const noexcept { return frames_; }
 
   /// [rt-safe] The class mask of one YUV triple.
   ClassMask classify(std::uint8_t y, std::uint8_t u, std::uint8_t v) const noexcept {
@@ -75,6 +87,11 @@ class ColourTable {
   ClassMask uv(std::uint8_t u, std::uint8_t v) const noexcept { return uv_mask_[(static_cast<unsigned>(u) << 8) | v]; }
   ClassMask y(std::uint8_t yv) const noexcept { return y_mask_[yv]; }
 
+  /// [rt-safe] The class mask of pixel x of a YUYV row (the pair's U and V, the pixel's Y).
+  ClassMask at(const std::uint8_t* yuyv_row, int x) const noexcept {
+    const std::uint8_t* pair = yuyv_row + (static_cast<unsigned>(x) >> 1) * 4;
+    return static_cast<ClassMask>(y_mask_[pair[(x & 1) * 2]] & uv_mask_[(static_cast<unsigned>(pair[1]) << 8) | pair[3]]);
+  }
   /// [rt-safe] Classify a run of YUYV pixels (width even) into one mask byte per pixel.
   void classify_yuyv_row(const std::uint8_t* yuyv, int width, ClassMask* out) const noexcept;
 
@@ -89,6 +106,8 @@ class ColourTable {
   // form would not be exact, so add() keeps one region per class (a later add() replaces it).
   std::array<YmpRange, kColourClassCount> ranges_{};
   ClassMask defined_ = 0;
+  ColourClass ball_class_ = ColourClass::ball;
+  ColourRange calibrated_ = ColourRange::studio, frames_ = ColourRange::studio;
   void rebuild() noexcept;
 };
 

@@ -1,4 +1,5 @@
-// Evaluation of the trackers against the simulator's ground truth.
+// Evaluation of the robot's vision (pipeline::VisionAssets + TaskRunner) against the simulator's
+// ground truth, next to a naive OpenCV ball detector; and the effects sweep.
 #include "linux_side/vision/tool/sim_eval.hpp"
 
 #include <algorithm>
@@ -6,16 +7,17 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <map>
 #include <memory>
-#include <optional>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgproc.hpp>
 
+#include "linux_side/pipeline/config.hpp"
+#include "linux_side/pipeline/work.hpp"
 #include "linux_side/sim/simulator.hpp"
-#include "linux_side/vision/camera_ground.hpp"
 #include "linux_side/vision/debug_view.hpp"
-#include "linux_side/vision/line_tracker.hpp"
 #include "linux_side/vision/obstacle_scan.hpp"
-#include "linux_side/vision/region_tracker.hpp"
+#include "linux_side/vision/tracker_registry.hpp"
 
 namespace reflex::vision::eval {
 
@@ -28,22 +30,100 @@ void count(Rate& r, bool hit) {
   r.hit += hit ? 1 : 0;
 }
 
-struct Cam {
-  std::unique_ptr<CameraGround> ground;
-  std::vector<std::uint8_t> buf;
-  ImageView view(int w, int h) const { return ImageView{buf.data(), buf.size(), w, h, 2 * w, PixelFormat::yuyv}; }
+double cpu_us() { return std::chrono::duration<double, std::micro>(pipeline::CostModel::thread_cpu()).count(); }
+
+// The naive OpenCV ball detector a team writes first: YUYV -> BGR -> HSV, one orange range,
+// the largest 8-connected blob (>= 4 px), its centroid. [non-rt]
+class NaiveBall {
+ public:
+  bool detect(const std::uint8_t* yuyv, int w, int h, float& u, float& v) {
+    const cv::Mat in(h, w, CV_8UC2, const_cast<std::uint8_t*>(yuyv));
+    cv::cvtColor(in, bgr_, cv::COLOR_YUV2BGR_YUYV);
+    cv::cvtColor(bgr_, hsv_, cv::COLOR_BGR2HSV);
+    cv::inRange(hsv_, cv::Scalar(3, 110, 60), cv::Scalar(22, 255, 255), mask_);
+    const int n = cv::connectedComponentsWithStats(mask_, labels_, stats_, centroids_, 8, CV_32S);
+    int best = -1, area = 3;
+    for (int i = 1; i < n; ++i)
+      if (stats_.at<int>(i, cv::CC_STAT_AREA) > area) area = stats_.at<int>(i, cv::CC_STAT_AREA), best = i;
+    if (best < 0) return false;
+    u = static_cast<float>(centroids_.at<double>(best, 0));
+    v = static_cast<float>(centroids_.at<double>(best, 1));
+    return true;
+  }
+
+ private:
+  cv::Mat bgr_, hsv_, mask_, labels_, stats_, centroids_;
 };
 
-template <class T>
-Result<std::unique_ptr<T>> need(Result<std::unique_ptr<T>> r, const char* what) {
-  if (!r) return fail(r.error().code, std::string(what) + ": " + r.error().message);
-  return r;
+// The ball's truth in one camera: is it clearly visible, where is its centre, how large.
+struct BallTruth {
+  bool visible = false, any = false;
+  double u = 0, v = 0, r = 0;
+};
+BallTruth ball_truth(const sim::Simulator& sim, CameraId cam) {
+  const auto& t = sim.truth();
+  const auto& ct = t.ball().in(cam);
+  const int width = sim.width(), height = sim.height();
+  BallTruth b;
+  b.any = ct.visible;
+  if (!ct.visible || !ct.centre_projects) return b;
+  b.u = ct.centre.u;
+  b.v = ct.centre.v;
+  b.r = sim.ground(cam).sphere_radius_px(static_cast<float>(b.u), static_cast<float>(b.v), static_cast<float>(t.ball().radius_m));
+  if (!(b.r > 0)) b.r = std::sqrt(static_cast<double>(ct.projected_pixels) / 3.14159265358979);
+  // Clearly visible: centre in the image, at least half of the disc in view (not cut off by the
+  // image edge or hidden), >= 4 px across at 320 wide (the same balls at every resolution).
+  const bool centre_in = b.u >= 0 && b.v >= 0 && b.u <= width - 1 && b.v <= height - 1;
+  b.visible = centre_in && ct.pixels >= 0.5 * 3.14159265358979 * b.r * b.r && 2 * b.r >= 4.0 * width / 320.0;
+  return b;
 }
 
-// Robot-relative obstacle truth check for one scan.
-void score_obstacles(const sim::FrameTruth& t, CameraId cam, const ObstacleScanResult& res, const ObstacleScan& scan,
-                     float max_range, Report::Obstacles& o) {
-  struct Hit { double x, y, d; };
+void score_ball(BallScore& s, const BallTruth& bt, bool found, float u, float v, double us, const sim::FrameTruth& t,
+                const ObjectResult* res, double err_sum[2], long& err_n) {
+  s.mean_us += us;
+  s.max_us = std::max(s.max_us, us);
+  const double e = found && bt.any ? std::hypot(u - bt.u, v - bt.v) : 1e9;
+  const bool at_ball = e <= std::max(2.0, 0.5 * bt.r);
+  if (!bt.any) count(s.silent_absent, !found);
+  if (found && bt.any) count(s.wrong_place, !at_ball);
+  if (bt.visible) {
+    count(s.found, found && at_ball);
+    if (found && at_ball) {
+      err_sum[0] += e;
+      ++err_n;
+      s.max_error_px = std::max(s.max_error_px, e);
+      if (res && res->on_ground) {
+        const double ge = std::hypot(res->ground.x - t.ball().x_m, res->ground.y - t.ball().y_m) / std::max(0.05, t.ball().distance_m);
+        count(s.ground_ok, ge <= 0.10);
+      }
+    }
+  }
+}
+
+// Obstacle scan vs the truth: hits near robots, goals and posts are true; frames with nothing in
+// range must have no hit at all.
+void score_obstacles(const sim::FrameTruth& t, CameraId cam, const ObstacleScanResult& res, float max_range,
+                     Report::Obstacles& o, long& false_sectors) {
+  auto near_object = [&](double x, double y) {
+    for (const auto& ob : t.all()) {
+      const double d = std::hypot(x - ob.x_m, y - ob.y_m);
+      switch (ob.kind) {
+        case ObjectKind::robot: if (d - ob.radius_m <= 0.25) return true; break;
+        case ObjectKind::blue_goal:
+        case ObjectKind::yellow_goal: if (d <= ob.radius_m + 0.9) return true; break;
+        case ObjectKind::blue_post:
+        case ObjectKind::yellow_post: if (d <= 0.35) return true; break;
+        case ObjectKind::ball: break;
+      }
+    }
+    return false;
+  };
+  bool anything_in_range = false;
+  for (const auto& ob : t.all())
+    if (ob.kind != ObjectKind::ball && ob.nearest_m <= max_range + 0.3) anything_in_range = true;
+  struct Hit {
+    double x, y, d;
+  };
   Hit hits[kMaxSectors];
   int nh = 0;
   for (int i = 0; i < res.n_sectors; ++i) {
@@ -51,15 +131,12 @@ void score_obstacles(const sim::FrameTruth& t, CameraId cam, const ObstacleScanR
     if (!s.found) continue;
     hits[nh++] = Hit{s.distance_m * std::cos(s.bearing_rad), s.distance_m * std::sin(s.bearing_rad), s.distance_m};
   }
-  (void)scan;
   for (int i = 0; i < nh; ++i) {
-    bool near_robot = false;
-    for (const auto& ob : t.all()) {
-      if (ob.kind != ObjectKind::robot) continue;
-      if (std::hypot(hits[i].x - ob.x_m, hits[i].y - ob.y_m) - ob.radius_m <= 0.25) near_robot = true;
-    }
-    count(o.hits_true, near_robot);
+    const bool ok = near_object(hits[i].x, hits[i].y);
+    count(o.hits_true, ok);
+    false_sectors += ok ? 0 : 1;
   }
+  if (!anything_in_range) count(o.frames_clear, nh == 0);
   for (const auto& ob : t.all()) {
     if (ob.kind != ObjectKind::robot || !ob.in(cam).visible || ob.in(cam).pixels < 30) continue;
     if (ob.nearest_m > max_range - 0.05 || ob.nearest_m < 0.3) continue;
@@ -70,7 +147,6 @@ void score_obstacles(const sim::FrameTruth& t, CameraId cam, const ObstacleScanR
           std::fabs(std::remainder(other.bearing_rad - ob.bearing_rad, 2 * M_PI)) < 0.35)
         shadowed = true;
     if (shadowed) continue;
-    // Front camera: the robot's foot must be in the scanned image part.
     double best = 1e9;
     bool det = false;
     for (int i = 0; i < nh; ++i) {
@@ -83,21 +159,165 @@ void score_obstacles(const sim::FrameTruth& t, CameraId cam, const ObstacleScanR
     if (det) count(o.distance_ok, best <= 0.15 + 0.1 * ob.nearest_m);
   }
 }
+
+void score_lines(const sim::FrameTruth& t, const LineSet& ls, Report::Lines& L) {
+  if (ls.n_points > 0) ++L.frames_with_lines;
+  for (int i = 0; i < ls.n_points; ++i) {
+    const auto& p = ls.points[static_cast<std::size_t>(i)];
+    double best = 1e9;
+    const sim::LineSample* nearest = nullptr;
+    for (const auto& smp : t.line_samples()) {
+      const double d = std::hypot(p.ground.x - smp.x_m, p.ground.y - smp.y_m);
+      if (d < best) best = d, nearest = &smp;
+    }
+    count(L.points_on_lines, best <= 0.10);
+    if (nearest && best <= 0.10 && p.kind != LineKind::unclassified) {
+      const bool curved = nearest->type == sim::LineType::circle || nearest->type == sim::LineType::corner_arc;
+      count(L.kind_agrees, curved == (p.kind == LineKind::curved));
+    }
+  }
+}
+
+void score_kgoal(const sim::FrameTruth& t, const ObjectResult& kg, Report::Lines& L) {
+  int goal_samples = 0;
+  double best = 1e9;
+  for (const auto& smp : t.line_samples()) {
+    if (smp.type != sim::LineType::goal) continue;
+    ++goal_samples;
+    if (kg.found) {
+      const double a = std::atan2(kg.ground.y, kg.ground.x);
+      best = std::min(best, std::fabs(smp.x_m * std::cos(a) + smp.y_m * std::sin(a) - kg.distance_m));
+    }
+  }
+  if (kg.found) count(L.kgoal_on_goal_line, goal_samples > 0 && best <= 0.15);
+  bool goal_near = false;
+  for (const auto& ob : t.all())
+    if ((ob.kind == ObjectKind::blue_goal || ob.kind == ObjectKind::yellow_goal) && ob.in(CameraId::omni).visible) goal_near = true;
+  if (goal_samples >= 10 && goal_near) count(L.kgoal_found_near, kg.found);
+}
+
+// Goals and posts (front): 1 missed, 2 false, 0 fine.
+int score_object(const sim::FrameTruth& t, ObjectKind kind, const ObjectResult& o, int w, int h, Report::Object& O) {
+  const bool is_goal = kind == ObjectKind::blue_goal || kind == ObjectKind::yellow_goal;
+  bool any_visible = false, clearly = false, inside = false;
+  const double k = w / 320.0;
+  for (const auto& ob : t.all()) {
+    if (ob.kind != kind) continue;
+    const auto& ct = ob.in(CameraId::front);
+    if (!ct.visible) continue;
+    any_visible = true;
+    const bool big = is_goal ? ct.pixels >= 150 * k * k : (ct.pixels >= 20 * k * k && ct.bbox.height() >= 10 * k);
+    const bool cut = ct.bbox.x0 <= 0 || ct.bbox.x1 >= w - 1 || ct.bbox.y0 <= 0 || ct.bbox.y1 >= h - 1;
+    if (big && (is_goal || !cut)) clearly = true;
+    const double ou = o.u, ov = o.v;
+    if (o.found && ou >= ct.bbox.x0 - 2 && ou <= ct.bbox.x1 + 2 && ov >= ct.bbox.y0 - 2 && ov <= ct.bbox.y1 + 2) inside = true;
+  }
+  if (!any_visible) count(O.silent_when_absent, !o.found);
+  if (clearly) count(O.found_when_visible, o.found);
+  if (o.found && any_visible) count(O.position_ok, inside);
+  return (clearly && !o.found) ? 1 : (!any_visible && o.found) ? 2 : 0;
+}
+
+// The robot's processes, by tracker kind, built the way the pipeline builds them.
+struct Robot {
+  pipeline::RobotConfig cfg;
+  std::unique_ptr<pipeline::VisionAssets> assets;
+  std::map<std::string, std::unique_ptr<pipeline::TaskRunner>> runners;  // by tracker kind
+  int cam_index[2] = {-1, -1};                                          // front, omni -> config camera
+  std::unique_ptr<Tracker> scans[2];                                    // for ranges and drawing only
+  float max_range[2] = {0, 0};
+};
+
+Result<Robot> make_robot(const Options& opt, const sim::SimSpec& spec) {
+  Robot r;
+  auto cfg = pipeline::load_config(opt.robot_yaml);
+  if (!cfg) return Unexpected<Error>{cfg.error()};
+  r.cfg = std::move(*cfg);
+  r.cfg.emulate.enabled = false;
+  if (!opt.colours.empty()) r.cfg.colours = opt.colours;
+  for (auto& c : r.cfg.cameras) {
+    c.width = opt.width;
+    c.height = opt.height;
+    c.source = pipeline::SourceKind::synthetic;
+  }
+  r.cam_index[0] = r.cfg.camera_index("front");
+  r.cam_index[1] = r.cfg.camera_index("omni");
+  if (r.cam_index[0] < 0 || r.cam_index[1] < 0) return fail(Errc::invalid_argument, opt.robot_yaml + ": needs cameras front and omni");
+  auto a = pipeline::VisionAssets::load(r.cfg);
+  if (!a) return Unexpected<Error>{a.error()};
+  r.assets = std::move(*a);
+  for (int c = 0; c < 2; ++c) {
+    auto& ca = r.assets->cameras[static_cast<std::size_t>(r.cam_index[c])];
+    if (!opt.self_mask) ca.vision.self_mask.clear();
+    // The simulator delivers this range: a camera file says so with colour_range (here: as if it did).
+    if (ca.vision.range != spec.effects.colour_range) {
+      ca.vision.range = spec.effects.colour_range;
+      *ca.table = compile(ca.colours, ca.vision.range);
+    }
+  }
+  for (int i = 0; i < static_cast<int>(r.cfg.processes.size()); ++i) {
+    auto t = pipeline::TaskRunner::create(r.cfg, i, *r.assets, nullptr);
+    if (!t) return Unexpected<Error>{t.error()};
+    r.runners[r.cfg.processes[static_cast<std::size_t>(i)].tracker] = std::move(*t);
+  }
+  for (const char* k : {"ball_front", "ball_omni", "obstacles_front", "obstacles_omni", "blue_goal", "yellow_goal", "blue_post",
+                        "yellow_post", "lines_omni", "kgoal_omni"})
+    if (!r.runners.count(k)) return fail(Errc::invalid_argument, opt.robot_yaml + ": no process runs tracker " + k);
+  for (int c = 0; c < 2; ++c) {
+    const auto& ca = r.assets->cameras[static_cast<std::size_t>(r.cam_index[c])];
+    TrackerSetup s{opt.width, opt.height, ca.table.get(), ca.ground.get(), ca.vision.has_scan ? &ca.vision.scan : nullptr,
+                   ca.vision.self_mask};
+    auto t = make_tracker(c == 0 ? "obstacles_front" : "obstacles_omni", s);
+    if (!t) return Unexpected<Error>{t.error()};
+    r.scans[c] = std::move(*t);
+    const auto& sc = static_cast<const ObstacleScan&>(*r.scans[c]);
+    for (int ray = 0; ray < sc.rays(); ++ray)
+      for (auto* p = sc.ray_begin(ray); p != sc.ray_end(ray); ++p) r.max_range[c] = std::max(r.max_range[c], p->dist);
+  }
+  return r;
+}
+
+FrameRef frame_ref(const std::vector<std::uint8_t>& buf, int w, int h, std::uint64_t seq, TimePoint t) {
+  FrameRef f;
+  f.info.sequence = seq;
+  f.info.source_sequence = seq;
+  f.info.capture_time = t;
+  f.info.bytes_used = static_cast<std::uint32_t>(buf.size());
+  f.data = buf.data();
+  f.bytes = buf.size();
+  f.width = static_cast<std::uint32_t>(w);
+  f.height = static_cast<std::uint32_t>(h);
+  f.stride = static_cast<std::uint32_t>(2 * w);
+  f.fourcc = static_cast<std::uint32_t>(PixelFormat::yuyv);
+  f.sequence = seq;
+  return f;
+}
+
+void finish(BallScore& s, long frames, const double err_sum[2], long err_n, double pixels_sum) {
+  s.mean_us = frames ? s.mean_us / static_cast<double>(frames) : 0;
+  s.mean_error_px = err_n ? err_sum[0] / static_cast<double>(err_n) : 0;
+  s.mean_pixels = frames ? pixels_sum / static_cast<double>(frames) : 0;
+}
+
 }  // namespace
 
 Result<Report> run(const Options& opt) {
   auto spec0 = sim::load_sim(opt.sim_yaml);
   if (!spec0) return Unexpected<Error>{spec0.error()};
-  if (auto v = validate(opt.colours); !v) return Unexpected<Error>{v.error()};
-  const ColourTable table = compile(opt.colours);
+  if (opt.effects) spec0->effects = *opt.effects;
+  if (opt.noise_sigma >= 0) spec0->effects.noise_sigma = opt.noise_sigma;
+  if (opt.robots >= 0) spec0->robots = opt.robots;
+  auto robot = make_robot(opt, *spec0);
+  if (!robot) return Unexpected<Error>{robot.error()};
   Report rep;
+  rep.width = opt.width;
+  rep.height = opt.height;
+  rep.warnings = robot->assets->warnings;
   const char* obj_names[4] = {"blue_goal", "yellow_goal", "blue_post", "yellow_post"};
   const ObjectKind obj_kinds[4] = {ObjectKind::blue_goal, ObjectKind::yellow_goal, ObjectKind::blue_post, ObjectKind::yellow_post};
   for (auto n : obj_names) rep.objects.push_back(Report::Object{n, {}, {}, {}});
-  double img_err_sum[2] = {0, 0}, gnd_err_sum[2] = {0, 0};
-  long gnd_n[2] = {0, 0};
-  double cost_found[2] = {0, 0}, cost_absent[2] = {0, 0};
-  long n_found[2] = {0, 0}, n_absent[2] = {0, 0};
+  double err[2][2] = {{0, 0}, {0, 0}}, nerr[2][2] = {{0, 0}, {0, 0}}, pixels[2] = {0, 0};
+  long err_n[2] = {0, 0}, nerr_n[2] = {0, 0}, false_sectors[2] = {0, 0};
   rep.obstacles[0].cost_min = rep.obstacles[1].cost_min = ~0u;
   if (!opt.png_dir.empty()) {
     std::error_code ec;
@@ -105,212 +325,116 @@ Result<Report> run(const Options& opt) {
     if (ec) return fail(Errc::io, "cannot create " + opt.png_dir + ": " + ec.message());
   }
   const long total = static_cast<long>(opt.seeds.size()) * opt.frames;
-  int failures_written[5] = {0, 0, 0, 0, 0};  // per object (goals, posts), ball
+  int failures_written[5] = {0, 0, 0, 0, 0};  // ball, then goals and posts
   std::optional<DebugWindow> window;
   if (opt.show) window = DebugWindow::open_if_display("reflex vision (front)");
+  NaiveBall naive[2];
+  auto& run_of = robot->runners;
+  const char* ball_kind[2] = {"ball_front", "ball_omni"};
+  const char* scan_kind[2] = {"obstacles_front", "obstacles_omni"};
   for (auto seed : opt.seeds) {
     auto spec = *spec0;
     spec.seed = seed;
-    if (opt.noise_sigma >= 0) spec.effects.noise_sigma = opt.noise_sigma;
     auto simr = sim::Simulator::load(spec, opt.sim_yaml, opt.width, opt.height);
     if (!simr) return Unexpected<Error>{simr.error()};
     auto& sim = *simr;
     const int w = sim.width(), h = sim.height();
-    Cam cam[2];
-    for (int c = 0; c < 2; ++c) {
-      auto g = CameraGround::create(sim.camera(static_cast<CameraId>(c)));
-      if (!g) return Unexpected<Error>{g.error()};
-      cam[c].ground = std::move(*g);
-      cam[c].buf.assign(sim.frame_bytes(), 0);
-    }
-    RegionParams bp[2], op[4];
-    region_params_for("ball_front", bp[0]);
-    region_params_for("ball_omni", bp[1]);
-    std::unique_ptr<RegionTracker> ball[2], obj[4];
-    for (int c = 0; c < 2; ++c) {
-      auto r = need(RegionTracker::create(bp[c], w, h, table, cam[c].ground.get()), "ball tracker");
-      if (!r) return Unexpected<Error>{r.error()};
-      ball[c] = std::move(*r);
-    }
-    for (int k = 0; k < 4; ++k) {
-      region_params_for(obj_names[k], op[k]);
-      auto r = need(RegionTracker::create(op[k], w, h, table, cam[0].ground.get()), obj_names[k]);
-      if (!r) return Unexpected<Error>{r.error()};
-      obj[k] = std::move(*r);
-    }
-    std::unique_ptr<ObstacleScan> scan[2];
-    float max_range[2];
-    for (int c = 0; c < 2; ++c) {
-      ScanParams sp;
-      scan_params_for(c == 0 ? "obstacles_front" : "obstacles_omni", sp);
-      auto r = need(ObstacleScan::create(sp, w, h, table, cam[c].ground.get()), "obstacle scan");
-      if (!r) return Unexpected<Error>{r.error()};
-      scan[c] = std::move(*r);
-      max_range[c] = 0;
-      for (int ray = 0; ray < scan[c]->rays(); ++ray)
-        for (auto* p = scan[c]->ray_begin(ray); p != scan[c]->ray_end(ray); ++p) max_range[c] = std::max(max_range[c], p->dist);
-    }
-    LineParams lp;
-    line_params_for("lines_omni", lp);
-    auto liner = need(LineTracker::create(lp, w, h, table, cam[1].ground.get()), "line tracker");
-    if (!liner) return Unexpected<Error>{liner.error()};
-    auto& lines = *liner;
-    LineParams kp;
-    line_params_for("kgoal_omni", kp);
-    auto kgr = need(LineTracker::create(kp, w, h, table, cam[1].ground.get()), "kgoal tracker");
-    if (!kgr) return Unexpected<Error>{kgr.error()};
-    auto& kgoal = *kgr;
-    auto kg_out = std::make_unique<TrackOutput>();
-
-    TrackerState bs[2], os[4];
-    auto out = std::make_unique<TrackOutput>();
-    auto line_out = std::make_unique<TrackOutput>();
-    ObstacleScanResult obs[2];
+    std::vector<std::uint8_t> buf[2];
+    for (auto& b : buf) b.assign(sim.frame_bytes(), 0);
     const auto dt = std::chrono::duration_cast<Duration>(std::chrono::duration<double, std::milli>(opt.period_ms));
     for (int f = 0; f < opt.frames; ++f) {
       for (int k = 0; k < opt.steps_per_frame; ++k) sim.step(dt);
       for (int c = 0; c < 2; ++c)
-        if (sim.render(static_cast<CameraId>(c), cam[c].buf) != sim::RenderError::ok) return fail(Errc::io, "render failed");
+        if (sim.render(static_cast<CameraId>(c), buf[c]) != sim::RenderError::ok) return fail(Errc::io, "render failed");
       const auto& t = sim.truth();
-      const FrameInfo info{t.frame, TimePoint{t.sim_time}};
+      const TimePoint stamp{t.sim_time};
       ++rep.frames;
-      ObjectResult br[2];
-      // Ball.
+      FrameRef ref[2] = {frame_ref(buf[0], w, h, t.frame, stamp), frame_ref(buf[1], w, h, t.frame, stamp)};
+      // Ball: the robot's runner, then the naive detector, on the same frame.
+      bool missed[2] = {false, false};
       for (int c = 0; c < 2; ++c) {
-        TrackerState next;
-        ball[c]->find(cam[c].view(w, h), info, bs[c], br[c], next);
-        bs[c] = next;
-        const auto& ct = t.ball().in(static_cast<CameraId>(c));
+        auto& runner = *run_of[ball_kind[c]];
+        const double t0 = cpu_us();
+        const auto rr = runner.run(ref[c], pipeline::CostModel::thread_cpu());
+        const double us = cpu_us() - t0;
+        const ObjectResult& br = runner.last().object;
+        const BallTruth bt = ball_truth(sim, static_cast<CameraId>(c));
         auto& B = rep.ball[c];
-        if (!ct.visible) {
-          count(B.silent_when_absent, !br[c].found);
-          cost_absent[c] += br[c].pixels_visited;
-          ++n_absent[c];
-        } else if (ct.bbox.width() >= 4 && ct.bbox.height() >= 4) {
-          count(B.found_when_visible, br[c].found);
-          if (br[c].found) {
-            cost_found[c] += br[c].pixels_visited;
-            ++n_found[c];
-            const double e = std::hypot(br[c].u - ct.centroid.u, br[c].v - ct.centroid.v);
-            count(B.image_error_ok, e <= 2.0);
-            img_err_sum[c] += e;
-            B.max_image_error_px = std::max(B.max_image_error_px, e);
-            if (br[c].on_ground) {
-              const double ge = std::hypot(br[c].ground.x - t.ball().x_m, br[c].ground.y - t.ball().y_m) /
-                                std::max(0.05, t.ball().distance_m);
-              count(B.ground_error_ok, ge <= 0.10);
-              gnd_err_sum[c] += ge;
-              ++gnd_n[c];
-            }
-          }
+        score_ball(B, bt, br.found, br.u, br.v, us, t, &br, err[c], err_n[c]);
+        pixels[c] += br.pixels_visited;
+        B.max_pixels = std::max(B.max_pixels, static_cast<double>(br.pixels_visited));
+        B.budget_hits += rr.budget_hit ? 1 : 0;
+        missed[c] = bt.visible && !(br.found && std::hypot(br.u - bt.u, br.v - bt.v) <= std::max(2.0, 0.5 * bt.r));
+        if (opt.naive) {
+          float u = 0, v = 0;
+          const double n0 = cpu_us();
+          const bool nf = naive[c].detect(buf[c].data(), w, h, u, v);
+          score_ball(rep.naive[c], bt, nf, u, v, cpu_us() - n0, t, nullptr, nerr[c], nerr_n[c]);
         }
       }
       // Goals and posts (front).
-      ObjectResult orr[4];
-      int obj_fail[4] = {0, 0, 0, 0};  // 1 missed, 2 false
+      int obj_fail[4] = {0, 0, 0, 0};
       for (int k = 0; k < 4; ++k) {
-        TrackerState next;
-        obj[k]->find(cam[0].view(w, h), info, os[k], orr[k], next);
-        os[k] = next;
-        const bool is_goal = k < 2;
-        bool any_visible = false, clearly = false, inside = false;
-        for (const auto& ob : t.all()) {
-          if (ob.kind != obj_kinds[k]) continue;
-          const auto& ct = ob.in(CameraId::front);
-          if (!ct.visible) continue;
-          any_visible = true;
-          const bool big = is_goal ? ct.pixels >= 150 : (ct.pixels >= 20 && ct.bbox.height() >= 10);
-          const bool cut = ct.bbox.x0 <= 0 || ct.bbox.x1 >= w - 1 || ct.bbox.y0 <= 0 || ct.bbox.y1 >= h - 1;
-          if (big && (is_goal || !cut)) clearly = true;
-          const double ou = orr[k].u, ov = orr[k].v;
-          if (orr[k].found && ou >= ct.bbox.x0 - 2 && ou <= ct.bbox.x1 + 2 && ov >= ct.bbox.y0 - 2 && ov <= ct.bbox.y1 + 2)
-            inside = true;
-        }
-        auto& O = rep.objects[static_cast<std::size_t>(k)];
-        if (!any_visible) count(O.silent_when_absent, !orr[k].found);
-        if (clearly) count(O.found_when_visible, orr[k].found);
-        obj_fail[k] = (clearly && !orr[k].found) ? 1 : (!any_visible && orr[k].found) ? 2 : 0;
-        if (orr[k].found && any_visible) count(O.position_ok, inside);
+        auto& runner = *run_of[obj_names[k]];
+        (void)runner.run(ref[0], pipeline::CostModel::thread_cpu());
+        obj_fail[k] = score_object(t, obj_kinds[k], runner.last().object, w, h, rep.objects[static_cast<std::size_t>(k)]);
       }
       // Obstacles.
       for (int c = 0; c < 2; ++c) {
-        ObjectResult sum;
-        scan[c]->scan(cam[c].view(w, h), info, obs[c], sum);
-        rep.obstacles[c].cost_min = std::min(rep.obstacles[c].cost_min, sum.pixels_visited);
-        rep.obstacles[c].cost_max = std::max(rep.obstacles[c].cost_max, sum.pixels_visited);
-        score_obstacles(t, static_cast<CameraId>(c), obs[c], *scan[c], max_range[c], rep.obstacles[c]);
+        auto& runner = *run_of[scan_kind[c]];
+        (void)runner.run(ref[c], pipeline::CostModel::thread_cpu());
+        const auto px = runner.last().object.pixels_visited;
+        rep.obstacles[c].cost_min = std::min(rep.obstacles[c].cost_min, px);
+        rep.obstacles[c].cost_max = std::max(rep.obstacles[c].cost_max, px);
+        score_obstacles(t, static_cast<CameraId>(c), runner.last().obstacles, robot->max_range[c], rep.obstacles[c], false_sectors[c]);
       }
-      // Lines (omni).
-      lines->track(cam[1].view(w, h), info, TrackerState{}, *line_out);
-      if (line_out->lines.n_points > 0) ++rep.lines.frames_with_lines;
-      for (int i = 0; i < line_out->lines.n_points; ++i) {
-        const auto& p = line_out->lines.points[static_cast<std::size_t>(i)];
-        double best = 1e9;
-        for (const auto& s : t.line_samples()) best = std::min(best, std::hypot(p.ground.x - s.x_m, p.ground.y - s.y_m));
-        const sim::LineSample* nearest = nullptr;
-        for (const auto& smp : t.line_samples()) {
-          const double d = std::hypot(p.ground.x - smp.x_m, p.ground.y - smp.y_m);
-          if (d <= best) nearest = &smp;
-        }
-        count(rep.lines.points_on_lines, best <= 0.10);
-        if (nearest && best <= 0.10 && p.kind != LineKind::unclassified) {
-          const bool curved = nearest->type == sim::LineType::circle || nearest->type == sim::LineType::corner_arc;
-          count(rep.lines.kind_agrees, curved == (p.kind == LineKind::curved));
-        }
-      }
-      // KGoal (omni): the goal line, when the goal is right behind it.
-      kgoal->track(cam[1].view(w, h), info, TrackerState{}, *kg_out);
-      int goal_samples = 0;
-      double kg_best = 1e9;
-      for (const auto& smp : t.line_samples()) {
-        if (smp.type != sim::LineType::goal) continue;
-        ++goal_samples;
-        if (kg_out->object.found) {
-          // Distance of the sample to the reported line (normal form through its foot point).
-          const double a = std::atan2(kg_out->object.ground.y, kg_out->object.ground.x);
-          kg_best = std::min(kg_best, std::fabs(smp.x_m * std::cos(a) + smp.y_m * std::sin(a) - kg_out->object.distance_m));
-        }
-      }
-      if (kg_out->object.found) count(rep.lines.kgoal_on_goal_line, goal_samples > 0 && kg_best <= 0.15);
-      bool goal_near = false;
-      for (const auto& ob : t.all())
-        if ((ob.kind == ObjectKind::blue_goal || ob.kind == ObjectKind::yellow_goal) && ob.in(CameraId::omni).visible) goal_near = true;
-      if (goal_samples >= 10 && goal_near) count(rep.lines.kgoal_found_near, kg_out->object.found);
-      // PNGs: every png_every frames, and (up to png_failures) frames where a visible ball was missed.
-      auto write = [&](int c, const char* tag) -> Result<void> {
-        std::vector<DebugObject> objs{{"ball", br[c]}};
+      // Lines and KGoal (omni).
+      auto& lines = *run_of["lines_omni"];
+      (void)lines.run(ref[1], pipeline::CostModel::thread_cpu());
+      score_lines(t, lines.last().lines, rep.lines);
+      auto& kgoal = *run_of["kgoal_omni"];
+      (void)kgoal.run(ref[1], pipeline::CostModel::thread_cpu());
+      score_kgoal(t, kgoal.last().object, rep.lines);
+      // PNGs: every png_every frames, and (up to png_failures) frames with a missed or false result.
+      auto write = [&](int c, const std::string& tag) -> Result<void> {
+        const auto& ca = robot->assets->cameras[static_cast<std::size_t>(robot->cam_index[c])];
+        std::vector<DebugObject> objs{{"ball", run_of[ball_kind[c]]->last().object}};
         if (c == 0)
-          for (int k = 0; k < 4; ++k) objs.push_back({obj_names[k], orr[k]});
-        DebugScene sc{objs, scan[c].get(), &obs[c], c == 1 ? &line_out->lines : nullptr,
+          for (int k = 0; k < 4; ++k) objs.push_back({obj_names[k], run_of[obj_names[k]]->last().object});
+        const auto& scan = static_cast<const ObstacleScan&>(*robot->scans[c]);
+        DebugScene sc{objs, &scan, &run_of[scan_kind[c]]->last().obstacles, c == 1 ? &lines.last().lines : nullptr,
                       std::string(c == 0 ? "front" : "omni") + " seed " + std::to_string(seed) + " #" + std::to_string(f)};
-        auto img = render_debug(cam[c].view(w, h), table, sc);
+        const ImageView view{buf[c].data(), buf[c].size(), w, h, 2 * w, PixelFormat::yuyv};
+        auto img = render_debug(view, *ca.table, sc);
         if (!img) return Unexpected<Error>{img.error()};
-        char name[96];
-        std::snprintf(name, sizeof name, "/%s%s_s%llu_%05d.png", tag, c == 0 ? "front" : "omni", static_cast<unsigned long long>(seed), f);
+        char name[128];
+        std::snprintf(name, sizeof name, "/%s%s_s%llu_%05d.png", tag.c_str(), c == 0 ? "front" : "omni",
+                      static_cast<unsigned long long>(seed), f);
         return write_png(*img, opt.png_dir + name);
       };
       if (window) {
-        std::vector<DebugObject> objs{{"ball", br[0]}};
-        for (int k = 0; k < 4; ++k) objs.push_back({obj_names[k], orr[k]});
-        DebugScene sc{objs, scan[0].get(), &obs[0], nullptr, "front seed " + std::to_string(seed) + " #" + std::to_string(f)};
-        if (auto img = render_debug(cam[0].view(w, h), table, sc); img) window->show(*img, 1);
+        const auto& ca = robot->assets->cameras[static_cast<std::size_t>(robot->cam_index[0])];
+        std::vector<DebugObject> objs{{"ball", run_of["ball_front"]->last().object}};
+        const auto& scan = static_cast<const ObstacleScan&>(*robot->scans[0]);
+        DebugScene sc{objs, &scan, &run_of["obstacles_front"]->last().obstacles, nullptr, "front #" + std::to_string(f)};
+        const ImageView view{buf[0].data(), buf[0].size(), w, h, 2 * w, PixelFormat::yuyv};
+        if (auto img = render_debug(view, *ca.table, sc); img) window->show(*img, 1);
       }
       if (!opt.png_dir.empty()) {
         for (int c = 0; c < 2; ++c) {
-          const auto& ct = t.ball().in(static_cast<CameraId>(c));
-          const bool missed = ct.visible && ct.bbox.width() >= 4 && ct.bbox.height() >= 4 && !br[c].found;
+          const bool false_ball = !t.ball().in(static_cast<CameraId>(c)).visible && run_of[ball_kind[c]]->last().object.found;
           if (f % std::max(1, opt.png_every) == 0) {
             if (auto wr = write(c, ""); !wr) return Unexpected<Error>{wr.error()};
-          } else if (missed && failures_written[4] < opt.png_failures) {
-            ++failures_written[4];
-            if (auto wr = write(c, "miss_ball_"); !wr) return Unexpected<Error>{wr.error()};
+          } else if ((missed[c] || false_ball) && failures_written[0] < opt.png_failures) {
+            ++failures_written[0];
+            if (auto wr = write(c, missed[c] ? "miss_ball_" : "false_ball_"); !wr) return Unexpected<Error>{wr.error()};
           }
         }
         for (int k = 0; k < 4; ++k) {
-          if (!obj_fail[k] || failures_written[k] >= opt.png_failures) continue;
-          ++failures_written[k];
+          if (!obj_fail[k] || failures_written[k + 1] >= opt.png_failures) continue;
+          ++failures_written[k + 1];
           const std::string tag = std::string(obj_fail[k] == 1 ? "miss_" : "false_") + obj_names[k] + "_";
-          if (auto wr = write(0, tag.c_str()); !wr) return Unexpected<Error>{wr.error()};
+          if (auto wr = write(0, tag); !wr) return Unexpected<Error>{wr.error()};
         }
       }
       if (opt.progress && (rep.frames % 100 == 0 || rep.frames == total))
@@ -319,36 +443,53 @@ Result<Report> run(const Options& opt) {
   }
   if (opt.progress) std::fprintf(stderr, "\n");
   for (int c = 0; c < 2; ++c) {
-    auto& B = rep.ball[c];
-    B.mean_image_error_px = B.image_error_ok.n ? img_err_sum[c] / static_cast<double>(B.image_error_ok.n) : 0;
-    B.mean_ground_error_rel = gnd_n[c] ? gnd_err_sum[c] / static_cast<double>(gnd_n[c]) : 0;
-    B.mean_pixels_visited_found = n_found[c] ? cost_found[c] / static_cast<double>(n_found[c]) : 0;
-    B.mean_pixels_visited_absent = n_absent[c] ? cost_absent[c] / static_cast<double>(n_absent[c]) : 0;
+    finish(rep.ball[c], rep.frames, err[c], err_n[c], pixels[c]);
+    finish(rep.naive[c], rep.frames, nerr[c], nerr_n[c], 0);
+    rep.obstacles[c].false_sectors_per_frame = rep.frames ? static_cast<double>(false_sectors[c]) / static_cast<double>(rep.frames) : 0;
   }
   return rep;
 }
+
+namespace {
+std::string pct(const Rate& x) {
+  char b[32];
+  std::snprintf(b, sizeof b, "%6.2f%%", 100 * x.rate());
+  return b;
+}
+}  // namespace
 
 std::string to_table(const Report& r) {
   std::string s;
   char b[256];
   auto row = [&](const char* what, const Rate& x) {
-    std::snprintf(b, sizeof b, "  %-44s %7.3f%%  (%ld / %ld)\n", what, 100 * x.rate(), x.hit, x.n);
+    std::snprintf(b, sizeof b, "  %-46s %s  (%ld / %ld)\n", what, pct(x).c_str(), x.hit, x.n);
     s += b;
   };
-  std::snprintf(b, sizeof b, "vision vs ground truth: %ld frames\n", r.frames);
+  std::snprintf(b, sizeof b, "vision vs ground truth: %ld frames at %dx%d (the robot's pipeline; naive = OpenCV)\n", r.frames,
+                r.width, r.height);
   s += b;
+  for (const auto& w : r.warnings) s += "  warning: " + w + "\n";
   for (int c = 0; c < 2; ++c) {
     const auto& B = r.ball[c];
-    s += c == 0 ? "ball (front)\n" : "ball (omni)\n";
-    row("found when visible and >= 4 px", B.found_when_visible);
-    row("image error <= 2 px", B.image_error_ok);
-    row("ground error <= 10% of distance", B.ground_error_ok);
-    row("no ball reported when absent", B.silent_when_absent);
-    std::snprintf(b, sizeof b, "  %-44s %.2f px mean, %.2f px max; ground %.1f%% mean\n", "errors", B.mean_image_error_px,
-                  B.max_image_error_px, 100 * B.mean_ground_error_rel);
+    const auto& N = r.naive[c];
+    s += c == 0 ? "ball (front)                                   reflex     naive\n"
+                : "ball (omni)                                    reflex     naive\n";
+    auto pair = [&](const char* what, const Rate& a, const Rate& n) {
+      std::snprintf(b, sizeof b, "  %-42s %s   %s   (n %ld)\n", what, pct(a).c_str(), pct(n).c_str(), a.n);
+      s += b;
+    };
+    pair("found at the right place when visible", B.found, N.found);
+    pair("nothing reported when absent", B.silent_absent, N.silent_absent);
+    pair("detections in the wrong place", B.wrong_place, N.wrong_place);
+    std::snprintf(b, sizeof b, "  %-42s %6.2f px  %6.2f px (max %.1f / %.1f)\n", "error when found", B.mean_error_px,
+                  N.mean_error_px, B.max_error_px, N.max_error_px);
     s += b;
-    std::snprintf(b, sizeof b, "  %-44s %.0f found, %.0f absent\n", "mean pixels visited", B.mean_pixels_visited_found,
-                  B.mean_pixels_visited_absent);
+    std::snprintf(b, sizeof b, "  %-42s %6.1f us  %6.1f us (max %.0f / %.0f)\n", "CPU time per frame", B.mean_us, N.mean_us, B.max_us,
+                  N.max_us);
+    s += b;
+    row("ground error <= 10% of distance (reflex)", B.ground_ok);
+    std::snprintf(b, sizeof b, "  %-46s %.0f mean, %.0f max, cap hit %ld\n", "pixels visited (reflex)", B.mean_pixels, B.max_pixels,
+                  B.budget_hits);
     s += b;
   }
   for (const auto& o : r.objects) {
@@ -362,8 +503,11 @@ std::string to_table(const Report& r) {
     s += c == 0 ? "obstacles (front)\n" : "obstacles (omni)\n";
     row("robots in range detected", O.robots_detected);
     row("distance within 0.15 m + 10%", O.distance_ok);
-    row("sector hits on a robot", O.hits_true);
-    std::snprintf(b, sizeof b, "  %-44s %u .. %u\n", "pixels read per scan (min .. max)", O.cost_min, O.cost_max);
+    row("sector hits on a robot, goal or post", O.hits_true);
+    row("nothing in range: no sector hit", O.frames_clear);
+    std::snprintf(b, sizeof b, "  %-46s %.3f\n", "false sector hits per frame", O.false_sectors_per_frame);
+    s += b;
+    std::snprintf(b, sizeof b, "  %-46s %u .. %u\n", "pixels read per scan (min .. max)", O.cost_min, O.cost_max);
     s += b;
   }
   s += "field lines (omni)\n";
@@ -374,39 +518,137 @@ std::string to_table(const Report& r) {
   return s;
 }
 
-std::string to_json(const Report& r) {
+namespace {
+nlohmann::json rate(const Rate& x) { return nlohmann::json{{"n", x.n}, {"hit", x.hit}, {"rate", x.rate()}}; }
+nlohmann::json ball_json(const BallScore& B) {
+  return {{"found", rate(B.found)},           {"silent_absent", rate(B.silent_absent)}, {"wrong_place", rate(B.wrong_place)},
+          {"ground_ok", rate(B.ground_ok)},   {"mean_error_px", B.mean_error_px},      {"max_error_px", B.max_error_px},
+          {"mean_us", B.mean_us},             {"max_us", B.max_us},                    {"mean_pixels", B.mean_pixels},
+          {"max_pixels", B.max_pixels},       {"budget_hits", B.budget_hits}};
+}
+nlohmann::json report_json(const Report& r) {
   using nlohmann::json;
-  auto rate = [](const Rate& x) { return json{{"n", x.n}, {"hit", x.hit}, {"rate", x.rate()}}; };
   json j;
   j["frames"] = r.frames;
+  j["width"] = r.width;
+  j["height"] = r.height;
+  j["warnings"] = r.warnings;
   for (int c = 0; c < 2; ++c) {
-    const auto& B = r.ball[c];
-    j["ball"][c == 0 ? "front" : "omni"] = {{"found_when_visible", rate(B.found_when_visible)},
-                                            {"image_error_ok", rate(B.image_error_ok)},
-                                            {"ground_error_ok", rate(B.ground_error_ok)},
-                                            {"silent_when_absent", rate(B.silent_when_absent)},
-                                            {"mean_image_error_px", B.mean_image_error_px},
-                                            {"max_image_error_px", B.max_image_error_px},
-                                            {"mean_ground_error_rel", B.mean_ground_error_rel},
-                                            {"mean_pixels_visited_found", B.mean_pixels_visited_found},
-                                            {"mean_pixels_visited_absent", B.mean_pixels_visited_absent}};
+    const char* cam = c == 0 ? "front" : "omni";
+    j["ball"][cam] = ball_json(r.ball[c]);
+    j["naive"][cam] = ball_json(r.naive[c]);
+    const auto& O = r.obstacles[c];
+    j["obstacles"][cam] = {{"robots_detected", rate(O.robots_detected)}, {"distance_ok", rate(O.distance_ok)},
+                           {"hits_true", rate(O.hits_true)},             {"frames_clear", rate(O.frames_clear)},
+                           {"false_sectors_per_frame", O.false_sectors_per_frame},
+                           {"cost_min", O.cost_min},                     {"cost_max", O.cost_max}};
   }
   for (const auto& o : r.objects)
     j["objects"][o.name] = {{"found_when_visible", rate(o.found_when_visible)}, {"position_ok", rate(o.position_ok)},
                             {"silent_when_absent", rate(o.silent_when_absent)}};
-  for (int c = 0; c < 2; ++c) {
-    const auto& O = r.obstacles[c];
-    j["obstacles"][c == 0 ? "front" : "omni"] = {{"robots_detected", rate(O.robots_detected)},
-                                                 {"distance_ok", rate(O.distance_ok)},
-                                                 {"hits_true", rate(O.hits_true)},
-                                                 {"cost_min", O.cost_min},
-                                                 {"cost_max", O.cost_max}};
-  }
   j["lines"] = {{"points_on_lines", rate(r.lines.points_on_lines)},
                 {"kind_agrees", rate(r.lines.kind_agrees)},
                 {"frames_with_lines", r.lines.frames_with_lines},
                 {"kgoal_on_goal_line", rate(r.lines.kgoal_on_goal_line)},
                 {"kgoal_found_near", rate(r.lines.kgoal_found_near)}};
+  return j;
+}
+}  // namespace
+
+std::string to_json(const Report& r) { return report_json(r).dump(2); }
+
+std::vector<std::pair<std::string, sim::EffectsSpec>> sweep_configs(const sim::EffectsSpec& real) {
+  std::vector<std::pair<std::string, sim::EffectsSpec>> v;
+  sim::EffectsSpec clean;  // every effect off
+  v.emplace_back("clean", clean);
+  auto one = [&](const char* name, auto set) {
+    sim::EffectsSpec e = clean;
+    e.noise_sigma = 2;
+    set(e);
+    v.emplace_back(name, e);
+  };
+  one("noise 2 only", [](sim::EffectsSpec&) {});
+  one("+ ball shading", [&](sim::EffectsSpec& e) { e.ball_shading = real.ball_shading; });
+  one("+ highlights", [&](sim::EffectsSpec& e) { e.specular = real.specular; });
+  one("+ ball texture", [&](sim::EffectsSpec& e) { e.ball_texture = real.ball_texture; });
+  one("+ soft shadows", [&](sim::EffectsSpec& e) { e.shadows = real.shadows; });
+  one("+ carpet variation", [&](sim::EffectsSpec& e) { e.carpet_variation = real.carpet_variation; });
+  one("+ white balance", [&](sim::EffectsSpec& e) { e.white_balance_shift = real.white_balance_shift; });
+  one("+ exposure / gradient", [&](sim::EffectsSpec& e) {
+    e.exposure = real.exposure;
+    e.illumination_gradient = real.illumination_gradient;
+    e.vignetting = real.vignetting;
+  });
+  one("+ motion blur", [&](sim::EffectsSpec& e) { e.motion_blur = real.motion_blur; });
+  one("+ chroma specks", [&](sim::EffectsSpec& e) { e.chroma_specks = real.chroma_specks; });
+  one("+ own robot", [&](sim::EffectsSpec& e) { e.self_body = real.self_body; });
+  one("+ clutter", [&](sim::EffectsSpec& e) { e.clutter = real.clutter; });
+  for (double sigma : {0.0, 4.0, 8.0, 12.0, 16.0}) {
+    sim::EffectsSpec e = real;
+    e.noise_sigma = sigma;
+    char n[48];
+    std::snprintf(n, sizeof n, "all, noise %.0f", sigma);
+    v.emplace_back(n, e);
+  }
+  {
+    sim::EffectsSpec e = real;
+    e.noise_sigma = 16;
+    e.chroma_specks = 2 * real.chroma_specks;
+    e.motion_blur = 2 * real.motion_blur;
+    v.emplace_back("all x2 specks, blur, noise 16", e);
+  }
+  {
+    sim::EffectsSpec e = real;
+    e.colour_range = capture::ColourRange::full;
+    v.emplace_back("all, full-range frames", e);
+  }
+  return v;
+}
+
+Result<std::vector<SweepRow>> run_sweep(const Options& base, const std::vector<std::pair<int, int>>& sizes) {
+  auto spec = sim::load_sim(base.sim_yaml);
+  if (!spec) return Unexpected<Error>{spec.error()};
+  std::vector<SweepRow> rows;
+  for (const auto& [name, fx] : sweep_configs(spec->effects))
+    for (const auto& [w, h] : sizes) {
+      Options o = base;
+      o.effects = fx;
+      o.noise_sigma = -1;
+      o.width = w;
+      o.height = h;
+      o.png_dir.clear();
+      o.show = false;
+      if (base.progress) std::fprintf(stderr, "sweep: %s at %dx%d\n", name.c_str(), w, h);
+      o.progress = false;
+      auto r = run(o);
+      if (!r) return Unexpected<Error>{r.error()};
+      rows.push_back(SweepRow{name, w, h, std::move(*r)});
+    }
+  return rows;
+}
+
+std::string sweep_table(const std::vector<SweepRow>& rows) {
+  std::string s =
+      "ball found at the right place (visible) / false balls (ball-free frames)\n"
+      "                               size     front reflex  naive  | omni reflex  naive\n";
+  char b[256];
+  for (const auto& r : rows) {
+    const auto& R = r.report;
+    auto cell = [&](const BallScore& x) {
+      char c[32];
+      std::snprintf(c, sizeof c, "%5.1f/%4.1f", 100 * x.found.rate(), 100 * (1 - x.silent_absent.rate()));
+      return std::string(c);
+    };
+    std::snprintf(b, sizeof b, "  %-28.28s %4dx%-4d %s %s | %s %s\n", r.name.c_str(), r.width, r.height,
+                  cell(R.ball[0]).c_str(), cell(R.naive[0]).c_str(), cell(R.ball[1]).c_str(), cell(R.naive[1]).c_str());
+    s += b;
+  }
+  return s;
+}
+
+std::string sweep_json(const std::vector<SweepRow>& rows) {
+  nlohmann::json j = nlohmann::json::array();
+  for (const auto& r : rows) j.push_back({{"name", r.name}, {"width", r.width}, {"height", r.height}, {"report", report_json(r.report)}});
   return j.dump(2);
 }
 

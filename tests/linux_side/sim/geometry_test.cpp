@@ -1,5 +1,6 @@
 // Camera geometry: calibration files (good and bad), image <-> floor round trips through the lens
-// distortion, agreement with OpenCV's own projectPoints, omni radial map, scaling, lookup table.
+// distortion, agreement with OpenCV's own projectPoints, omni radial map, scaling, and the one
+// image-to-ground model built from them.
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <opencv2/calib3d.hpp>
 
 #include "linux_side/geometry/camera_model.hpp"
+#include "linux_side/geometry/ground_model.hpp"
 
 using namespace reflex::geometry;
 
@@ -244,20 +246,84 @@ TEST(Geometry, SaveLoadRoundTrip) {
   }
 }
 
-TEST(Geometry, GroundLutMatchesTheModel) {
+// The one image-to-ground model: its node tables agree with the camera model (the OpenCV path)
+// at pixels and between them, at heights above the floor, on the omni map, and at sizes whose
+// tables are subsampled.
+TEST(GroundModel, MatchesTheCameraModel) {
   auto f = CameraModel::load(kFront);
   ASSERT_TRUE(f);
-  auto lut = GroundLut::build(*f);
-  ASSERT_TRUE(lut);
-  GroundPoint g;
-  ASSERT_TRUE(lut->lookup(100, 200, g));
-  auto e = f->image_to_ground({100, 200});
-  ASSERT_TRUE(e);
-  EXPECT_NEAR(g.x, e->x, 1e-4);
-  EXPECT_NEAR(g.y, e->y, 1e-4);
-  EXPECT_FALSE(lut->lookup(160, 0, g));
-  EXPECT_FALSE(lut->lookup(-1, 10, g));
-  EXPECT_FALSE(lut->lookup(320, 10, g));
+  auto g = GroundModel::create(*f);
+  ASSERT_TRUE(g) << g.error().message;
+  EXPECT_EQ(g->stride(), 1);
+  for (auto [u, v] : {std::pair{100.0, 200.0}, {160.0, 239.0}, {0.0, 180.0}, {37.25, 151.5}, {300.5, 130.75}}) {
+    GroundPos p;
+    ASSERT_TRUE(g->to_ground(static_cast<float>(u), static_cast<float>(v), 0.f, p)) << u << "," << v;
+    auto e = f->image_to_ground({u, v});
+    ASSERT_TRUE(e);
+    const double tol = 2e-3 * std::hypot(e->x, e->y) + 1e-4;  // bilinear between pixels
+    EXPECT_NEAR(p.x, e->x, tol) << u << "," << v;
+    EXPECT_NEAR(p.y, e->y, tol) << u << "," << v;
+    // A point above the floor: the ray's point at that height projects back to (u, v).
+    ASSERT_TRUE(g->to_ground(static_cast<float>(u), static_cast<float>(v), 0.11f, p));
+    auto back = g->to_image({p.x, p.y, 0.11});
+    ASSERT_TRUE(back);
+    EXPECT_NEAR(back->u, u, 0.05);
+    EXPECT_NEAR(back->v, v, 0.05);
+  }
+  GroundPos p;
+  EXPECT_FALSE(g->to_ground(160, 0, 0.f, p));   // above the horizon
+  EXPECT_FALSE(g->to_ground(-1, 10, 0.f, p));
+  EXPECT_FALSE(g->to_ground(320, 10, 0.f, p));
+  EXPECT_FALSE(g->to_ground(std::nanf(""), 10, 0.f, p));
+}
+
+TEST(GroundModel, OmniAndSubsampledTables) {
+  auto o = CameraModel::load(kOmni);
+  ASSERT_TRUE(o);
+  auto g = GroundModel::create(*o);
+  ASSERT_TRUE(g);
+  GroundPos p;
+  ASSERT_TRUE(g->to_ground(159.5f, 59.5f, 0.f, p));  // 60 px up from the centre: 0.435 m forward
+  EXPECT_NEAR(p.x, 0.435, 0.005);
+  EXPECT_NEAR(p.y, 0.0, 0.005);
+  // 4096 x 3072: one node every 3 pixels, still within a millimetre or so of the model.
+  auto big = CameraModel::load(kFront);
+  ASSERT_TRUE(big);
+  auto bs = big->scaled_to(4096, 3072);
+  ASSERT_TRUE(bs);
+  auto gb = GroundModel::create(*bs);
+  ASSERT_TRUE(gb);
+  EXPECT_GT(gb->stride(), 1);
+  for (auto [u, v] : {std::pair{1000.0, 2500.0}, {2048.0, 3000.0}, {3001.0, 2222.0}}) {
+    ASSERT_TRUE(gb->to_ground(static_cast<float>(u), static_cast<float>(v), 0.f, p));
+    auto e = bs->image_to_ground({u, v});
+    ASSERT_TRUE(e);
+    EXPECT_NEAR(p.x, e->x, 2e-3 * std::hypot(e->x, e->y) + 1e-3);
+    EXPECT_NEAR(p.y, e->y, 2e-3 * std::hypot(e->x, e->y) + 1e-3);
+  }
+}
+
+TEST(GroundModel, BallSizeFallsWithDistanceAndScalesWithResolution) {
+  auto f = CameraModel::load(kFront);
+  ASSERT_TRUE(f);
+  auto g = GroundModel::create(*f);
+  ASSERT_TRUE(g);
+  const float near = g->sphere_radius_px(160, 220, 0.11f), mid = g->sphere_radius_px(160, 150, 0.11f),
+              far = g->sphere_radius_px(160, 125, 0.11f);
+  EXPECT_GT(near, mid);
+  EXPECT_GT(mid, far);
+  EXPECT_GT(far, 0.5f);
+  EXPECT_EQ(g->sphere_radius_px(160, 10, 0.11f), 0.f);  // no ball above the horizon
+  // A ball at 1 m straight ahead: about f * R / d pixels.
+  GroundPos p;
+  ASSERT_TRUE(g->to_ground(160, 150, 0.11f, p));
+  const double d = std::hypot(p.x, 0.8 - 0.11);
+  EXPECT_NEAR(mid, 160.6 * 0.11 / d, 0.15 * 160.6 * 0.11 / d);
+  auto f2 = f->scaled_to(640, 480);
+  ASSERT_TRUE(f2);
+  auto g2 = GroundModel::create(*f2);
+  ASSERT_TRUE(g2);
+  EXPECT_NEAR(g2->sphere_radius_px(320.5f, 300.5f, 0.11f), 2 * mid, 0.05 * mid);
 }
 
 }  // namespace

@@ -1,0 +1,559 @@
+// Ball detector: size-driven grid, run components, fine look with a circle fit, scoring.
+#include "linux_side/vision/ball_detector.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+
+bool g_ball_debug = false;
+#define BALL_DBG(...) do { if (g_ball_debug) std::fprintf(stderr, __VA_ARGS__); } while (0)
+namespace reflex::vision {
+
+namespace {
+constexpr float kPi = 3.14159265f;
+enum Fine : std::uint8_t { kOther = 0, kBallPx = 1, kFieldPx = 2, kMasked = 3, kBlob = 4, kMaskedSeen = 5 };
+constexpr int kRing = 24;
+constexpr int kMaxPoints = 4 * 56;
+
+float clamp01(float v) noexcept { return std::clamp(v, 0.f, 1.f); }
+bool masked(std::uint8_t code) noexcept { return code == kMasked || code == kMaskedSeen; }
+
+// Kasa circle fit (algebraic least squares) of points relative to their mean. False if degenerate.
+bool fit_circle(const float* xs, const float* ys, int n, float& cx, float& cy, float& r) noexcept {
+  double mx = 0, my = 0;
+  for (int i = 0; i < n; ++i) mx += xs[i], my += ys[i];
+  mx /= n;
+  my /= n;
+  double sxx = 0, sxy = 0, syy = 0, sx = 0, sy = 0, sz = 0, sxz = 0, syz = 0;
+  for (int i = 0; i < n; ++i) {
+    const double x = xs[i] - mx, y = ys[i] - my, z = x * x + y * y;
+    sxx += x * x, sxy += x * y, syy += y * y, sx += x, sy += y, sz += z, sxz += x * z, syz += y * z;
+  }
+  // [sxx sxy sx; sxy syy sy; sx sy n] [D E F]' = -[sxz syz sz]'
+  const double a[3][3] = {{sxx, sxy, sx}, {sxy, syy, sy}, {sx, sy, static_cast<double>(n)}};
+  const double b[3] = {-sxz, -syz, -sz};
+  auto det3 = [](const double m[3][3]) {
+    return m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1]) - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0]) +
+           m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]);
+  };
+  const double d = det3(a);
+  if (!(std::abs(d) > 1e-9)) return false;
+  double sol[3];
+  for (int k = 0; k < 3; ++k) {
+    double m[3][3];
+    for (int i = 0; i < 3; ++i)
+      for (int j = 0; j < 3; ++j) m[i][j] = j == k ? b[i] : a[i][j];
+    sol[k] = det3(m) / d;
+  }
+  const double ccx = -sol[0] / 2, ccy = -sol[1] / 2, r2 = ccx * ccx + ccy * ccy - sol[2];
+  if (!(r2 > 0)) return false;
+  cx = static_cast<float>(ccx + mx);
+  cy = static_cast<float>(ccy + my);
+  r = static_cast<float>(std::sqrt(r2));
+  return true;
+}
+}  // namespace
+
+bool ball_params_for(std::string_view kind, BallParams& p) {
+  p = BallParams{};
+  p.kind = std::string(kind);
+  return kind == "ball_front" || kind == "ball_omni";
+}
+
+struct BallDetector::Candidate {
+  float score = 0, u = 0, v = 0, r = 0, expected = 0;
+  std::uint32_t area = 0;
+};
+
+BallDetector::BallDetector(const BallParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
+    : params_(p), w_(w), h_(h), table_(&t), ground_(g), want_(bit(t.ball_class())) {}
+
+Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, int w, int h, const ColourTable& table,
+                                                           const GroundModel* ground, std::span<const std::uint8_t> self_mask) {
+  const std::string who = "tracker " + p.kind + ": ";
+  if (w <= 0 || h <= 0 || w % 2 || w > 4096 || h > 4096)
+    return fail(Errc::invalid_argument, who + "frame size " + std::to_string(w) + "x" + std::to_string(h) +
+                                            " must be positive, even in width, <= 4096");
+  if (ground && (ground->width() != w || ground->height() != h))
+    return fail(Errc::size_mismatch, who + "ground model is " + std::to_string(ground->width()) + "x" +
+                                         std::to_string(ground->height()) + ", frames are " + std::to_string(w) + "x" + std::to_string(h));
+  if (!self_mask.empty() && self_mask.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h))
+    return fail(Errc::size_mismatch, who + "self mask has " + std::to_string(self_mask.size()) + " pixels, frames " +
+                                         std::to_string(w * h));
+  if (!(p.grid_step > 0.05f && p.grid_step <= 4) || !(p.radius_m > 0) || !(p.min_size_ratio > 0 && p.min_size_ratio < p.max_size_ratio) ||
+      p.max_candidates < 1 || p.max_candidates > 64 || !(p.max_pixels_fraction > 0 && p.max_pixels_fraction <= 1))
+    return fail(Errc::invalid_argument, who + "bad parameters (grid_step, radius_m, size ratios, max_candidates, max_pixels_fraction)");
+  std::unique_ptr<BallDetector> d(new BallDetector(p, w, h, table, ground));
+  d->mask_.assign(self_mask.begin(), self_mask.end());
+  d->cells_x_ = (w + kCell - 1) / kCell;
+  d->cells_y_ = (h + kCell - 1) / kCell;
+  d->expected_.assign(static_cast<std::size_t>(d->cells_x_) * static_cast<std::size_t>(d->cells_y_), 0.f);
+  const float free_r = std::max(p.min_radius_px, p.free_min_radius * static_cast<float>(h));
+  for (int cy = 0; cy < d->cells_y_; ++cy)
+    for (int cx = 0; cx < d->cells_x_; ++cx) {
+      const float u = static_cast<float>(std::min(w - 1, cx * kCell + kCell / 2));
+      const float v = static_cast<float>(std::min(h - 1, cy * kCell + kCell / 2));
+      d->expected_[static_cast<std::size_t>(cy * d->cells_x_ + cx)] = ground ? ground->sphere_radius_px(u, v, p.radius_m) : free_r;
+    }
+  // Grid rows: spacing from the smallest searchable expected radius along each cell row.
+  d->budget_ = static_cast<std::uint32_t>(p.max_pixels_fraction * static_cast<float>(w) * static_cast<float>(h));
+  for (float scale = 1.f;; scale *= 1.25f) {
+    d->rows_.clear();
+    std::uint64_t cost = 0;
+    for (int y = 0; y < h;) {
+      const int cy = y / kCell;
+      float rmin = 1e9f;
+      int x0 = -1, x1 = -1;
+      for (int cx = 0; cx < d->cells_x_; ++cx) {
+        const float e = d->expected_[static_cast<std::size_t>(cy * d->cells_x_ + cx)];
+        if (e < p.min_radius_px) continue;
+        rmin = std::min(rmin, e);
+        if (x0 < 0) x0 = cx * kCell;
+        x1 = std::min(w - 1, cx * kCell + kCell - 1);
+      }
+      if (x0 < 0) {
+        y = (cy + 1) * kCell;
+        continue;
+      }
+      const int step = std::max(1, static_cast<int>(p.grid_step * rmin * scale));
+      const int first = x0 + std::min(step / 2, x1 - x0);
+      d->rows_.push_back(Row{y, step, first, x1});
+      cost += static_cast<std::uint64_t>((x1 - first) / step + 1);
+      y += step;
+    }
+    d->grid_cost_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(cost, 0xffffffffu));
+    if (cost <= static_cast<std::uint64_t>(d->budget_) * 6 / 10 || scale > 64) break;
+  }
+  const std::size_t max_runs = d->grid_cost_ / 2 + d->rows_.size() + 1;
+  d->runs_.resize(max_runs);
+  d->comps_.resize(max_runs);
+  d->order_.resize(max_runs);
+  d->row_first_.resize(d->rows_.size() + 1);
+  d->fine_.resize(static_cast<std::size_t>(kFine) * kFine);
+  d->queue_.resize(static_cast<std::size_t>(kFine) * kFine);
+  return d;
+}
+
+float BallDetector::expected_radius(float u, float v) const noexcept {
+  if (!ground_) return expected_[0];
+  if (!(u >= 0 && v >= 0 && u < static_cast<float>(w_) && v < static_cast<float>(h_))) return 0.f;
+  return ground_->sphere_radius_px(u, v, params_.radius_m);
+}
+
+int BallDetector::find_root(int i) noexcept {
+  while (runs_[static_cast<std::size_t>(i)].parent != i) {
+    auto& r = runs_[static_cast<std::size_t>(i)];
+    r.parent = runs_[static_cast<std::size_t>(r.parent)].parent;  // path halving
+    i = r.parent;
+  }
+  return i;
+}
+
+TrackError BallDetector::track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept {
+  out.lines.n_points = out.lines.n_lines = 0;
+  out.obstacles.n_sectors = 0;
+  return find(frame, info, in, out.object, out.state);
+}
+
+bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, std::uint32_t& reads, bool& over) noexcept {
+  const auto& p = params_;
+  const float cx = 0.5f * static_cast<float>(c.x0 + c.x1), cy = 0.5f * static_cast<float>(c.y0 + c.y1);
+  const float rc = 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1);
+  float re = ground_ ? expected_radius(cx, cy) : 0.f;
+  if (ground_ && re <= 0) return false;
+  const float scale = std::max(re, rc);
+  // The fine window: the component and a margin, sampled at about a fifth of the radius.
+  const float half = 1.6f * scale + 2.f;
+  const int wx0 = std::max(0, static_cast<int>(std::floor(cx - half))), wx1 = std::min(w_ - 1, static_cast<int>(std::ceil(cx + half)));
+  const int wy0 = std::max(0, static_cast<int>(std::floor(cy - half))), wy1 = std::min(h_ - 1, static_cast<int>(std::ceil(cy + half)));
+  int s = std::max(1, static_cast<int>((re > 0 ? re : rc) / 5.f));
+  while ((wx1 - wx0) / s + 1 > kFine || (wy1 - wy0) / s + 1 > kFine) ++s;
+  const int nx = (wx1 - wx0) / s + 1, ny = (wy1 - wy0) / s + 1;
+  // Its worst cost: the samples, the ring and every silhouette point's walk.
+  if (reads + static_cast<std::uint32_t>(nx * ny + kRing + 2 * (nx + ny) * s) > budget_) {
+    over = true;
+    return false;
+  }
+  std::uint8_t* fine = fine_.data();
+  const ClassMask grass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
+  int seed = -1;
+  float best_d = 1e30f;
+  for (int j = 0; j < ny; ++j) {
+    const int y = wy0 + j * s;
+    const std::uint8_t* row = f.row(y);
+    for (int i = 0; i < nx; ++i) {
+      const int x = wx0 + i * s;
+      std::uint8_t code = kOther;
+      if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) {
+        code = kMasked;
+      } else {
+        const ClassMask m = table_->at(row, x);
+        code = (m & want_) ? kBallPx : (m & grass) ? kFieldPx : kOther;
+      }
+      fine[j * nx + i] = code;
+      if (code == kBallPx) {
+        const float d = (static_cast<float>(x) - cx) * (static_cast<float>(x) - cx) + (static_cast<float>(y) - cy) * (static_cast<float>(y) - cy);
+        if (d < best_d) best_d = d, seed = j * nx + i;
+      }
+    }
+  }
+  reads += static_cast<std::uint32_t>(nx * ny);
+  if (seed < 0) return false;
+  // The blob: 8-connected ball samples from the seed.
+  int head = 0, tail = 0, count = 0;
+  int bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
+  queue_[static_cast<std::size_t>(tail++)] = seed;
+  fine[seed] = kBlob;
+  // Neighbours up to two samples away, so a seam or a one-sample gap does not split the ball;
+  // our own robot's pixels (a mirror support across the ball) are crossed but not counted.
+  while (head < tail) {
+    const int q = queue_[static_cast<std::size_t>(head++)];
+    const int i = q % nx, j = q / nx;
+    if (fine[q] == kBlob) {
+      ++count;
+      bi0 = std::min(bi0, i), bi1 = std::max(bi1, i), bj0 = std::min(bj0, j), bj1 = std::max(bj1, j);
+    }
+    for (int dj = -2; dj <= 2; ++dj)
+      for (int di = -2; di <= 2; ++di) {
+        const int a = i + di, b = j + dj;
+        if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
+        std::uint8_t& code = fine[b * nx + a];
+        if (code == kBallPx) {
+          code = kBlob;
+        } else if (code == kMasked && std::abs(di) <= 1 && std::abs(dj) <= 1) {
+          code = kMaskedSeen;
+        } else {
+          continue;
+        }
+        queue_[static_cast<std::size_t>(tail++)] = b * nx + a;
+      }
+  }
+  const bool leak = (bi0 == 0 && wx0 > 0) || (bi1 == nx - 1 && wx1 < w_ - 1) || (bj0 == 0 && wy0 > 0) || (bj1 == ny - 1 && wy1 < h_ - 1);
+  const float fs = static_cast<float>(s), hs = 0.5f * fs;
+  auto X = [&](int i) { return static_cast<float>(wx0 + i * s); };
+  auto Y = [&](int j) { return static_cast<float>(wy0 + j * s); };
+  // Silhouette points: row ends, column tops, and column bottoms that meet the carpet (a bottom
+  // against something dark is the shadow's edge, not the ball's). Not at the window / image edge
+  // or next to our own robot (an occlusion edge).
+  float px[kMaxPoints], py[kMaxPoints];
+  int np = 0;
+  auto add = [&](float x, float y) {
+    if (np < kMaxPoints) px[np] = x, py[np] = y, ++np;
+  };
+  // Each silhouette point is refined at full resolution: from the outermost ball sample, walk
+  // outwards pixel by pixel (at most one fine step) to the last ball pixel.
+  auto is_ball = [&](int x, int y) {
+    if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) return false;
+    return (table_->at(f.row(y), x) & want_) != 0;
+  };
+  auto edge_x = [&](int x, int y, int dir) {  // last ball pixel from x along dir; -1 if at the image edge
+    for (int k = 1; k <= s; ++k) {
+      const int nxp = x + dir * k;
+      ++reads;
+      if (nxp < 0 || nxp >= w_) return -1.f;
+      if (!is_ball(nxp, y)) return static_cast<float>(x + dir * (k - 1)) + 0.5f * static_cast<float>(dir);
+    }
+    return static_cast<float>(x + dir * s) + 0.5f * static_cast<float>(dir);
+  };
+  auto edge_y = [&](int x, int y, int dir) {
+    for (int k = 1; k <= s; ++k) {
+      const int nyp = y + dir * k;
+      ++reads;
+      if (nyp < 0 || nyp >= h_) return -1.f;
+      if (!is_ball(x, nyp)) return static_cast<float>(y + dir * (k - 1)) + 0.5f * static_cast<float>(dir);
+    }
+    return static_cast<float>(y + dir * s) + 0.5f * static_cast<float>(dir);
+  };
+  for (int j = bj0; j <= bj1; ++j) {
+    int l = -1, r = -1;
+    for (int i = bi0; i <= bi1; ++i)
+      if (fine[j * nx + i] == kBlob) {
+        if (l < 0) l = i;
+        r = i;
+      }
+    if (l < 0) continue;
+    const int y = wy0 + j * s;
+    if (l > 0 && !masked(fine[j * nx + l - 1]))
+      if (const float e = edge_x(wx0 + l * s, y, -1); e >= 0) add(e, static_cast<float>(y));
+    if (r < nx - 1 && !masked(fine[j * nx + r + 1]) && r != l)
+      if (const float e = edge_x(wx0 + r * s, y, 1); e >= 0) add(e, static_cast<float>(y));
+  }
+  for (int i = bi0; i <= bi1; ++i) {
+    int t = -1, b = -1;
+    for (int j = bj0; j <= bj1; ++j)
+      if (fine[j * nx + i] == kBlob) {
+        if (t < 0) t = j;
+        b = j;
+      }
+    if (t < 0) continue;
+    const int x = wx0 + i * s;
+    if (t > 0 && !masked(fine[(t - 1) * nx + i]))
+      if (const float e = edge_y(x, wy0 + t * s, -1); e >= 0) add(static_cast<float>(x), e);
+    if (b < ny - 1 && b != t && fine[(b + 1) * nx + i] == kFieldPx)
+      if (const float e = edge_y(x, wy0 + b * s, 1); e >= 0) add(static_cast<float>(x), e);
+  }
+  const float bw = static_cast<float>(bi1 - bi0 + 1) * fs, bh = static_cast<float>(bj1 - bj0 + 1) * fs;
+  float u = 0, v = 0, r = 0, rms = 0;
+  bool fitted = false;
+  if (np >= 6 && fit_circle(px, py, np, u, v, r)) {
+    auto residual = [&]() {
+      double e = 0;
+      for (int k = 0; k < np; ++k) {
+        const double d = std::hypot(px[k] - u, py[k] - v) - r;
+        e += d * d;
+      }
+      return static_cast<float>(std::sqrt(e / np));
+    };
+    rms = residual();
+    // One refit without the outliers (a seam or a logo on the rim, an occluder's edge).
+    if (rms > 0.06f * r) {
+      int m = 0;
+      for (int k = 0; k < np; ++k)
+        if (std::abs(std::hypot(px[k] - u, py[k] - v) - r) <= 2 * rms) px[m] = px[k], py[m] = py[k], ++m;
+      float u2, v2, r2;
+      if (m >= 6 && m < np && fit_circle(px, py, m, u2, v2, r2)) {
+        np = m, u = u2, v = v2, r = r2;
+        rms = residual();
+      }
+    }
+    fitted = r > 0.3f * scale && r < 3.f * scale && u > X(bi0) - r && u < X(bi1) + r && v > Y(bj0) - r && v < Y(bj1) + r;
+  }
+  if (!fitted) {
+    // Too few silhouette points (a tiny ball): its box, the lit top and the full width.
+    r = 0.5f * bw;
+    u = 0.5f * (X(bi0) + X(bi1));
+    v = Y(bj0) - hs + r;
+    rms = 0.f;
+    if (bh < 1.5f || bh < 0.4f * bw) return false;  // a one-row speck or a flat streak
+  }
+  if (ground_) {
+    const float re2 = expected_radius(u, v);  // at the fitted centre (the component's is the lit part's)
+    if (re2 > 0) re = re2;
+  } else {
+    re = r;
+  }
+  // The rim loses its colour (darker, blended with the carpet by chroma subsampling): about
+  // 0.6 px of radius whatever the size, which matters for small balls only.
+  const float q = (r + 0.6f) / re;
+  BALL_DBG("cand comp %d..%d x %d..%d: fit %d u %.1f v %.1f r %.1f re %.1f rms %.2f np %d s %d leak %d\n", c.x0, c.x1, c.y0, c.y1, fitted, u, v, r, re, rms, np, s, leak);
+  if (ground_ && (q < p.min_size_ratio || q > p.max_size_ratio)) return false;
+  const float free_lo = std::max(p.min_radius_px, p.free_min_radius * static_cast<float>(h_));
+  if (!ground_ && (r < 0.8f * free_lo || r > p.free_max_radius * static_cast<float>(h_))) return false;
+  const float round = std::max(0.f, rms - 0.6f) / r;  // points are exact to about a pixel
+  if (round > p.max_roundness) return false;
+  // Fill of the lit half and carpet inside the disc, on the fine samples.
+  int top_n = 0, top_ball = 0, all_n = 0, all_ball = 0, in_n = 0, in_field = 0;
+  for (int j = 0; j < ny; ++j)
+    for (int i = 0; i < nx; ++i) {
+      const std::uint8_t code = fine[j * nx + i];
+      if (masked(code)) continue;
+      const float dx = X(i) - u, dy = Y(j) - v, d2 = dx * dx + dy * dy;
+      const bool ball = code == kBallPx || code == kBlob;
+      if (d2 <= 0.81f * r * r) {
+        ++all_n, all_ball += ball;
+        if (dy <= 0) ++top_n, top_ball += ball;
+      }
+      if (d2 <= 0.64f * r * r) ++in_n, in_field += code == kFieldPx;
+    }
+  // The lit (upper) half for a front camera's shadowed ball; the whole disc where the upper half is
+  // out of view or the light comes from the camera's side (omni).
+  const float fill_top = top_n >= 6 ? static_cast<float>(top_ball) / static_cast<float>(top_n) : 0.f;
+  const float fill_all = all_n ? static_cast<float>(all_ball) / static_cast<float>(all_n) : 0.f;
+  const float fill = std::max(fill_top, fill_all);
+  const float inner = in_n ? static_cast<float>(in_field) / static_cast<float>(in_n) : 0.f;
+  BALL_DBG("  fill %.2f inner %.2f\n", fill, inner);
+  if (fill < p.min_fill || inner > p.max_inner_field) return false;
+  // The ring around it: much ball colour means part of something larger; carpet helps. Its
+  // bottom quarter (the ball's own shadow) does not count for the carpet.
+  int ring_n = 0, ring_ball = 0, ring_up = 0, ring_field = 0, ring_field_all = 0;
+  const float rr = 1.35f * r + 1.5f;
+  for (int k = 0; k < kRing; ++k) {
+    const float a = 2 * kPi * (static_cast<float>(k) + 0.5f) / kRing;  // 0 = up, clockwise
+    const int x = static_cast<int>(std::lround(u + rr * std::sin(a))), y = static_cast<int>(std::lround(v - rr * std::cos(a)));
+    if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
+    if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) continue;
+    const ClassMask m = table_->at(f.row(y), x);
+    ++ring_n;
+    ring_ball += (m & want_) != 0;
+    ring_field_all += (m & grass) != 0;
+    const bool bottom = std::cos(a) < -0.7071f;
+    if (!bottom) ++ring_up, ring_field += (m & grass) != 0;
+  }
+  reads += kRing;
+  const float ring_b = ring_n ? static_cast<float>(ring_ball) / static_cast<float>(ring_n) : 0.f;
+  const float ring_f = ring_up ? static_cast<float>(ring_field) / static_cast<float>(ring_up) : 0.f;
+  BALL_DBG("  ring ball %.2f field %.2f\n", ring_b, ring_f);
+  if (ring_b > p.max_ring_ball) return false;
+  // A ball only a few pixels across has no shape to judge: it must lie on the carpet.
+  // (Here the whole ring counts: its shadow is below a pixel, and the carpet may end above it.)
+  const float ring_fa = ring_n ? static_cast<float>(ring_field_all) / static_cast<float>(ring_n) : 0.f;
+  if (re < p.tiny_radius_px && ring_fa < p.tiny_min_field) return false;
+  const float lq = std::log(q);
+  const float sigma = 0.22f + 0.6f / re;  // a 2 px ball's size is known to a pixel, not to 25 %
+  const float s_size = ground_ ? std::exp(-lq * lq / (2 * sigma * sigma)) : 1.f;
+  const float s_round = std::exp(-(round / 0.15f) * (round / 0.15f));
+  const float s_fill = clamp01((fill - 0.3f) / 0.4f);
+  const float s_in = 1.f - clamp01(inner / 0.4f);
+  const float s_ring = clamp01(1.f - (ring_b - 0.15f) / 0.4f) * (0.55f + 0.45f * clamp01(ring_f / 0.35f));
+  out.score = s_size * s_round * s_fill * s_in * s_ring * (leak ? 0.5f : 1.f);
+  BALL_DBG("  score %.3f\n", out.score);
+  out.u = u;
+  out.v = v;
+  out.r = r;
+  out.expected = re;
+  out.area = static_cast<std::uint32_t>(count) * static_cast<std::uint32_t>(s * s);
+  return true;
+}
+
+TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
+                              TrackerState& next) noexcept {
+  res = ObjectResult{};
+  res.frame = info;
+  next = in;
+  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
+  std::uint32_t reads = 0;
+  // 1. The grid: runs of ball-coloured samples per row, joined to overlapping runs of the row above.
+  int nruns = 0;
+  const int cap = static_cast<int>(runs_.size());
+  bool overflow = false;
+  for (std::size_t k = 0; k < rows_.size(); ++k) {
+    const Row& g = rows_[k];
+    row_first_[k] = nruns;
+    const std::uint8_t* row = f.row(g.y);
+    const std::uint8_t* mrow = mask_.empty() ? nullptr : &mask_[static_cast<std::size_t>(g.y) * static_cast<std::size_t>(w_)];
+    int open = -1;
+    for (int x = g.x0; x <= g.x1; x += g.step) {
+      const bool ball = (table_->at(row, x) & want_) && !(mrow && mrow[x]);
+      if (!ball) {
+        open = -1;
+        continue;
+      }
+      if (open >= 0) {
+        runs_[static_cast<std::size_t>(open)].x1 = x;
+      } else if (nruns < cap) {
+        runs_[static_cast<std::size_t>(nruns)] = Run{static_cast<int>(k), x, x, nruns};
+        open = nruns++;
+      } else {
+        overflow = true;
+      }
+    }
+    reads += static_cast<std::uint32_t>((g.x1 - g.x0) / g.step + 1);
+    if (k == 0) continue;
+    const Row& pg = rows_[k - 1];
+    if (g.y - pg.y > 2 * std::max(g.step, pg.step)) continue;
+    const int tol = std::max(g.step, pg.step);
+    int a = row_first_[k - 1];
+    const int a_end = row_first_[k];
+    for (int b = row_first_[k]; b < nruns; ++b) {
+      const Run& rb = runs_[static_cast<std::size_t>(b)];
+      while (a < a_end && runs_[static_cast<std::size_t>(a)].x1 + tol < rb.x0) ++a;
+      for (int a2 = a; a2 < a_end && runs_[static_cast<std::size_t>(a2)].x0 <= rb.x1 + tol; ++a2) {
+        const int ra = find_root(a2), rbr = find_root(b);
+        if (ra != rbr) runs_[static_cast<std::size_t>(std::max(ra, rbr))].parent = std::min(ra, rbr);
+      }
+    }
+  }
+  row_first_[rows_.size()] = nruns;
+  // 2. Components: extent and sample rows of each root.
+  for (int i = 0; i < nruns; ++i) comps_[static_cast<std::size_t>(i)].samples = 0;
+  for (int i = 0; i < nruns; ++i) {
+    const Run& r = runs_[static_cast<std::size_t>(i)];
+    const Row& g = rows_[static_cast<std::size_t>(r.row)];
+    Comp& c = comps_[static_cast<std::size_t>(find_root(i))];
+    const int half = g.step / 2;
+    if (c.samples == 0) {
+      c = Comp{0, 0, r.x0 - half, r.x1 + half, g.y - half, g.y + half, -1, 0};
+    }
+    c.samples += (r.x1 - r.x0) / g.step + 1;
+    c.x0 = std::min(c.x0, r.x0 - half), c.x1 = std::max(c.x1, r.x1 + half);
+    c.y0 = std::min(c.y0, g.y - half), c.y1 = std::max(c.y1, g.y + half);
+    if (c.last_row != r.row) ++c.rows, c.last_row = r.row;
+  }
+  // 3. Plausible sizes only, best first.
+  int n = 0;
+  std::uint32_t rejected = 0;
+  for (int i = 0; i < nruns; ++i) {
+    Comp& c = comps_[static_cast<std::size_t>(i)];
+    if (runs_[static_cast<std::size_t>(i)].parent != i || c.samples == 0) continue;
+    const float cx = 0.5f * static_cast<float>(c.x0 + c.x1), cy = 0.5f * static_cast<float>(c.y0 + c.y1);
+    const float rc = 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1);
+    const int ci = std::min(cells_x_ - 1, static_cast<int>(cx) / kCell), cj = std::min(cells_y_ - 1, static_cast<int>(cy) / kCell);
+    const Row& g = rows_[static_cast<std::size_t>(runs_[static_cast<std::size_t>(i)].row)];
+    bool ok;
+    if (ground_) {
+      const float re = expected_[static_cast<std::size_t>(cj * cells_x_ + ci)];
+      ok = re > 0 && rc <= 2.6f * re + static_cast<float>(g.step) && rc >= 0.3f * re;
+      if (ok && re >= 2.5f && c.rows < 2) ok = false;  // one grid row: a speck or a streak
+      if (ok) c.pre = -std::abs(std::log(rc / re)) + 0.05f * std::log(static_cast<float>(c.samples));
+    } else {
+      const float lo = expected_[0], hi = params_.free_max_radius * static_cast<float>(h_);
+      ok = rc >= 0.3f * lo && rc <= 1.3f * hi + static_cast<float>(g.step);
+      c.pre = std::log(static_cast<float>(c.samples));
+    }
+    if (!ok) {
+      ++rejected;
+      continue;
+    }
+    if (in.known && std::hypot(cx - in.u, cy - in.v) < 3 * rc) c.pre += 0.2f;
+    order_[static_cast<std::size_t>(n++)] = i;
+  }
+  const int k_max = std::min(n, params_.max_candidates);
+  std::partial_sort(order_.begin(), order_.begin() + k_max, order_.begin() + n, [this](int a, int b) {
+    return comps_[static_cast<std::size_t>(a)].pre > comps_[static_cast<std::size_t>(b)].pre;
+  });
+  // 4. Fine looks within the pixel budget.
+  Candidate best;
+  bool found = false;
+  bool over = false;
+  for (int k = 0; k < k_max && !over; ++k) {
+    const Comp& c = comps_[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
+    Candidate cand;
+    if (!analyse(f, c, cand, reads, over) || cand.score < params_.min_score) {
+      ++rejected;
+      continue;
+    }
+    if (in.known && std::hypot(cand.u - in.u, cand.v - in.v) < 2 * cand.r) cand.score *= 1.1f;
+    if (!found || cand.score > best.score) {
+      if (found) ++rejected;
+      best = cand;
+      found = true;
+    } else {
+      ++rejected;
+    }
+  }
+  if (n > k_max) res.flags = static_cast<std::uint16_t>(res.flags | kBallCandidatesCut);
+  if (overflow || over) res.flags = static_cast<std::uint16_t>(res.flags | kBallBudgetHit);
+  res.pixels_visited = reads;
+  res.regions_rejected = rejected;
+  next.last_sequence = info.sequence;
+  if (!found) {
+    ++next.misses;
+    if (next.misses >= params_.forget_after) next.known = false;
+    return TrackError::ok;
+  }
+  res.found = true;
+  res.u = best.u;
+  res.v = best.v;
+  res.area = best.area;
+  const int r = std::max(1, static_cast<int>(std::lround(best.r)));
+  res.bx = static_cast<std::int32_t>(std::lround(best.u)) - r;
+  res.by = static_cast<std::int32_t>(std::lround(best.v)) - r;
+  res.bw = res.bh = 2 * r + 1;
+  res.confidence = std::min(1.f, best.score);
+  if (ground_) {
+    GroundPos g;
+    const float h = ground_->kind() == geometry::CameraKind::perspective ? params_.radius_m : 0.f;
+    if (ground_->to_ground(best.u, best.v, h, g)) {
+      res.on_ground = true;
+      res.ground = g;
+      res.distance_m = std::sqrt(g.x * g.x + g.y * g.y);
+    }
+  }
+  next.known = true;
+  next.u = res.u;
+  next.v = res.v;
+  next.misses = 0;
+  return TrackError::ok;
+}
+
+}  // namespace reflex::vision

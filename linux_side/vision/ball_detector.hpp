@@ -1,0 +1,120 @@
+// Ball detector (Ball_Fr, Ball_Om): finds every ball-coloured candidate and keeps the best, not the
+// first. A sparse grid whose spacing follows the size a ball has at each image position (from the
+// ground model) is classified; its ball-coloured runs are joined into components; those of a
+// plausible size get a fine look (circle fitted to the lit silhouette, so a shadowed lower half,
+// seams, logos and highlights do not move the centre) and a score from size against the expected
+// size, roundness, fill, colour consistency and surroundings (a ring outside the ball; shadow below
+// it is neutral). Thresholds are ratios to the expected size, so they hold at any resolution.
+// Cost: bounded per frame by a hard cap on pixels visited (set at create, reported when hit); no
+// allocation after create().
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "linux_side/vision/tracker.hpp"
+#include "linux_side/vision/ymp.hpp"
+#include "shared/error.hpp"
+
+namespace reflex::vision {
+
+struct BallParams {
+  std::string kind = "ball";
+  float radius_m = 0.11f;  // FIFA size 5
+  /// Grid spacing as a fraction of the smallest expected radius along a row (a ball's lit half
+  /// then holds at least two samples in each direction).
+  float grid_step = 0.7f;
+  /// Balls below this radius are not searched for (rows where every ball would be smaller are
+  /// skipped): a camera does not resolve them. Pixels, the one sensor-level constant.
+  float min_radius_px = 1.5f;
+  /// Without a ground model: the expected radius is unknown; balls between these fractions of
+  /// the image height are accepted (the size score is then neutral).
+  float free_min_radius = 0.006f, free_max_radius = 0.2f;
+  float min_size_ratio = 0.55f, max_size_ratio = 1.9f;  // fitted / expected radius
+  float max_roundness = 0.22f;  // RMS distance of the silhouette from the fitted circle / radius
+  float min_fill = 0.45f;       // ball-coloured share of the lit (upper) half disc
+  float max_inner_field = 0.3f; // field-coloured share inside the disc (a ring is no ball)
+  float max_ring_ball = 0.5f;   // ball-coloured share of the ring around it (part of something larger)
+  float tiny_radius_px = 3.f;   // below this expected radius a ball's shape says little...
+  float tiny_min_field = 0.25f; // ...so at least this share of its ring (above it) must be carpet
+  float min_score = 0.3f;
+  int max_candidates = 8;       // fine looks per frame (best pre-scores first)
+  float max_pixels_fraction = 0.25f;  // hard cap on pixels visited per frame, fraction of the frame
+  std::uint32_t forget_after = 20;
+};
+
+/// Parameters of "ball_front" and "ball_omni"; false for another name.
+bool ball_params_for(std::string_view kind, BallParams& out);
+
+/// Bits of ObjectResult::flags set by the detector.
+inline constexpr std::uint16_t kBallBudgetHit = 1;   // the pixel cap stopped the search early
+inline constexpr std::uint16_t kBallCandidatesCut = 2;  // more plausible candidates than max_candidates
+
+class BallDetector final : public Tracker {
+ public:
+  /// [init-only] Builds the expected-size table and the search grid for width x height frames.
+  /// `table` and `ground` (may be null: sizes unknown, no ground positions) are borrowed and must
+  /// outlive the detector; `self_mask` (width * height bytes, non-zero = our own robot, may be
+  /// empty) is copied.
+  static Result<std::unique_ptr<BallDetector>> create(const BallParams& p, int width, int height, const ColourTable& table,
+                                                      const GroundModel* ground, std::span<const std::uint8_t> self_mask = {});
+
+  std::string_view kind() const noexcept override { return params_.kind; }
+  TrackError track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept override;
+  int width() const noexcept override { return w_; }
+  int height() const noexcept override { return h_; }
+  const BallParams& params() const noexcept { return params_; }
+
+  /// [rt-safe] The search alone: result and next state.
+  TrackError find(const ImageView& frame, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
+                  TrackerState& next) noexcept;
+  /// The hard cap on pixels visited per frame, and what the grid alone costs.
+  std::uint32_t pixel_budget() const noexcept { return budget_; }
+  std::uint32_t grid_pixels() const noexcept { return grid_cost_; }
+  /// [rt-safe] Expected radius (px) of a ball seen at (u, v); 0 where none can be.
+  float expected_radius(float u, float v) const noexcept;
+
+ private:
+  BallDetector(const BallParams& p, int w, int h, const ColourTable& t, const GroundModel* g);
+  struct Row {
+    int y, step, x0, x1;  // samples at x0, x0 + step, ... <= x1
+  };
+  struct Run {
+    int row, x0, x1;
+    int parent;
+  };
+  struct Comp {
+    int samples = 0, rows = 0, x0 = 0, x1 = 0, y0 = 0, y1 = 0, last_row = -1;
+    float pre = 0;  // pre-score: closeness of the coarse size to the expected one
+  };
+  struct Candidate;
+  int find_root(int i) noexcept;
+  // The fine look at one component; false if it is no ball (or, with `over`, if its window would
+  // pass the pixel budget).
+  bool analyse(const ImageView& f, const Comp& c, Candidate& out, std::uint32_t& reads, bool& over) noexcept;
+
+  BallParams params_;
+  int w_, h_;
+  const ColourTable* table_;
+  const GroundModel* ground_;
+  ClassMask want_ = 0;
+  static constexpr int kCell = 8;  // expected-size table cell (px)
+  int cells_x_ = 0, cells_y_ = 0;
+  std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
+  std::vector<Row> rows_;
+  std::vector<std::uint8_t> mask_;  // self mask (may be empty)
+  std::uint32_t grid_cost_ = 0, budget_ = 0;
+  // Scratch (sized at create).
+  std::vector<Run> runs_;
+  std::vector<int> row_first_;  // first run of each grid row (runs are appended row by row)
+  std::vector<Comp> comps_;
+  std::vector<int> order_;
+  static constexpr int kFine = 56;  // fine window, samples per side at most
+  std::vector<std::uint8_t> fine_;
+  std::vector<int> queue_;
+};
+
+}  // namespace reflex::vision

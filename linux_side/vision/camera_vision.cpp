@@ -1,0 +1,150 @@
+// Vision keys of a camera file (cv::FileStorage), self-mask images.
+#include "linux_side/vision/camera_vision.hpp"
+
+#include <filesystem>
+
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+
+namespace reflex::vision {
+namespace {
+
+std::string relative_to(const std::string& file, const std::string& p) {
+  namespace fs = std::filesystem;
+  if (p.empty() || fs::path(p).is_absolute()) return p;
+  return (fs::path(file).parent_path() / p).string();
+}
+
+Unexpected<Error> bad(const std::string& file, const std::string& key, const std::string& what) {
+  return fail(Errc::parse, file + ": " + key + ": " + what);
+}
+
+Result<std::pair<double, double>> pair_of(const std::string& file, const cv::FileNode& n, const std::string& key) {
+  if (!n.isSeq() || n.size() != 2 || !(n[0].isReal() || n[0].isInt()) || !(n[1].isReal() || n[1].isInt()))
+    return bad(file, key, "expected [a, b] (two numbers)");
+  return std::pair{static_cast<double>(n[0]), static_cast<double>(n[1])};
+}
+
+Result<ClassMask> classes_of(const std::string& file, const cv::FileNode& n, const std::string& key) {
+  if (!n.isSeq()) return bad(file, key, "expected a list of colour classes, e.g. [field, line, ball]");
+  ClassMask m = 0;
+  for (const auto& e : n) {
+    ColourClass c{};
+    if (!e.isString() || !colour_class_from_name(static_cast<std::string>(e), c))
+      return bad(file, key, "'" + (e.isString() ? static_cast<std::string>(e) : std::string("?")) + "' is not a colour class");
+    m = static_cast<ClassMask>(m | bit(c));
+  }
+  return m;
+}
+
+Result<void> read_scan(const std::string& file, const cv::FileNode& s, ScanParams& p) {
+  const std::string k = "obstacle_scan.";
+  if (!s.isMap()) return bad(file, "obstacle_scan", "expected a mapping");
+  for (const auto& node : s) {
+    const std::string name = node.name();
+    if (name == "centre" || name == "radius" || name == "angles_deg") {
+      auto pr = pair_of(file, node, k + name);
+      if (!pr) return Unexpected<Error>{pr.error()};
+      const auto a = static_cast<float>(pr->first), b = static_cast<float>(pr->second);
+      if (name == "centre") p.centre_u = a, p.centre_v = b;
+      if (name == "radius") p.r_min = a, p.r_max = b;
+      if (name == "angles_deg") p.angle_from_deg = a, p.angle_to_deg = b;
+    } else if (name == "rays" || name == "sectors") {
+      if (!node.isInt()) return bad(file, k + name, "expected an integer");
+      (name == "rays" ? p.rays : p.sectors) = static_cast<int>(node);
+    } else if (name == "min_run" || name == "max_distance_m") {
+      if (!node.isReal() && !node.isInt()) return bad(file, k + name, "expected a number");
+      (name == "min_run" ? p.min_run : p.max_distance_m) = static_cast<float>(static_cast<double>(node));
+    } else if (name == "obstacle") {
+      const std::string v = node.isString() ? static_cast<std::string>(node) : std::string();
+      if (v == "not_free") {
+        p.rule = ScanParams::Rule::not_free;
+      } else if (v == "classes") {
+        p.rule = ScanParams::Rule::classes;
+      } else {
+        return bad(file, k + name, "'" + v + "' is not not_free or classes");
+      }
+    } else if (name == "free_classes" || name == "obstacle_classes") {
+      auto m = classes_of(file, node, k + name);
+      if (!m) return Unexpected<Error>{m.error()};
+      (name == "free_classes" ? p.free_classes : p.obstacle_classes) = *m;
+    } else {
+      return bad(file, k + name, "unknown key (expected centre, radius, angles_deg, rays, sectors, min_run, max_distance_m, "
+                                 "obstacle, free_classes, obstacle_classes)");
+    }
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<CameraVision> load_camera_vision(const std::string& file, int width, int height) {
+  if (!std::filesystem::exists(file)) return fail(Errc::not_found, file + ": no such camera file");
+  CameraVision out;
+  out.file = file;
+  out.width = width;
+  out.height = height;
+  try {
+    cv::FileStorage fs(file, cv::FileStorage::READ);
+    if (!fs.isOpened()) return fail(Errc::parse, file + ": cannot be read as an OpenCV FileStorage file");
+    if (const auto n = fs["colour_range"]; !n.empty()) {
+      const auto r = n.isString() ? capture::colour_range_from_name(static_cast<std::string>(n)) : std::nullopt;
+      if (!r) return bad(file, "colour_range", "expected studio or full");
+      out.range = *r;
+    }
+    if (const auto n = fs["colours"]; !n.empty()) {
+      if (!n.isString()) return bad(file, "colours", "expected a file name");
+      out.colours = relative_to(file, static_cast<std::string>(n));
+    }
+    if (const auto n = fs["self_mask"]; !n.empty()) {
+      if (!n.isString()) return bad(file, "self_mask", "expected a file name");
+      out.self_mask_file = relative_to(file, static_cast<std::string>(n));
+    }
+    if (const auto n = fs["obstacle_scan"]; !n.empty()) {
+      if (auto r = read_scan(file, n, out.scan); !r) return Unexpected<Error>{r.error()};
+      out.has_scan = true;
+    } else {
+      out.warnings.push_back(file + ": no obstacle_scan section: the obstacle scan uses its built-in geometry");
+    }
+  } catch (const cv::Exception& e) {
+    return fail(Errc::parse, file + ": malformed OpenCV FileStorage file: " + e.msg);
+  }
+  if (!out.self_mask_file.empty()) {
+    auto m = load_self_mask(out.self_mask_file, width, height);
+    if (!m) return fail(m.error().code, file + ": self_mask: " + m.error().message);
+    out.self_mask = std::move(*m);
+  }
+  return out;
+}
+
+Result<std::vector<std::uint8_t>> load_self_mask(const std::string& png, int width, int height) {
+  if (!std::filesystem::exists(png)) return fail(Errc::not_found, png + ": no such self-mask image (make one with reflex-calibrate --mask-out)");
+  cv::Mat m = cv::imread(png, cv::IMREAD_GRAYSCALE);
+  if (m.empty()) return fail(Errc::parse, png + ": not an image OpenCV can read");
+  if (m.cols * height != m.rows * width)
+    return fail(Errc::size_mismatch, png + ": " + std::to_string(m.cols) + "x" + std::to_string(m.rows) +
+                                         " has another aspect ratio than the frames (" + std::to_string(width) + "x" +
+                                         std::to_string(height) + ")");
+  if (m.cols != width || m.rows != height) cv::resize(m, m, cv::Size(width, height), 0, 0, cv::INTER_NEAREST);
+  std::vector<std::uint8_t> out(static_cast<std::size_t>(width) * static_cast<std::size_t>(height));
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) out[static_cast<std::size_t>(y * width + x)] = m.at<std::uint8_t>(y, x) > 127 ? 1 : 0;
+  return out;
+}
+
+Result<void> save_self_mask(const std::vector<std::uint8_t>& mask, int width, int height, const std::string& png) {
+  if (mask.size() != static_cast<std::size_t>(width) * static_cast<std::size_t>(height))
+    return fail(Errc::invalid_argument, png + ": mask size does not match " + std::to_string(width) + "x" + std::to_string(height));
+  cv::Mat m(height, width, CV_8UC1);
+  for (int y = 0; y < height; ++y)
+    for (int x = 0; x < width; ++x) m.at<std::uint8_t>(y, x) = mask[static_cast<std::size_t>(y * width + x)] ? 255 : 0;
+  try {
+    if (!cv::imwrite(png, m)) return fail(Errc::io, png + ": cannot write");
+  } catch (const cv::Exception& e) {
+    return fail(Errc::io, png + ": " + e.msg);
+  }
+  return {};
+}
+
+}  // namespace reflex::vision
