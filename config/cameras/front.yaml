@@ -26,3 +26,22 @@ pose:
    yaw_deg: 0.0
    forward_m: 0.0
    left_m: 0.0
+# Vision keys (linux_side/vision/camera_vision.hpp): the range the camera delivers (V4L2 YUYV:
+# studio), this camera's colour calibration and self mask (both made by reflex-calibrate; paths
+# relative to this file) and the obstacle scan's geometry (centre as fractions of width, height;
+# radii as fractions of the height; angles from image up, clockwise; min_run as a fraction of the
+# height; an obstacle is whatever is not free: not field, line or ball).
+colour_range: studio
+colours: front.colours.yaml
+self_mask: front.mask.png
+obstacle_scan:
+   centre: [ 0.5, 1.0 ]
+   radius: [ 0.05, 0.95 ]
+   angles_deg: [ -80., 80. ]
+   rays: 48
+   sectors: 12
+   min_run: 0.0125
+   max_distance_m: 3.0
+   obstacle: not_free
+   free_classes: [ field, line, ball ]
+   obstacle_classes: [ obstacle ]

@@ -27,3 +27,22 @@ radial_map:
    radius_px: [ 0., 20., 40., 60., 80., 100., 120., 140., 160., 180., 200., 220. ]
    distance_m: [ 0., 0.135, 0.28, 0.435, 0.6, 0.775, 0.96, 1.155, 1.36, 1.575, 1.8, 2.035 ]
    forward_angle_deg: 0.
+# Vision keys (linux_side/vision/camera_vision.hpp): the range the camera delivers (V4L2 YUYV:
+# studio), this camera's colour calibration and self mask (both made by reflex-calibrate; paths
+# relative to this file) and the obstacle scan's geometry (centre as fractions of width, height;
+# radii as fractions of the height; angles from image up, clockwise; min_run as a fraction of the
+# height; an obstacle is whatever is not free: not field, line or ball).
+colour_range: studio
+colours: omni.colours.yaml
+self_mask: omni.mask.png
+obstacle_scan:
+   centre: [ 0.5, 0.5 ]
+   radius: [ 0.08, 0.48 ]
+   angles_deg: [ -180., 180. ]
+   rays: 64
+   sectors: 16
+   min_run: 0.0125
+   max_distance_m: 0.
+   obstacle: not_free
+   free_classes: [ field, line, ball ]
+   obstacle_classes: [ obstacle ]

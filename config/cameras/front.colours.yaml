@@ -1,0 +1,13 @@
+# Colour calibration: one YMP region per class (Y of YUV; M, P = modulus, phase in degrees of (U-128, V-128)).
+
+version: 1
+colour_range: studio
+ball_class: ball
+allow_overlap: false
+classes:
+  field: {y: [69, 110], m: [31, 57], p: [226, 248]}
+  ball: {y: [25, 241], m: [26, 124], p: [125, 147]}
+  yellow: {y: [163, 193], m: [82, 104], p: [153, 167]}
+  obstacle: {y: [20, 50], m: [0, 13], p: [0, 360]}
+  line: {y: [172, 236], m: [3, 24], p: [116, 170]}
+  blue: {y: [50, 79], m: [43, 69], p: [326, 344]}
