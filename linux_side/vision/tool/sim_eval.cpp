@@ -13,7 +13,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "linux_side/pipeline/config.hpp"
-#include "linux_side/pipeline/work.hpp"
+#include "linux_side/pipeline/assets.hpp"
+#include "rt/tasks/task_runner.hpp"
 #include "linux_side/sim/simulator.hpp"
 #include "linux_side/vision/debug_view.hpp"
 #include "linux_side/vision/obstacle_scan.hpp"
@@ -30,7 +31,7 @@ void count(Rate& r, bool hit) {
   r.hit += hit ? 1 : 0;
 }
 
-double cpu_us() { return std::chrono::duration<double, std::micro>(pipeline::CostModel::thread_cpu()).count(); }
+double cpu_us() { return std::chrono::duration<double, std::micro>(tasks::CostModel::thread_cpu()).count(); }
 
 // The naive OpenCV ball detector a team writes first: YUYV -> BGR -> HSV, one orange range,
 // the largest 8-connected blob (>= 4 px), its centroid. [non-rt]
@@ -222,7 +223,7 @@ int score_object(const sim::FrameTruth& t, ObjectKind kind, const ObjectResult& 
 struct Robot {
   pipeline::RobotConfig cfg;
   std::unique_ptr<pipeline::VisionAssets> assets;
-  std::map<std::string, std::unique_ptr<pipeline::TaskRunner>> runners;  // by tracker kind
+  std::map<std::string, std::unique_ptr<tasks::TaskRunner>> runners;  // by tracker kind
   int cam_index[2] = {-1, -1};                                          // front, omni -> config camera
   std::unique_ptr<Tracker> scans[2];                                    // for ranges and drawing only
   float max_range[2] = {0, 0};
@@ -256,7 +257,7 @@ Result<Robot> make_robot(const Options& opt, const sim::SimSpec& spec) {
     }
   }
   for (int i = 0; i < static_cast<int>(r.cfg.processes.size()); ++i) {
-    auto t = pipeline::TaskRunner::create(r.cfg, i, *r.assets, nullptr);
+    auto t = tasks::TaskRunner::create(r.cfg, i, *r.assets, nullptr);
     if (!t) return Unexpected<Error>{t.error()};
     r.runners[r.cfg.processes[static_cast<std::size_t>(i)].tracker] = std::move(*t);
   }
@@ -355,7 +356,7 @@ Result<Report> run(const Options& opt) {
       for (int c = 0; c < 2; ++c) {
         auto& runner = *run_of[ball_kind[c]];
         const double t0 = cpu_us();
-        const auto rr = runner.run(ref[c], pipeline::CostModel::thread_cpu());
+        const auto rr = runner.run(ref[c], tasks::CostModel::thread_cpu());
         const double us = cpu_us() - t0;
         const ObjectResult& br = runner.last().object;
         const BallTruth bt = ball_truth(sim, static_cast<CameraId>(c));
@@ -376,13 +377,13 @@ Result<Report> run(const Options& opt) {
       int obj_fail[4] = {0, 0, 0, 0};
       for (int k = 0; k < 4; ++k) {
         auto& runner = *run_of[obj_names[k]];
-        (void)runner.run(ref[0], pipeline::CostModel::thread_cpu());
+        (void)runner.run(ref[0], tasks::CostModel::thread_cpu());
         obj_fail[k] = score_object(t, obj_kinds[k], runner.last().object, w, h, rep.objects[static_cast<std::size_t>(k)]);
       }
       // Obstacles.
       for (int c = 0; c < 2; ++c) {
         auto& runner = *run_of[scan_kind[c]];
-        (void)runner.run(ref[c], pipeline::CostModel::thread_cpu());
+        (void)runner.run(ref[c], tasks::CostModel::thread_cpu());
         const auto px = runner.last().object.pixels_visited;
         rep.obstacles[c].cost_min = std::min(rep.obstacles[c].cost_min, px);
         rep.obstacles[c].cost_max = std::max(rep.obstacles[c].cost_max, px);
@@ -390,10 +391,10 @@ Result<Report> run(const Options& opt) {
       }
       // Lines and KGoal (omni).
       auto& lines = *run_of["lines_omni"];
-      (void)lines.run(ref[1], pipeline::CostModel::thread_cpu());
+      (void)lines.run(ref[1], tasks::CostModel::thread_cpu());
       score_lines(t, lines.last().lines, rep.lines);
       auto& kgoal = *run_of["kgoal_omni"];
-      (void)kgoal.run(ref[1], pipeline::CostModel::thread_cpu());
+      (void)kgoal.run(ref[1], tasks::CostModel::thread_cpu());
       score_kgoal(t, kgoal.last().object, rep.lines);
       // PNGs: every png_every frames, and (up to png_failures) frames with a missed or false result.
       auto write = [&](int c, const std::string& tag) -> Result<void> {

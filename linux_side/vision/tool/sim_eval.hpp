@@ -1,6 +1,6 @@
 // Vision against the synthetic field's ground truth. It scores the robot's own code path: the
 // pipeline's VisionAssets (colour tables, the one ground model, scan geometry, self masks, from
-// config/robot.yaml and the camera files) and one pipeline::TaskRunner per process of the robot's
+// config/robot.yaml and the camera files) and one tasks::TaskRunner (rt/tasks) per process of the robot's
 // process table, fed the simulator's frames — not a copy of the trackers' wiring. Next to it, a
 // naive OpenCV ball detector (HSV threshold + largest blob) on the same frames. A detection counts
 // as found only within a tolerance of the truth; elsewhere it is a false positive. A sweep runs

@@ -1,10 +1,9 @@
-// Task work: trackers + cost emulation + RTDB items (see work.hpp).
-#include "linux_side/pipeline/work.hpp"
-
-#include "linux_side/pipeline/runtime.hpp"
+// The work of one vision task: tracker + cost emulation + RTDB item (see task_runner.hpp).
+#include "rt/tasks/task_runner.hpp"
 
 #include <time.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -12,21 +11,11 @@
 #include "linux_side/vision/ball_detector.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
-namespace reflex::pipeline {
+namespace reflex::tasks {
 
-// ---- assets --------------------------------------------------------------------------------------
-
-Result<std::unique_ptr<VisionAssets>> VisionAssets::load(const RobotConfig& cfg) {
-  auto a = std::make_unique<VisionAssets>();
-  for (const auto& cam : cfg.cameras) {
-    const auto path = cam.calibration.empty() ? "config/cameras/" + cam.name + ".yaml" : cam.calibration;
-    auto c = vision::load_camera_assets(cam.name, path, cam.width, cam.height, cfg.colours);
-    if (!c) return Unexpected<Error>{c.error()};
-    for (auto& w : c->warnings) a->warnings.push_back(std::move(w));
-    a->cameras.push_back(std::move(*c));
-  }
-  return a;
-}
+using pipeline::EmulationConfig;
+using pipeline::RobotConfig;
+using pipeline::VisionAssets;
 
 // ---- cost model ----------------------------------------------------------------------------------
 
@@ -62,29 +51,6 @@ void CostModel::spin_cpu_until(Duration cpu_start, Duration cpu) noexcept {
 
 // ---- runner --------------------------------------------------------------------------------------
 
-std::string item_for_tracker(const std::string& kind) {
-  if (kind == "obstacles_front") return "OBSTACLES_FR";
-  if (kind == "obstacles_omni") return "OBSTACLES_OM";
-  if (kind == "ball_front") return "BALL_FR";
-  if (kind == "ball_omni") return "BALL_OM";
-  if (kind == "kgoal_omni") return "GOAL_LINES";
-  if (kind == "blue_goal") return "GOAL_BLUE";
-  if (kind == "yellow_goal") return "GOAL_YELLOW";
-  if (kind == "lines_omni") return "FIELD_LINES";
-  if (kind == "blue_post") return "POST_BLUE";
-  if (kind == "yellow_post") return "POST_YELLOW";
-  return "";
-}
-
-Result<rtdb::Rtdb> open_rtdb(const RobotConfig& cfg, bool create) {
-  rtdb::OpenOptions o;
-  o.config_path = cfg.rtdb_conf;
-  o.agent = cfg.agent;
-  o.region_name = shm_names(cfg).rtdb;
-  o.create = create;
-  return rtdb::Rtdb::open(o);
-}
-
 Result<std::unique_ptr<TaskRunner>> TaskRunner::create(const RobotConfig& cfg, int index, const VisionAssets& assets,
                                                        rtdb::Rtdb* db) {
   const auto& p = cfg.processes[static_cast<std::size_t>(index)];
@@ -109,17 +75,15 @@ Result<std::unique_ptr<TaskRunner>> TaskRunner::create(const RobotConfig& cfg, i
   r->out_ = std::make_unique<vision::TrackOutput>();
   r->cost_ = std::make_unique<CostModel>(cfg.emulate, static_cast<std::uint64_t>(index) + 1);
   r->db_ = db;
-  const auto item = item_for_tracker(p.tracker);
-  if (db && !item.empty()) {
-    r->item_ = db->item_id(item);
+  const auto* desc = vision::find_tracker(p.tracker);
+  if (!desc) return fail(Errc::not_found, "process " + p.name + ": unknown tracker '" + p.tracker + "'");
+  r->output_ = desc->output;
+  if (db) {
+    r->item_ = db->item_id(std::string(desc->item));
     if (r->item_ < 0)
-      return fail(Errc::not_found, "process " + p.name + ": RTDB item " + item + " is not in " +
+      return fail(Errc::not_found, "process " + p.name + ": RTDB item " + std::string(desc->item) + " is not in " +
                                        (cfg.rtdb_conf.empty() ? std::string("the RTDB config") : cfg.rtdb_conf));
   }
-  if (p.tracker.rfind("ball", 0) == 0) r->item_kind_ = Item::ball;
-  else if (p.tracker.rfind("obstacles", 0) == 0) r->item_kind_ = Item::obstacles;
-  else if (p.tracker == "lines_omni" || p.tracker == "kgoal_omni") r->item_kind_ = Item::lines;
-  else r->item_kind_ = Item::goal;
   return r;
 }
 
@@ -133,10 +97,10 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
   res.ok = err == vision::TrackError::ok;
   if (res.ok) state_ = out.state;
   else ++track_errors_;
-  res.found = res.ok && (item_kind_ == Item::obstacles ? true : out.object.found);
-  if (item_kind_ == Item::lines) res.found = res.ok && out.lines.n_points > 0;
+  res.found = res.ok && (output_ == vision::TrackerOutput::obstacles ? true : out.object.found);
+  if (output_ == vision::TrackerOutput::lines) res.found = res.ok && out.lines.n_points > 0;
   res.pixels = out.object.pixels_visited;
-  res.budget_hit = res.ok && item_kind_ == Item::ball && (out.object.flags & vision::kBallBudgetHit);
+  res.budget_hit = res.ok && output_ == vision::TrackerOutput::ball && (out.object.flags & vision::kBallBudgetHit);
   budget_hits_ += res.budget_hit ? 1 : 0;
   if (cost_->enabled()) CostModel::spin_cpu_until(cpu_start, cost_->cost(res.pixels, cost_scale_));
   if (extra_ > Duration::zero()) CostModel::spin_cpu_until(CostModel::thread_cpu(), extra_);
@@ -147,8 +111,8 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
 void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) noexcept {
   if (!db_ || item_ < 0) return;
   const auto& ob = o.object;
-  switch (item_kind_) {
-    case Item::ball: {
+  switch (output_) {
+    case vision::TrackerOutput::ball: {
       ReflexBall b{};
       b.frame_seq = frame;
       b.found = ob.found;
@@ -163,7 +127,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, b));
       break;
     }
-    case Item::goal: {
+    case vision::TrackerOutput::goal: {
       ReflexGoal g{};
       g.found = ob.found;
       g.camera = camera_;
@@ -177,7 +141,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, g));
       break;
     }
-    case Item::lines: {
+    case vision::TrackerOutput::lines: {
       ReflexFieldLines l{};
       l.frame_seq = frame;
       l.camera = camera_;
@@ -194,7 +158,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, l));
       break;
     }
-    case Item::obstacles: {
+    case vision::TrackerOutput::obstacles: {
       ReflexObstacles x{};
       x.frame_seq = frame;
       x.camera = camera_;
@@ -209,8 +173,7 @@ void TaskRunner::write_item(const vision::TrackOutput& o, std::uint64_t frame) n
       note(db_->put(item_, x));
       break;
     }
-    case Item::none: break;
   }
 }
 
-}  // namespace reflex::pipeline
+}  // namespace reflex::tasks
