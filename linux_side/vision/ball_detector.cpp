@@ -3,10 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
 
-bool g_ball_debug = false;
-#define BALL_DBG(...) do { if (g_ball_debug) std::fprintf(stderr, __VA_ARGS__); } while (0)
 namespace reflex::vision {
 
 namespace {
@@ -124,6 +121,15 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
     d->grid_cost_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(cost, 0xffffffffu));
     if (cost <= static_cast<std::uint64_t>(d->budget_) * 6 / 10 || scale > 64) break;
   }
+  // Noise sample points: a 24 x 16 lattice over the searched rows (where the carpet is).
+  if (!d->rows_.empty()) {
+    const int y0 = d->rows_.front().y, y1 = d->rows_.back().y;
+    for (int j = 0; j < 16; ++j)
+      for (int i = 0; i < 24; ++i) {
+        const int y = y0 + (y1 - y0) * j / 15, x = ((w - 2) * i / 23) & ~1;
+        d->noise_pts_.push_back(static_cast<std::uint32_t>(y * w + x));
+      }
+  }
   const std::size_t max_runs = d->grid_cost_ / 2 + d->rows_.size() + 1;
   d->runs_.resize(max_runs);
   d->comps_.resize(max_runs);
@@ -138,6 +144,27 @@ float BallDetector::expected_radius(float u, float v) const noexcept {
   if (!ground_) return expected_[0];
   if (!(u >= 0 && v >= 0 && u < static_cast<float>(w_) && v < static_cast<float>(h_))) return 0.f;
   return ground_->sphere_radius_px(u, v, params_.radius_m);
+}
+
+float BallDetector::measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept {
+  // Median of |Y0 - Y1| within the pairs that classify as carpet; for Gaussian noise of sigma the
+  // difference has median 0.954 sigma. A histogram keeps it allocation-free.
+  std::array<std::uint16_t, 64> hist{};
+  int n = 0;
+  const ClassMask field = bit(ColourClass::field);
+  for (const std::uint32_t p : noise_pts_) {
+    const int x = static_cast<int>(p % static_cast<std::uint32_t>(w_)), y = static_cast<int>(p / static_cast<std::uint32_t>(w_));
+    const std::uint8_t* q = f.row(y) + (static_cast<unsigned>(x) >> 1) * 4;
+    ++reads;
+    if (!(table_->classify(q[0], q[1], q[3]) & field)) continue;
+    ++hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
+    ++n;
+  }
+  if (n < 16) return 0.f;
+  int acc = 0;
+  for (int d = 0; d < 64; ++d)
+    if ((acc += hist[static_cast<std::size_t>(d)]) * 2 >= n) return (static_cast<float>(d) + 0.5f) / 0.954f;
+  return 64.f;
 }
 
 int BallDetector::find_root(int i) noexcept {
@@ -155,8 +182,16 @@ TrackError BallDetector::track(const ImageView& frame, const FrameInfo& info, co
   return find(frame, info, in, out.object, out.state);
 }
 
-bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, std::uint32_t& reads, bool& over) noexcept {
-  const auto& p = params_;
+bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Candidate& out, std::uint32_t& reads,
+                           bool& over) noexcept {
+  // Where the ball was a moment ago, weaker evidence will do (a far ball is a few pixels and
+  // loses half of them to a logo, a highlight or motion blur now and then).
+  BallParams p = params_;
+  if (tracked) {
+    p.min_fill *= 0.6f;
+    p.max_inner_field *= 1.5f;
+    p.min_aspect *= 0.6f;
+  }
   const float cx = 0.5f * static_cast<float>(c.x0 + c.x1), cy = 0.5f * static_cast<float>(c.y0 + c.y1);
   const float rc = 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1);
   float re = ground_ ? expected_radius(cx, cy) : 0.f;
@@ -170,7 +205,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, st
   while ((wx1 - wx0) / s + 1 > kFine || (wy1 - wy0) / s + 1 > kFine) ++s;
   const int nx = (wx1 - wx0) / s + 1, ny = (wy1 - wy0) / s + 1;
   // Its worst cost: the samples, the ring and every silhouette point's walk.
-  if (reads + static_cast<std::uint32_t>(nx * ny + kRing + 2 * (nx + ny) * s) > budget_) {
+  if (reads + static_cast<std::uint32_t>(nx * ny + kRing + 2 * (nx + ny) * s + 128 + 256) > budget_) {
     over = true;
     return false;
   }
@@ -180,14 +215,13 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, st
   float best_d = 1e30f;
   for (int j = 0; j < ny; ++j) {
     const int y = wy0 + j * s;
-    const std::uint8_t* row = f.row(y);
     for (int i = 0; i < nx; ++i) {
       const int x = wx0 + i * s;
       std::uint8_t code = kOther;
       if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) {
         code = kMasked;
       } else {
-        const ClassMask m = table_->at(row, x);
+        const ClassMask m = cls(f, x, y);
         code = (m & want_) ? kBallPx : (m & grass) ? kFieldPx : kOther;
       }
       fine[j * nx + i] = code;
@@ -236,15 +270,16 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, st
   // against something dark is the shadow's edge, not the ball's). Not at the window / image edge
   // or next to our own robot (an occlusion edge).
   float px[kMaxPoints], py[kMaxPoints];
+  std::int8_t side[kMaxPoints];  // -1 a row's left end, +1 its right end, 0 a column's top / bottom
   int np = 0;
-  auto add = [&](float x, float y) {
-    if (np < kMaxPoints) px[np] = x, py[np] = y, ++np;
+  auto add = [&](float x, float y, int sd) {
+    if (np < kMaxPoints) px[np] = x, py[np] = y, side[np] = static_cast<std::int8_t>(sd), ++np;
   };
   // Each silhouette point is refined at full resolution: from the outermost ball sample, walk
   // outwards pixel by pixel (at most one fine step) to the last ball pixel.
   auto is_ball = [&](int x, int y) {
     if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) return false;
-    return (table_->at(f.row(y), x) & want_) != 0;
+    return (cls(f, x, y) & want_) != 0;
   };
   auto edge_x = [&](int x, int y, int dir) {  // last ball pixel from x along dir; -1 if at the image edge
     for (int k = 1; k <= s; ++k) {
@@ -274,9 +309,9 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, st
     if (l < 0) continue;
     const int y = wy0 + j * s;
     if (l > 0 && !masked(fine[j * nx + l - 1]))
-      if (const float e = edge_x(wx0 + l * s, y, -1); e >= 0) add(e, static_cast<float>(y));
+      if (const float e = edge_x(wx0 + l * s, y, -1); e >= 0) add(e, static_cast<float>(y), -1);
     if (r < nx - 1 && !masked(fine[j * nx + r + 1]) && r != l)
-      if (const float e = edge_x(wx0 + r * s, y, 1); e >= 0) add(e, static_cast<float>(y));
+      if (const float e = edge_x(wx0 + r * s, y, 1); e >= 0) add(e, static_cast<float>(y), 1);
   }
   for (int i = bi0; i <= bi1; ++i) {
     int t = -1, b = -1;
@@ -288,43 +323,73 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, st
     if (t < 0) continue;
     const int x = wx0 + i * s;
     if (t > 0 && !masked(fine[(t - 1) * nx + i]))
-      if (const float e = edge_y(x, wy0 + t * s, -1); e >= 0) add(static_cast<float>(x), e);
+      if (const float e = edge_y(x, wy0 + t * s, -1); e >= 0) add(static_cast<float>(x), e, 0);
     if (b < ny - 1 && b != t && fine[(b + 1) * nx + i] == kFieldPx)
-      if (const float e = edge_y(x, wy0 + b * s, 1); e >= 0) add(static_cast<float>(x), e);
+      if (const float e = edge_y(x, wy0 + b * s, 1); e >= 0) add(static_cast<float>(x), e, 0);
   }
   const float bw = static_cast<float>(bi1 - bi0 + 1) * fs, bh = static_cast<float>(bj1 - bj0 + 1) * fs;
-  float u = 0, v = 0, r = 0, rms = 0;
+  float u = 0, v = 0, r = 0, rms = 0, blur = 0;
   bool fitted = false;
+  auto residual = [](const float* xs, const float* ys, int n, float cu, float cv, float cr) {
+    double e = 0;
+    for (int k = 0; k < n; ++k) {
+      const double d = std::hypot(xs[k] - cu, ys[k] - cv) - cr;
+      e += d * d;
+    }
+    return static_cast<float>(std::sqrt(e / std::max(1, n)));
+  };
+  auto plausible = [&](float cu, float cv, float cr) {
+    return cr > 0.3f * scale && cr < 3.f * scale && cu > X(bi0) - cr && cu < X(bi1) + cr && cv > Y(bj0) - cr && cv < Y(bj1) + cr;
+  };
+  float qx[kMaxPoints], qy[kMaxPoints];
   if (np >= 6 && fit_circle(px, py, np, u, v, r)) {
-    auto residual = [&]() {
-      double e = 0;
-      for (int k = 0; k < np; ++k) {
-        const double d = std::hypot(px[k] - u, py[k] - v) - r;
-        e += d * d;
-      }
-      return static_cast<float>(std::sqrt(e / np));
-    };
-    rms = residual();
+    rms = residual(px, py, np, u, v, r);
     // One refit without the outliers (a seam or a logo on the rim, an occluder's edge).
     if (rms > 0.06f * r) {
       int m = 0;
       for (int k = 0; k < np; ++k)
-        if (std::abs(std::hypot(px[k] - u, py[k] - v) - r) <= 2 * rms) px[m] = px[k], py[m] = py[k], ++m;
+        if (std::abs(std::hypot(px[k] - u, py[k] - v) - r) <= 2 * rms) qx[m] = px[k], qy[m] = py[k], ++m;
       float u2, v2, r2;
-      if (m >= 6 && m < np && fit_circle(px, py, m, u2, v2, r2)) {
-        np = m, u = u2, v = v2, r = r2;
-        rms = residual();
+      if (m >= 6 && m < np && fit_circle(qx, qy, m, u2, v2, r2)) u = u2, v = v2, r = r2, rms = residual(qx, qy, m, u, v, r);
+    }
+    fitted = plausible(u, v, r);
+  }
+  // Motion blur (the robot turning during the exposure) smears the ball sideways into a stadium:
+  // the rows' left ends lie on one circle, their right ends on the same circle L further right.
+  // A few L are tried on the row ends; one is kept only if it fits much better than L = 0.
+  {
+    auto side_fit = [&](float L, float& cu, float& cv, float& cr) {
+      int m = 0;
+      for (int k = 0; k < np; ++k)
+        if (side[k]) qx[m] = px[k] - static_cast<float>(side[k]) * 0.5f * L, qy[m] = py[k], ++m;
+      if (m < 6 || !fit_circle(qx, qy, m, cu, cv, cr)) return 1e9f;
+      return residual(qx, qy, m, cu, cv, cr);
+    };
+    float cu, cv, cr;
+    const float base = side_fit(0.f, cu, cv, cr);
+    float best = base;
+    const float step_l = std::max(1.f, scale / 4);
+    for (int k = 1; k <= 8; ++k) {
+      const float L = step_l * static_cast<float>(k);
+      if (L > 0.6f * bw) break;
+      const float e = side_fit(L, cu, cv, cr);
+      if (e < 0.7f * best && e < 0.7f * base && plausible(cu, cv, cr)) {
+        best = e;
+        u = cu, v = cv, r = cr, rms = e, blur = L;
+        fitted = true;
       }
     }
-    fitted = r > 0.3f * scale && r < 3.f * scale && u > X(bi0) - r && u < X(bi1) + r && v > Y(bj0) - r && v < Y(bj1) + r;
   }
+  // Round, or its lit upper half: not a flat streak (a disc lying on the floor far away, a line's
+  // rim, a motion-blurred sliver of colour).
+  if (bh < p.min_aspect * (bw - blur)) return false;
   if (!fitted) {
     // Too few silhouette points (a tiny ball): its box, the lit top and the full width.
     r = 0.5f * bw;
     u = 0.5f * (X(bi0) + X(bi1));
     v = Y(bj0) - hs + r;
     rms = 0.f;
-    if (bh < 1.5f || bh < 0.4f * bw) return false;  // a one-row speck or a flat streak
+    if (bh < 1.5f) return false;  // a one-row speck
   }
   if (ground_) {
     const float re2 = expected_radius(u, v);  // at the fitted centre (the component's is the lit part's)
@@ -335,20 +400,30 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, st
   // The rim loses its colour (darker, blended with the carpet by chroma subsampling): about
   // 0.6 px of radius whatever the size, which matters for small balls only.
   const float q = (r + 0.6f) / re;
-  BALL_DBG("cand comp %d..%d x %d..%d: fit %d u %.1f v %.1f r %.1f re %.1f rms %.2f np %d s %d leak %d\n", c.x0, c.x1, c.y0, c.y1, fitted, u, v, r, re, rms, np, s, leak);
   if (ground_ && (q < p.min_size_ratio || q > p.max_size_ratio)) return false;
   const float free_lo = std::max(p.min_radius_px, p.free_min_radius * static_cast<float>(h_));
   if (!ground_ && (r < 0.8f * free_lo || r > p.free_max_radius * static_cast<float>(h_))) return false;
+  // Enough of it: its ball-coloured area against the disc a ball has here (a chroma speck, or a
+  // highlight's rim, is a few pixels where a ball would have dozens).
+  const float area_ratio = static_cast<float>(count) * fs * fs / (3.14159265f * re * re);
+  if (ground_ && area_ratio < p.min_area_ratio) return false;
   const float round = std::max(0.f, rms - 0.6f) / r;  // points are exact to about a pixel
   if (round > p.max_roundness) return false;
   // Fill of the lit half and carpet inside the disc, on the fine samples.
   int top_n = 0, top_ball = 0, all_n = 0, all_ball = 0, in_n = 0, in_field = 0;
+  double m_sum = 0;
+  int m_n = 0;
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const std::uint8_t code = fine[j * nx + i];
       if (masked(code)) continue;
       const float dx = X(i) - u, dy = Y(j) - v, d2 = dx * dx + dy * dy;
       const bool ball = code == kBallPx || code == kBlob;
+      if (code == kBlob && m_n < 256) {
+        const std::uint8_t* pq = f.row(wy0 + j * s) + (static_cast<unsigned>(wx0 + i * s) >> 1) * 4;
+        m_sum += table_->modulus(pq[1], pq[3]);
+        ++m_n;
+      }
       if (d2 <= 0.81f * r * r) {
         ++all_n, all_ball += ball;
         if (dy <= 0) ++top_n, top_ball += ball;
@@ -361,42 +436,88 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, Candidate& out, st
   const float fill_all = all_n ? static_cast<float>(all_ball) / static_cast<float>(all_n) : 0.f;
   const float fill = std::max(fill_top, fill_all);
   const float inner = in_n ? static_cast<float>(in_field) / static_cast<float>(in_n) : 0.f;
-  BALL_DBG("  fill %.2f inner %.2f\n", fill, inner);
   if (fill < p.min_fill || inner > p.max_inner_field) return false;
   // The ring around it: much ball colour means part of something larger; carpet helps. Its
   // bottom quarter (the ball's own shadow) does not count for the carpet.
-  int ring_n = 0, ring_ball = 0, ring_up = 0, ring_field = 0, ring_field_all = 0;
+  // What a ball lies among: carpet and lines; robots and goals next to it are fine too (a ball
+  // being dribbled, in a goal), the hall floor beyond the carpet is not.
+  const ClassMask context = static_cast<ClassMask>((grass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow)) & ~want_);
+  int ring_n = 0, ring_ball = 0, ring_up = 0, ring_field = 0, ring_ctx = 0;
   const float rr = 1.35f * r + 1.5f;
   for (int k = 0; k < kRing; ++k) {
     const float a = 2 * kPi * (static_cast<float>(k) + 0.5f) / kRing;  // 0 = up, clockwise
-    const int x = static_cast<int>(std::lround(u + rr * std::sin(a))), y = static_cast<int>(std::lround(v - rr * std::cos(a)));
+    const float ra = rr + 0.5f * blur * std::abs(std::sin(a));  // beyond the smear, sideways
+    const int x = static_cast<int>(std::lround(u + ra * std::sin(a))), y = static_cast<int>(std::lround(v - rr * std::cos(a)));
     if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
     if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) continue;
-    const ClassMask m = table_->at(f.row(y), x);
+    const ClassMask m = cls(f, x, y);
     ++ring_n;
     ring_ball += (m & want_) != 0;
-    ring_field_all += (m & grass) != 0;
+    ring_ctx += (m & context) != 0;
     const bool bottom = std::cos(a) < -0.7071f;
     if (!bottom) ++ring_up, ring_field += (m & grass) != 0;
   }
   reads += kRing;
   const float ring_b = ring_n ? static_cast<float>(ring_ball) / static_cast<float>(ring_n) : 0.f;
   const float ring_f = ring_up ? static_cast<float>(ring_field) / static_cast<float>(ring_up) : 0.f;
-  BALL_DBG("  ring ball %.2f field %.2f\n", ring_b, ring_f);
   if (ring_b > p.max_ring_ball) return false;
-  // A ball only a few pixels across has no shape to judge: it must lie on the carpet.
-  // (Here the whole ring counts: its shadow is below a pixel, and the carpet may end above it.)
-  const float ring_fa = ring_n ? static_cast<float>(ring_field_all) / static_cast<float>(ring_n) : 0.f;
-  if (re < p.tiny_radius_px && ring_fa < p.tiny_min_field) return false;
+  // A ball only a few pixels across has no shape to judge: it must lie where a ball lies.
+  const float ring_c = ring_n ? static_cast<float>(ring_ctx) / static_cast<float>(ring_n) : 0.f;
+  // Where it stands: a ball lies on the carpet. Down from its foot (the lowest point of the larger
+  // of the fitted and the expected circle: the fitted one sits high when the dark underside is not
+  // ball-coloured) carpet, a line, a robot or a goal must come within stand_gap_m on the floor —
+  // past its dark underside and its shadow, not beyond the hall floor behind the carpet's edge.
+  // (Metres, from the ground model: the same at any resolution.) Off the image: no say.
+  bool stands = !ground_;
+  int foot_reads = 0;
+  if (ground_) {
+    const float rb = std::max(r, re);
+    const float foot_v = v + rb;
+    GroundPos g0;
+    if (foot_v >= static_cast<float>(h_ - 1) || !ground_->to_ground(u, std::min(foot_v, static_cast<float>(h_ - 1)), 0.f, g0)) {
+      stands = true;
+    } else {
+      const float d0 = std::hypot(g0.x, g0.y);
+      const int step = std::max(1, static_cast<int>(rb / 4));
+      for (const float dx : {-0.5f * rb, 0.f, 0.5f * rb}) {
+        const int x = static_cast<int>(std::lround(u + dx));
+        if (x < 0 || x >= w_) continue;
+        const int y_first = static_cast<int>(std::ceil(foot_v)), min_rows = 2 + static_cast<int>(0.3f * rb);
+        for (int y = y_first; y < h_ && !stands && foot_reads < 96; y += step) {
+          if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) {
+            stands = true;  // our own robot right under it: being dribbled
+            break;
+          }
+          GroundPos g;
+          // (At least a couple of rows: far away a row spans more than the gap.)
+          if (y - y_first > min_rows && ground_->to_ground(static_cast<float>(x), static_cast<float>(y), 0.f, g) &&
+              std::abs(d0 - std::hypot(g.x, g.y)) > p.stand_gap_m)
+            break;
+          ++foot_reads;
+          if (cls(f, x, y) & context) stands = true;
+        }
+        if (stands) break;
+      }
+      if (foot_v + 1 >= static_cast<float>(h_)) stands = true;
+    }
+  }
+  reads += static_cast<std::uint32_t>(foot_reads);
+  if (!stands) return false;
+  // Colour strength: where in the class's chroma range its pixels sit. A ball's colour is deep
+  // (even shaded); blobs of colour noise on a floor of a nearby hue sit at the range's rim.
+  float s_colour = 1.f;
+  if (const YmpRange* br = table_->region(table_->ball_class()); br && m_n > 0 && br->m_max > br->m_min) {
+    const float depth = (static_cast<float>(m_sum / m_n) - static_cast<float>(br->m_min)) / static_cast<float>(br->m_max - br->m_min);
+    s_colour = clamp01((depth - p.min_colour_depth) / 0.2f);
+  }
   const float lq = std::log(q);
   const float sigma = 0.22f + 0.6f / re;  // a 2 px ball's size is known to a pixel, not to 25 %
   const float s_size = ground_ ? std::exp(-lq * lq / (2 * sigma * sigma)) : 1.f;
   const float s_round = std::exp(-(round / 0.15f) * (round / 0.15f));
   const float s_fill = clamp01((fill - 0.3f) / 0.4f);
   const float s_in = 1.f - clamp01(inner / 0.4f);
-  const float s_ring = clamp01(1.f - (ring_b - 0.15f) / 0.4f) * (0.55f + 0.45f * clamp01(ring_f / 0.35f));
-  out.score = s_size * s_round * s_fill * s_in * s_ring * (leak ? 0.5f : 1.f);
-  BALL_DBG("  score %.3f\n", out.score);
+  const float s_ring = clamp01(1.f - (ring_b - 0.15f) / 0.4f) * (0.55f + 0.45f * clamp01((ring_f + 0.5f * ring_c) / 0.35f));
+  out.score = s_size * s_round * s_fill * s_in * s_ring * s_colour * (leak ? 0.5f : 1.f);
   out.u = u;
   out.v = v;
   out.r = r;
@@ -412,6 +533,9 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
   next = in;
   if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
   std::uint32_t reads = 0;
+  // 0. How noisy is this frame? Noisy frames are classified in 2x2 blocks.
+  noise_ = measure_noise(f, reads);
+  blocks_ = noise_ >= params_.denoise_sigma;
   // 1. The grid: runs of ball-coloured samples per row, joined to overlapping runs of the row above.
   int nruns = 0;
   const int cap = static_cast<int>(runs_.size());
@@ -419,11 +543,10 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& g = rows_[k];
     row_first_[k] = nruns;
-    const std::uint8_t* row = f.row(g.y);
     const std::uint8_t* mrow = mask_.empty() ? nullptr : &mask_[static_cast<std::size_t>(g.y) * static_cast<std::size_t>(w_)];
     int open = -1;
     for (int x = g.x0; x <= g.x1; x += g.step) {
-      const bool ball = (table_->at(row, x) & want_) && !(mrow && mrow[x]);
+      const bool ball = (cls(f, x, g.y) & want_) && !(mrow && mrow[x]);
       if (!ball) {
         open = -1;
         continue;
@@ -508,11 +631,18 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
   for (int k = 0; k < k_max && !over; ++k) {
     const Comp& c = comps_[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
     Candidate cand;
-    if (!analyse(f, c, cand, reads, over) || cand.score < params_.min_score) {
+    const float cx = 0.5f * static_cast<float>(c.x0 + c.x1), cy = 0.5f * static_cast<float>(c.y0 + c.y1);
+    const float reach = std::max(4.f * 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1), params_.track_reach * static_cast<float>(h_));
+    const bool tracked = in.known && in.misses < params_.track_frames && std::hypot(cx - in.u, cy - in.v) <= reach;
+    const bool ok = analyse(f, c, tracked, cand, reads, over);
+    // Tiny candidates carry little evidence: they need a higher score; tracked ones less.
+    float need = cand.expected < params_.tiny_radius_px ? params_.tiny_min_score : params_.min_score;
+    if (tracked) need *= params_.track_score;
+    if (!ok || cand.score < need) {
       ++rejected;
       continue;
     }
-    if (in.known && std::hypot(cand.u - in.u, cand.v - in.v) < 2 * cand.r) cand.score *= 1.1f;
+    if (tracked) cand.score *= 1.1f;
     if (!found || cand.score > best.score) {
       if (found) ++rejected;
       best = cand;

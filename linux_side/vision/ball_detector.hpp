@@ -38,12 +38,28 @@ struct BallParams {
   float min_fill = 0.45f;       // ball-coloured share of the lit (upper) half disc
   float max_inner_field = 0.3f; // field-coloured share inside the disc (a ring is no ball)
   float max_ring_ball = 0.5f;   // ball-coloured share of the ring around it (part of something larger)
+  float stand_gap_m = 0.25f;    // a ball lies on the carpet: carpet (or a line, a robot, a goal) within
+                                // this floor distance below its foot
+  float min_aspect = 0.4f;      // height / width of the coloured blob (a lit half is 0.5)
+  float min_area_ratio = 0.3f;  // its coloured area / the area a ball has there
+  float min_colour_depth = 0.1f;// mean M of its pixels, as a share of the ball class's M range above its
+                                // lower end: below this (+0.2 for the full score) it is the rim of the colour
   float tiny_radius_px = 3.f;   // below this expected radius a ball's shape says little...
-  float tiny_min_field = 0.25f; // ...so at least this share of its ring (above it) must be carpet
+  float tiny_min_score = 0.45f; // ...so its score must be higher
   float min_score = 0.3f;
   int max_candidates = 8;       // fine looks per frame (best pre-scores first)
   float max_pixels_fraction = 0.25f;  // hard cap on pixels visited per frame, fraction of the frame
   std::uint32_t forget_after = 20;
+  /// Noisy frames: when the sensor noise measured on the carpet reaches this sigma (grey levels),
+  /// 2x2 blocks are classified instead of single pixels (each read then costs two pixel pairs).
+  /// Below it single pixels keep a far ball's shape and a chroma speck one row tall.
+  float denoise_sigma = 7.f;
+  /// Tracking: within track_reach (fraction of the image height) of where the ball was found in
+  /// the last track_frames activations, a candidate needs track_score of the usual score and
+  /// passes looser fill / aspect gates.
+  float track_reach = 0.06f;
+  std::uint32_t track_frames = 5;
+  float track_score = 0.6f;
 };
 
 /// Parameters of "ball_front" and "ball_omni"; false for another name.
@@ -74,6 +90,10 @@ class BallDetector final : public Tracker {
   /// The hard cap on pixels visited per frame, and what the grid alone costs.
   std::uint32_t pixel_budget() const noexcept { return budget_; }
   std::uint32_t grid_pixels() const noexcept { return grid_cost_; }
+  /// The sensor noise measured on the last frame (sigma, grey levels) and whether it was searched
+  /// in 2x2 blocks.
+  float last_noise() const noexcept { return noise_; }
+  bool last_denoised() const noexcept { return blocks_; }
   /// [rt-safe] Expected radius (px) of a ball seen at (u, v); 0 where none can be.
   float expected_radius(float u, float v) const noexcept;
 
@@ -92,9 +112,22 @@ class BallDetector final : public Tracker {
   };
   struct Candidate;
   int find_root(int i) noexcept;
+  // [rt-safe] The frame's sensor noise (sigma, grey levels) from the luma differences within
+  // pixel pairs on the carpet, at fixed sample points.
+  float measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept;
+  // [rt-safe] The class of pixel (x, y): in a noisy frame, of its 2x2 block (its pixel pair on rows y
+  // and y + 1, luma and chroma averaged first): sensor noise drops by about half, and a ball two
+  // pixels across still fills a block.
+  ClassMask cls(const ImageView& f, int x, int y) const noexcept {
+    const std::uint8_t* a = f.row(y) + (static_cast<unsigned>(x) >> 1) * 4;
+    if (!blocks_) return table_->at(f.row(y), x);
+    const std::uint8_t* b = f.row(y + 1 < h_ ? y + 1 : y) + (static_cast<unsigned>(x) >> 1) * 4;
+    return table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2),
+                            static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1), static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+  }
   // The fine look at one component; false if it is no ball (or, with `over`, if its window would
   // pass the pixel budget).
-  bool analyse(const ImageView& f, const Comp& c, Candidate& out, std::uint32_t& reads, bool& over) noexcept;
+  bool analyse(const ImageView& f, const Comp& c, bool tracked, Candidate& out, std::uint32_t& reads, bool& over) noexcept;
 
   BallParams params_;
   int w_, h_;
@@ -106,6 +139,9 @@ class BallDetector final : public Tracker {
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;
   std::vector<std::uint8_t> mask_;  // self mask (may be empty)
+  std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (y * w + x)
+  bool blocks_ = false;                   // this frame is classified in 2x2 blocks
+  float noise_ = 0;
   std::uint32_t grid_cost_ = 0, budget_ = 0;
   // Scratch (sized at create).
   std::vector<Run> runs_;

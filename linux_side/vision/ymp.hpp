@@ -77,6 +77,16 @@ class ColourTable {
   /// [init-only] The class the ball tracker searches (ball; yellow for a yellow FIFA ball).
   void set_ball_class(ColourClass c) noexcept { ball_class_ = c; }
   ColourClass ball_class() const noexcept { return ball_class_; }
+  /// A class's region (in the calibration's range); nullptr if the class is not defined.
+  const YmpRange* region(ColourClass c) const noexcept {
+    return ((defined_ >> static_cast<unsigned>(c)) & 1u) ? &ranges_[static_cast<unsigned>(c)] : nullptr;
+  }
+  /// [rt-safe] The modulus M of a frame's (U, V), in the calibration's range (what region() is in).
+  float modulus(std::uint8_t u, std::uint8_t v) const noexcept {
+    const float du = static_cast<float>(capture::convert_c(u, frames_, calibrated_)) - 128.f;
+    const float dv = static_cast<float>(capture::convert_c(v, frames_, calibrated_)) - 128.f;
+    return std::sqrt(du * du + dv * dv);
+  }
   ColourRange frame_range() const noexcept { return frames_; }
 
   /// [rt-safe] The class mask of one YUV triple.

@@ -84,11 +84,13 @@ void score_ball(BallScore& s, const BallTruth& bt, bool found, float u, float v,
   s.mean_us += us;
   s.max_us = std::max(s.max_us, us);
   const double e = found && bt.any ? std::hypot(u - bt.u, v - bt.v) : 1e9;
-  const bool at_ball = e <= std::max(2.0, 0.5 * bt.r);
+  const bool at_ball = e <= std::max(1.5, bt.r);  // the detection lies on the ball's image
   if (!bt.any) count(s.silent_absent, !found);
   if (found && bt.any) count(s.wrong_place, !at_ball);
   if (bt.visible) {
     count(s.found, found && at_ball);
+    const double d = t.ball().distance_m;
+    count(d < 3 ? s.found_near : d < 6 ? s.found_mid : s.found_far, found && at_ball);
     if (found && at_ball) {
       err_sum[0] += e;
       ++err_n;
@@ -365,7 +367,7 @@ Result<Report> run(const Options& opt) {
         pixels[c] += br.pixels_visited;
         B.max_pixels = std::max(B.max_pixels, static_cast<double>(br.pixels_visited));
         B.budget_hits += rr.budget_hit ? 1 : 0;
-        missed[c] = bt.visible && !(br.found && std::hypot(br.u - bt.u, br.v - bt.v) <= std::max(2.0, 0.5 * bt.r));
+        missed[c] = bt.visible && !(br.found && std::hypot(br.u - bt.u, br.v - bt.v) <= std::max(1.5, bt.r));
         if (opt.naive) {
           float u = 0, v = 0;
           const double n0 = cpu_us();
@@ -480,6 +482,9 @@ std::string to_table(const Report& r) {
       s += b;
     };
     pair("found at the right place when visible", B.found, N.found);
+    pair("  of balls nearer than 3 m", B.found_near, N.found_near);
+    pair("  of balls 3 to 6 m away", B.found_mid, N.found_mid);
+    pair("  of balls farther than 6 m", B.found_far, N.found_far);
     pair("nothing reported when absent", B.silent_absent, N.silent_absent);
     pair("detections in the wrong place", B.wrong_place, N.wrong_place);
     std::snprintf(b, sizeof b, "  %-42s %6.2f px  %6.2f px (max %.1f / %.1f)\n", "error when found", B.mean_error_px,
@@ -522,7 +527,8 @@ std::string to_table(const Report& r) {
 namespace {
 nlohmann::json rate(const Rate& x) { return nlohmann::json{{"n", x.n}, {"hit", x.hit}, {"rate", x.rate()}}; }
 nlohmann::json ball_json(const BallScore& B) {
-  return {{"found", rate(B.found)},           {"silent_absent", rate(B.silent_absent)}, {"wrong_place", rate(B.wrong_place)},
+  return {{"found", rate(B.found)},           {"found_near", rate(B.found_near)},      {"found_mid", rate(B.found_mid)},
+          {"found_far", rate(B.found_far)},   {"silent_absent", rate(B.silent_absent)}, {"wrong_place", rate(B.wrong_place)},
           {"ground_ok", rate(B.ground_ok)},   {"mean_error_px", B.mean_error_px},      {"max_error_px", B.max_error_px},
           {"mean_us", B.mean_us},             {"max_us", B.max_us},                    {"mean_pixels", B.mean_pixels},
           {"max_pixels", B.max_pixels},       {"budget_hits", B.budget_hits}};

@@ -3,7 +3,8 @@
 // config/robot.yaml and the camera files) and one tasks::TaskRunner (rt/tasks) per process of the robot's
 // process table, fed the simulator's frames — not a copy of the trackers' wiring. Next to it, a
 // naive OpenCV ball detector (HSV threshold + largest blob) on the same frames. A detection counts
-// as found only within a tolerance of the truth; elsewhere it is a false positive. A sweep runs
+// as found only on the ball (within its image radius of the true centre); elsewhere it is a false
+// positive. A sweep runs
 // the camera effects and noise levels one by one at 320x240 and 640x480. Used by the ground-truth
 // tests and by reflex-vision-eval (which also writes annotated PNGs). [non-rt]
 #pragma once
@@ -46,7 +47,8 @@ struct Rate {
 
 /// A ball detector's score on one camera.
 struct BallScore {
-  Rate found;             // visible frames: a detection within max(2 px, r/2) of the true centre
+  Rate found;             // visible frames: a detection on the ball (within its radius r, >= 1.5 px, of its centre)
+  Rate found_near, found_mid, found_far;  // the same for balls < 3 m, 3..6 m, > 6 m away
   Rate wrong_place;       // frames with a detection while the ball is (partly) in view: not at the ball
   Rate silent_absent;     // frames without any ball pixel: nothing reported
   Rate ground_ok;         // found, with a ground position: error <= 10% of the distance (reflex only)

@@ -94,10 +94,14 @@ TEST(ColourConfig, OverlapsAreErrorsUnlessAllowed) {
   EXPECT_NE(e.find("colours.yaml:4: classes.yellow: overlaps classes.ball (line 3)"), std::string::npos) << e;
   EXPECT_EQ(err("version: 1\nallow_overlap: true\nclasses:\n" + two), "<ok>");
   EXPECT_EQ(err(kHead + "  ball: { y: [40, 230], m: [60, 182], p: [105, 145], overlaps: [yellow] }\n  yellow: { y: [120, 255], m: [50, 182], p: [140, 175] }\n"), "<ok>");
+  // Every file defines the class the ball detector searches (ball_class, default ball).
+  const std::string ball = "  ball: { y: [40, 230], m: [60, 182], p: [105, 145] }\n";
+  const auto nb = err(kHead + "  line: { y: [190, 255], m: [0, 20], p: [0, 360] }\n");
+  EXPECT_NE(nb.find("ball_class: 'ball' is not one of the classes defined"), std::string::npos) << nb;
   // Disjoint Y ranges do not overlap even with the same chroma.
-  EXPECT_EQ(err(kHead + "  line: { y: [190, 255], m: [0, 20], p: [0, 360] }\n  obstacle: { y: [0, 60], m: [0, 20], p: [0, 360] }\n"), "<ok>");
+  EXPECT_EQ(err(kHead + "  line: { y: [190, 255], m: [0, 20], p: [0, 360] }\n  obstacle: { y: [0, 60], m: [0, 20], p: [0, 360] }\n" + ball), "<ok>");
   // Phase ranges wrapping through 0 are overlap-checked as wrapped.
-  const auto w = err(kHead + "  blue: { y: [0, 255], m: [40, 182], p: [350, 10] }\n  magenta: { y: [0, 255], m: [40, 182], p: [5, 30] }\n");
+  const auto w = err(kHead + "  blue: { y: [0, 255], m: [40, 182], p: [350, 10] }\n  magenta: { y: [0, 255], m: [40, 182], p: [5, 30] }\n" + ball);
   EXPECT_NE(w.find("overlaps classes.blue"), std::string::npos) << w;
-  EXPECT_EQ(err(kHead + "  blue: { y: [0, 255], m: [40, 182], p: [350, 10] }\n  magenta: { y: [0, 255], m: [40, 182], p: [12, 30] }\n"), "<ok>");
+  EXPECT_EQ(err(kHead + "  blue: { y: [0, 255], m: [40, 182], p: [350, 10] }\n  magenta: { y: [0, 255], m: [40, 182], p: [12, 30] }\n" + ball), "<ok>");
 }

@@ -14,9 +14,33 @@ using namespace reflex::vision::test;
 REFLEX_TEST_COUNT_ALLOCATIONS();
 
 namespace {
+// The ball has its own detector now (ball_detector.hpp); the region tracker's mechanics are tested
+// here on a round region of the ball colour lying on the carpet (what "ball_front" used to be).
+RegionParams disc_params() {
+  const ClassMask grass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
+  RegionParams p;
+  p.kind = "disc";
+  p.target = ColourClass::ball;
+  p.candidate_step = 2;
+  p.min_area = 4;
+  p.min_aspect = 0.4f;
+  p.max_aspect = 2.5f;
+  p.min_fill = 0.45f;
+  p.surround = static_cast<ClassMask>(grass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow));
+  p.min_surround = 0.6f;
+  p.must_surround = grass;
+  p.min_must = 0.1f;
+  p.aspect_free_when_cut = true;
+  return p;
+}
+
 std::unique_ptr<RegionTracker> make(std::string_view kind, int w = 320, int h = 240) {
   RegionParams p;
-  EXPECT_TRUE(region_params_for(kind, p));
+  if (kind == "disc") {
+    p = disc_params();
+  } else {
+    EXPECT_TRUE(region_params_for(kind, p));
+  }
   auto r = RegionTracker::create(p, w, h, default_table(), nullptr);
   EXPECT_TRUE(r);
   return std::move(*r);
@@ -24,7 +48,7 @@ std::unique_ptr<RegionTracker> make(std::string_view kind, int w = 320, int h = 
 }  // namespace
 
 TEST(RegionTracker, FindsBallAtManyPositionsAndSizes) {
-  auto t = make("ball_front");
+  auto t = make("disc");
   for (double r : {2.0, 3.0, 6.0, 15.0}) {
     for (double cx : {10.5, 100.0, 160.0, 301.0}) {
       for (double cy : {12.0, 120.0, 200.5}) {
@@ -46,7 +70,7 @@ TEST(RegionTracker, FindsBallAtManyPositionsAndSizes) {
 }
 
 TEST(RegionTracker, AbsentBallIsAFullGridScan) {
-  auto t = make("ball_front");
+  auto t = make("disc");
   Scene im = filled(320, 240, kField);
   segment(im, 0, 100, 319, 100, 2, kLine);
   ObjectResult res;
@@ -58,7 +82,7 @@ TEST(RegionTracker, AbsentBallIsAFullGridScan) {
 }
 
 TEST(RegionTracker, LastPositionMakesTheSearchCheaper) {
-  auto t = make("ball_front");
+  auto t = make("disc");
   Scene im = filled(320, 240, kField);
   disc(im, 40, 40, 5, kBall);
   ObjectResult cold, warm;
@@ -71,7 +95,7 @@ TEST(RegionTracker, LastPositionMakesTheSearchCheaper) {
 }
 
 TEST(RegionTracker, RefusedCandidateIsSkippedAndSearchGoesOn) {
-  auto t = make("ball_front");
+  auto t = make("disc");
   Scene im = filled(320, 240, kField);
   rect(im, 140, 100, 180, 140, kBlack);  // a robot...
   disc(im, 160, 120, 6, kBall);          // ...with an orange marker: not surrounded by field
@@ -87,7 +111,7 @@ TEST(RegionTracker, RefusedCandidateIsSkippedAndSearchGoesOn) {
 }
 
 TEST(RegionTracker, TinySpecksAreNotBalls) {
-  auto t = make("ball_front");
+  auto t = make("disc");
   Scene im = filled(320, 240, kField);
   for (int i = 0; i < 40; ++i) { put(im, 7 * i + 3, 5 * i + 2, kBall); put(im, 7 * i + 4, 5 * i + 2, kBall); }
   ObjectResult res;
@@ -122,7 +146,7 @@ TEST(RegionTracker, GoalTouchesFieldAndPostIsTallAndThin) {
 }
 
 TEST(RegionTracker, BadFramesAreErrorsNotReads) {
-  auto t = make("ball_front");
+  auto t = make("disc");
   Scene im = filled(320, 240, kField);
   ObjectResult res;
   TrackerState st;
