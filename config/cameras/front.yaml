@@ -29,8 +29,9 @@ pose:
 # Vision keys (linux_side/vision/camera_vision.hpp): the range the camera delivers (V4L2 YUYV:
 # studio), this camera's colour calibration and self mask (both made by reflex-calibrate; paths
 # relative to this file) and the obstacle scan's geometry (centre as fractions of width, height;
-# radii as fractions of the height; angles from image up, clockwise; min_run as a fraction of the
-# height; an obstacle is whatever is not free: not field, line or ball).
+# radii as fractions of the height; angles from image up, clockwise; an obstacle is at least min_run
+# long along a ray and min_width wide across it, both fractions of the height, and is whatever is
+# not free: not field, line or ball).
 colour_range: studio
 colours: front.colours.yaml
 self_mask: front.mask.png
@@ -41,6 +42,7 @@ obstacle_scan:
    rays: 48
    sectors: 12
    min_run: 0.0125
+   min_width: 0.0125
    max_distance_m: 3.0
    obstacle: not_free
    free_classes: [ field, line, ball ]

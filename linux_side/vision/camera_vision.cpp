@@ -53,9 +53,9 @@ Result<void> read_scan(const std::string& file, const cv::FileNode& s, ScanParam
     } else if (name == "rays" || name == "sectors") {
       if (!node.isInt()) return bad(file, k + name, "expected an integer");
       (name == "rays" ? p.rays : p.sectors) = static_cast<int>(node);
-    } else if (name == "min_run" || name == "max_distance_m") {
+    } else if (name == "min_run" || name == "min_width" || name == "max_distance_m") {
       if (!node.isReal() && !node.isInt()) return bad(file, k + name, "expected a number");
-      (name == "min_run" ? p.min_run : p.max_distance_m) = static_cast<float>(static_cast<double>(node));
+      (name == "min_run" ? p.min_run : name == "min_width" ? p.min_width : p.max_distance_m) = static_cast<float>(static_cast<double>(node));
     } else if (name == "obstacle") {
       const std::string v = node.isString() ? static_cast<std::string>(node) : std::string();
       if (v == "not_free") {
@@ -70,7 +70,7 @@ Result<void> read_scan(const std::string& file, const cv::FileNode& s, ScanParam
       if (!m) return Unexpected<Error>{m.error()};
       (name == "free_classes" ? p.free_classes : p.obstacle_classes) = *m;
     } else {
-      return bad(file, k + name, "unknown key (expected centre, radius, angles_deg, rays, sectors, min_run, max_distance_m, "
+      return bad(file, k + name, "unknown key (expected centre, radius, angles_deg, rays, sectors, min_run, min_width, max_distance_m, "
                                  "obstacle, free_classes, obstacle_classes)");
     }
   }

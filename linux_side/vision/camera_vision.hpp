@@ -27,7 +27,8 @@ namespace reflex::vision {
 ///     angles_deg: [-180, 180]                 # 0 = image up, clockwise
 ///     rays: 64
 ///     sectors: 16
-///     min_run: 0.0125                         # fraction of the image height
+///     min_run: 0.0125                         # fraction of the image height (along the ray)
+///     min_width: 0.0125                       # fraction of the image height (across it)
 ///     max_distance_m: 0                       # with geometry; 0 = no limit
 ///     obstacle: not_free                      # not_free | classes
 ///     free_classes: [field, line, ball]

@@ -62,7 +62,8 @@ Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, 
   const double cx = static_cast<double>(p.centre_u) * (w - 1), cy = static_cast<double>(p.centre_v) * (h - 1);
   const double r0 = static_cast<double>(p.r_min) * h, r1 = static_cast<double>(p.r_max) * h;
   const int len = static_cast<int>(std::floor(r1 - r0)) + 1;
-  s->bound_ = static_cast<std::uint32_t>(p.rays * len);
+  const int width_px = p.min_width > 0 ? std::max(1, static_cast<int>(std::lround(p.min_width * static_cast<float>(h)))) : 0;
+  s->bound_ = static_cast<std::uint32_t>(p.rays * len * (width_px > 0 ? 2 : 1));
   s->metric_ = geo != nullptr;
   const double span = p.angle_to_deg - p.angle_from_deg;
   for (int r = 0; r < p.rays; ++r) {
@@ -84,8 +85,13 @@ Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, 
         gap = true;  // our own robot: never an obstacle, and no run continues across it
         continue;
       }
-      Point pt{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::uint8_t>(gap ? 1 : 0),
-               static_cast<float>(rr), static_cast<float>(a)};
+      // The width partner: width_px to the ray's left (across it), if in the image and not us.
+      int wx = static_cast<int>(std::lround(cx + dx * rr - dy * width_px)), wy = static_cast<int>(std::lround(cy + dy * rr + dx * width_px));
+      if (width_px == 0 || wx < 0 || wx >= w || wy < 0 || wy >= h ||
+          (!mask.empty() && mask[static_cast<std::size_t>(wy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(wx)]))
+        wx = x, wy = y;
+      Point pt{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::uint16_t>(wx), static_cast<std::uint16_t>(wy),
+               static_cast<std::uint8_t>(gap ? 1 : 0), static_cast<float>(rr), static_cast<float>(a)};
       if (geo) {
         GroundPos g;
         if (!geo->to_ground(static_cast<float>(x), static_cast<float>(y), 0.f, g)) continue;  // not floor: not scanned
@@ -98,6 +104,7 @@ Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, 
     }
   }
   s->ray_start_.push_back(static_cast<std::uint32_t>(s->pts_.size()));
+  s->reads_ = static_cast<std::uint32_t>(s->pts_.size() * (width_px > 0 ? 2 : 1));
   return s;
 }
 
@@ -123,7 +130,6 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
   }
   if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
   const int need = min_run_px_;
-  std::uint32_t reads = 0;
   float nearest = 1e30f;
   for (int r = 0; r < params_.rays; ++r) {
     const Point* b = ray_begin(r);
@@ -133,14 +139,17 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
     const Point* run_start = nullptr;
     // Read the whole line even after a hit: constant cost, no scene-dependent branch out.
     for (const Point* p = b; p != e; ++p) {
+      // Both the point and its width partner (the same pixel when there is none): every point
+      // costs the same two reads, whatever the scene.
       const std::uint8_t* pair = f.row(p->y) + (static_cast<std::size_t>(p->x) >> 1) * 4;
-      const bool ob = obstacle_[table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3])] != 0;
+      const std::uint8_t* wpair = f.row(p->wy) + (static_cast<std::size_t>(p->wx) >> 1) * 4;
+      const bool ob = obstacle_[table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3])] != 0 &&
+                      obstacle_[table_->y(wpair[(p->wx & 1) * 2]) & table_->uv(wpair[1], wpair[3])] != 0;
       if (p->gap) run = 0;
       run = ob ? run + 1 : 0;
       if (run == 1) run_start = p;
       if (run == need && !hit) hit = run_start;
     }
-    reads += static_cast<std::uint32_t>(e - b);
     if (!hit) continue;
     auto& sec = out.sectors[static_cast<std::size_t>(r / per)];
     if (!sec.found || hit->dist < sec.distance_m) {
@@ -161,7 +170,7 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
       sum.confidence = 1.f;
     }
   }
-  sum.pixels_visited = reads;
+  sum.pixels_visited = reads_;
   return TrackError::ok;
 }
 

@@ -33,6 +33,10 @@ struct ScanParams {
   /// Consecutive obstacle pixels that make a hit (noise rejection), as a fraction of the image
   /// height (0.0125: 3 px at 240 rows, 6 at 480); at least 2 px.
   float min_run = 0.0125f;
+  /// ...and that wide across the ray: each point is checked with a partner this far to its side
+  /// (a fraction of the height; 0 = off), so a thin dark line along a ray (a carpet seam, the
+  /// edge of a shadow) is no obstacle while anything that stands on the carpet is.
+  float min_width = 0.0125f;
   /// With geometry: scan the floor up to this distance (m); 0 = the whole ring/fan.
   float max_distance_m = 0;
   /// What is an obstacle: not_free = not one of free_classes (field, line, ball: the ball class of
@@ -59,14 +63,15 @@ class ObstacleScan final : public Tracker {
 
   /// [rt-safe] The scan alone.
   TrackError scan(const ImageView& frame, const FrameInfo& info, ObstacleScanResult& out, ObjectResult& summary) noexcept;
-  /// The constant cost of one scan (pixel reads).
-  std::uint32_t pixels_per_scan() const noexcept { return static_cast<std::uint32_t>(pts_.size()); }
-  /// The documented bound: rays * (r_max - r_min + 1) in pixels.
+  /// The constant cost of one scan (pixel reads: each point and, with min_width, its partner).
+  std::uint32_t pixels_per_scan() const noexcept { return reads_; }
+  /// The documented bound: rays * (r_max - r_min + 1) pixels, twice with min_width.
   std::uint32_t cost_bound() const noexcept { return bound_; }
   const ScanParams& params() const noexcept { return params_; }
 
   struct Point {
     std::uint16_t x, y;
+    std::uint16_t wx, wy;  // the width partner (== x, y when there is none)
     std::uint8_t gap;  // 1: masked pixels were dropped just before this one (a run restarts)
     float dist;     // ground distance (m) or image radius (px)
     float bearing;  // ground bearing (rad) or image angle
@@ -84,7 +89,7 @@ class ObstacleScan final : public Tracker {
   int min_run_px_ = 3;
   std::array<std::uint8_t, 256> obstacle_{};  // per class mask: 1 = obstacle pixel
   bool metric_ = false;
-  std::uint32_t bound_ = 0;
+  std::uint32_t bound_ = 0, reads_ = 0;
   std::vector<Point> pts_;
   std::vector<std::uint32_t> ray_start_;
 };

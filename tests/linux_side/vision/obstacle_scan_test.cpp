@@ -12,9 +12,12 @@ using namespace reflex::vision;
 using namespace reflex::vision::test;
 
 namespace {
-std::unique_ptr<ObstacleScan> make(std::string_view kind, int w = 320, int h = 240) {
+// min_width < 0: the kind's default (a partner pixel across each ray); the distance tests use 0
+// (the width check reports a round obstacle where it is min_width wide, a pixel or two late).
+std::unique_ptr<ObstacleScan> make(std::string_view kind, int w = 320, int h = 240, float min_width = 0) {
   ScanParams p;
   EXPECT_TRUE(scan_params_for(kind, p));
+  if (min_width >= 0) p.min_width = min_width;
   auto r = ObstacleScan::create(p, w, h, default_table(), nullptr);
   EXPECT_TRUE(r) << r.error().message;
   return std::move(*r);
@@ -23,7 +26,7 @@ std::unique_ptr<ObstacleScan> make(std::string_view kind, int w = 320, int h = 2
 
 TEST(ObstacleScan, CostIsTheSameForEveryScene) {
   for (auto kind : {"obstacles_front", "obstacles_omni"}) {
-    auto s = make(kind);
+    auto s = make(kind, 320, 240, -1);
     EXPECT_LE(s->pixels_per_scan(), s->cost_bound()) << kind;
     EXPECT_GT(s->pixels_per_scan(), s->cost_bound() / 2) << kind;
     std::mt19937 rng(42);
@@ -83,6 +86,28 @@ TEST(ObstacleScan, NoiseShorterThanMinRunIsIgnored) {
   ObjectResult sum;
   ASSERT_EQ(s->scan(sc.view(), {}, out, sum), TrackError::ok);
   EXPECT_FALSE(sum.found);
+}
+
+TEST(ObstacleScan, ThinDarkLineAlongARayIsNoObstacle) {
+  // A carpet seam or a shadow's edge running outwards from the robot: two pixels wide, along the
+  // rays near image up. With the width check it is nothing; without it, a hit.
+  Scene sc(320, 240, kField);
+  for (int y = 0; y < 120; ++y) put(sc, 160, y, kBlack), put(sc, 161, y, kBlack);  // one YUYV pair
+  ObstacleScanResult out;
+  ObjectResult sum;
+  auto with = make("obstacles_omni", 320, 240, -1);
+  ASSERT_GT(with->params().min_width, 0.f);
+  ASSERT_EQ(with->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_FALSE(sum.found);
+  EXPECT_EQ(sum.pixels_visited, with->pixels_per_scan());
+  auto without = make("obstacles_omni");
+  ASSERT_EQ(without->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_TRUE(sum.found);
+  // A real obstacle still is one with the width check.
+  disc(sc, 159.5 + 45, 119.5, 6, kBlack);
+  ASSERT_EQ(with->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_TRUE(sum.found);
+  EXPECT_NEAR(sum.distance_m, 39, 4);
 }
 
 TEST(ObstacleScan, BadFramesAndParameters) {
