@@ -5,7 +5,7 @@ colour_range: studio
 ball_class: ball
 allow_overlap: false
 classes:
-  field: {y: [69, 110], m: [31, 57], p: [226, 248]}
+  field: {y: [71, 109], m: [31, 57], p: [226, 248]}
   ball: {y: [25, 241], m: [26, 124], p: [125, 147]}
   yellow: {y: [163, 193], m: [82, 104], p: [153, 167]}
   obstacle: {y: [20, 50], m: [0, 13], p: [0, 360]}

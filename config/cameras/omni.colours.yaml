@@ -5,7 +5,7 @@ colour_range: studio
 ball_class: ball
 allow_overlap: false
 classes:
-  field: {y: [56, 101], m: [23, 53], p: [227, 251]}
+  field: {y: [58, 100], m: [24, 52], p: [227, 251]}
   line: {y: [161, 234], m: [3, 25], p: [118, 169]}
   ball: {y: [45, 222], m: [28, 130], p: [126, 142]}
   obstacle: {y: [20, 50], m: [0, 12], p: [0, 360]}

@@ -33,9 +33,14 @@ void add_patches(const Simulator& sim, CameraId cam, int index, vision::calibrat
   const int w = sim.width(), h = sim.height();
   const auto labels = sim.labels(cam);
   const auto& truth = sim.truth();
-  auto class_of = [&](std::uint8_t l, ColourClass& c) {
+  // none: what must be no class — the hall floor and walls, the things people left there.
+  auto class_of = [&](std::uint8_t l, ColourClass& c, bool& none) {
     int obj = -1;
+    none = false;
     switch (Simulator::surface_of(l, &obj)) {
+      case Surface::floor:
+      case Surface::background:
+      case Surface::clutter: none = true; return true;
       case Surface::carpet: c = ColourClass::field; return true;
       case Surface::line: c = ColourClass::line; return true;
       case Surface::object:
@@ -52,19 +57,23 @@ void add_patches(const Simulator& sim, CameraId cam, int index, vision::calibrat
     }
   };
   const int k = std::max(2, w / 160), step = 6 * k;
-  int count[vision::kColourClassCount] = {};
+  int count[vision::kColourClassCount + 1] = {};
   for (int y = k + 1; y + k + 1 < h; y += step / 2)
     for (int x = k + 1 + (y / (step / 2)) % 2 * (step / 2); x + k + 1 < w; x += step) {
       const std::uint8_t l = labels[static_cast<std::size_t>(y * w + x)];
-      ColourClass c;
-      if (!class_of(l, c) || count[static_cast<int>(c)] >= 16) continue;
+      ColourClass c{};
+      bool none = false;
+      if (!class_of(l, c, none)) continue;
+      const int slot = none ? vision::kColourClassCount : static_cast<int>(c);
+      if (count[slot] >= 16) continue;
       bool uniform = true;
       for (int dy = -k - 1; dy <= k + 1 && uniform; ++dy)
         for (int dx = -k - 1; dx <= k + 1 && uniform; ++dx) uniform = labels[static_cast<std::size_t>((y + dy) * w + x + dx)] == l;
       if (!uniform) continue;
-      ++count[static_cast<int>(c)];
+      ++count[slot];
       vision::calibrate::Patch p;
       p.cls = c;
+      p.none = none;
       p.frame = index;
       p.points = {{double(x - k), double(y - k)}, {double(x + k), double(y + k)}};
       ps.patches.push_back(p);

@@ -161,11 +161,11 @@ class ClutterMap {
     const int n = static_cast<int>(std::lround(60 * level));
     for (int k = 0; k < n; ++k) {
       double x, y;
-      do {  // on the hall floor, within 4 m of the carpet
+      const double r = uni(0.05, 0.3);
+      do {  // on the hall floor, 0.5 to 4 m beyond the carpet (behind the boards around it)
         x = uni(-hl - 4, hl + 4);
         y = uni(-hw - 4, hw + 4);
-      } while (std::abs(x) < hl + 0.1 && std::abs(y) < hw + 0.1);
-      const double r = uni(0.05, 0.3);
+      } while (std::abs(x) < hl + 0.5 + r && std::abs(y) < hw + 0.5 + r);
       const auto c = static_cast<std::uint8_t>(1 + static_cast<int>(uni(0, kClutterColours - 0.001)));
       for (long j = cell(y - r, y0_, ny_); j <= cell(y + r, y0_, ny_); ++j)
         for (long i = cell(x - r, x0_, nx_); i <= cell(x + r, x0_, nx_); ++i) {
@@ -327,8 +327,8 @@ class CameraRenderer {
     double f = 1.0 + k * (0.07 * n1 + 0.03 * n2);
     const double strip = (Y + 100.0) / 2.0, frac = strip - std::floor(strip);
     if (!line) {
-      f *= (static_cast<long>(std::floor(strip)) % 2) ? 1.0 + 0.05 * k : 1.0 - 0.05 * k;
-      if (std::min(frac, 1 - frac) * 2.0 < 0.012) f *= 1.0 - std::min(0.6, 0.3 * k);  // seam: 1.2 cm
+      f *= (static_cast<long>(std::floor(strip)) % 2) ? 1.0 + 0.04 * k : 1.0 - 0.04 * k;
+      if (std::min(frac, 1 - frac) * 2.0 < 0.01) f *= 1.0 - std::min(0.5, 0.15 * k);  // seam: 1 cm
       hue = static_cast<std::int8_t>(std::clamp(std::lround(k * 9.0 * value_noise(X / 2.3, Y / 2.3, carpet_seed_ + 2)), -60L, 60L));
     }
     shade = static_cast<std::uint16_t>(std::clamp(std::lround(shade * f), 0L, 4095L));

@@ -40,7 +40,8 @@ namespace {
 
 struct Args {
   std::string config = "config/robot.yaml", camera = "front";
-  std::string recording, video, device, sim_config;
+  std::vector<std::string> recordings, sim_configs;  // several: one pass each, samples pooled
+  std::string video, device;
   bool sim = false;
   long long seed = -1;
   std::string patches, patches_out, out, colours, report, mask_out;
@@ -55,19 +56,23 @@ int die(const std::string& m) {
   return 1;
 }
 
-// The camera as the robot config describes it, with the source the command line asks for.
-Result<pipeline::RobotConfig> camera_config(const Args& a) {
+int passes(const Args& a) { return static_cast<int>(std::max<std::size_t>({1, a.recordings.size(), a.sim_configs.size()})); }
+
+// The camera as the robot config describes it, with the source the command line asks for (in
+// pass `pass` of several recordings / synthetic configs).
+Result<pipeline::RobotConfig> camera_config(const Args& a, int pass = 0) {
   auto cfg = pipeline::load_config(a.config);
   if (!cfg) return Unexpected<Error>{cfg.error()};
   const int ci = cfg->camera_index(a.camera);
   if (ci < 0) return fail(Errc::not_found, a.config + ": no camera '" + a.camera + "'");
   auto& c = cfg->cameras[static_cast<std::size_t>(ci)];
   c.loop = false;
-  if (!a.recording.empty()) c.source = pipeline::SourceKind::raw, c.source_path = a.recording;
+  const auto k = static_cast<std::size_t>(pass);
+  if (!a.recordings.empty()) c.source = pipeline::SourceKind::raw, c.source_path = a.recordings[std::min(k, a.recordings.size() - 1)];
   if (!a.video.empty()) c.source = pipeline::SourceKind::video, c.source_path = a.video;
   if (!a.device.empty()) c.source = pipeline::SourceKind::v4l2, c.source_path = a.device;
   if (a.sim) c.source = pipeline::SourceKind::synthetic;
-  if (!a.sim_config.empty()) cfg->sim.config = a.sim_config;
+  if (!a.sim_configs.empty()) cfg->sim.config = a.sim_configs[std::min(k, a.sim_configs.size() - 1)];
   if (a.seed >= 0) cfg->sim.seed = static_cast<std::uint64_t>(a.seed);
   return cfg;
 }
@@ -202,12 +207,12 @@ int main(int argc, char** argv) {
   Args a;
   app.add_option("-c,--config", a.config, "robot config (cameras, colours)")->capture_default_str();
   app.add_option("--camera", a.camera, "camera of the robot config")->capture_default_str();
-  app.add_option("--recording", a.recording, "raw recording folder (reflex-vision --record)");
+  app.add_option("--recording", a.recordings, "raw recording folder (reflex-vision --record); repeat: samples of all");
   app.add_option("--video", a.video, "video file");
   app.add_option("--device", a.device, "V4L2 device (live camera)");
   app.add_flag("--sim", a.sim, "the synthetic field (config/sim.yaml of the robot config)");
   app.add_option("--seed", a.seed, "synthetic field seed");
-  app.add_option("--sim-config", a.sim_config, "the synthetic field's config instead of the robot config's (e.g. one with robots: 0)");
+  app.add_option("--sim-config", a.sim_configs, "the synthetic field's config instead of the robot config's (e.g. one with robots: 0); repeat: samples of all");
   app.add_option("--patches", a.patches, "patches file (headless: no window)");
   app.add_option("--patches-out", a.patches_out, "window mode: where key w writes the painted patches");
   app.add_option("-o,--out", a.out, "write the fitted colours (e.g. config/colours.yaml or config/cameras/front.colours.yaml)");
@@ -287,33 +292,38 @@ int main(int argc, char** argv) {
     // Headless: stream the source, collect samples of the patched frames.
     auto ps = load_patches(a.patches);
     if (!ps) return die(ps.error().message);
-    auto fr = Frames::open(*cfg, ci);
-    if (!fr) return die(fr.error().message);
     std::vector<ClassSamples> samples;
     CalibrationSession s(cc.width, cc.height, so);
     s.set_patches(*ps);
     const int last = a.frames > 0 ? a.frames - 1 : ps->last_frame();
-    ImageView v;
-    int index = 0, used = 0;
-    for (; index <= last && fr->next(v); ++index) {
-      const auto before = samples.size();
-      CalibrationSession::collect(v, index, *ps, frames_range, so.fit.range, samples);
-      bool has = false;
-      for (const auto& p : ps->patches) has = has || p.frame == index;
-      if (has) {
-        ++used;
-        if (!a.report.empty()) s.add_frame(v, index);
+    int used = 0;
+    std::map<std::string, int> current;
+    for (int pass = 0; pass < passes(a); ++pass) {
+      auto pcfg = camera_config(a, pass);
+      if (!pcfg) return die(pcfg.error().message);
+      auto fr = Frames::open(*pcfg, ci);
+      if (!fr) return die(fr.error().message);
+      ImageView v;
+      int index = 0;
+      for (; index <= last && fr->next(v); ++index) {
+        CalibrationSession::collect(v, index, *ps, frames_range, so.fit.range, samples);
+        bool has = false;
+        for (const auto& p : ps->patches) has = has || p.frame == index;
+        if (has) {
+          ++used;
+          if (!a.report.empty() && pass == 0) s.add_frame(v, index);
+        }
       }
-      (void)before;
+      if (!fr->note().empty()) std::fprintf(stderr, "reflex-calibrate: %s\n", fr->note().c_str());
+      if (index <= ps->last_frame())
+        std::fprintf(stderr, "reflex-calibrate: the source ended at frame %d; patches of later frames are unused\n", index);
+      if (pass == 0) current = controls_of(*fr, cc);
     }
-    if (!fr->note().empty()) std::fprintf(stderr, "reflex-calibrate: %s\n", fr->note().c_str());
-    if (index <= ps->last_frame())
-      std::fprintf(stderr, "reflex-calibrate: the source ended at frame %d; patches of later frames are unused\n", index);
     auto r = fit_colours(samples, so.fit, &cam->colours);
     if (!r) return die(r.error().message);
     colours = r->config;
     fitted = true;
-    auto g = guidance(samples, so.fit.range, controls_of(*fr, cc));
+    auto g = guidance(samples, so.fit.range, current);
     js["frames_used"] = used;
     js["classes"] = nlohmann::json::array();
     for (const auto& f : r->classes)

@@ -174,6 +174,59 @@ bool split(const Stats& sa, YmpRange& a, const Stats& sb, YmpRange& b, std::stri
   return true;
 }
 
+
+// Leave the none samples out of a box: move one edge at a time (Y, M or a hue end) to where it
+// drops the most none samples for the fewest of the class's own, within a loss budget.
+struct Ymp3 {
+  double y, m, p;
+};
+bool inside(const YmpRange& r, const Ymp3& q) { return r.contains_y(q.y) && r.contains_mp(q.m, q.p); }
+
+void tighten(YmpRange& box, const std::vector<Ymp3>& pos, const std::vector<Ymp3>& neg, double max_loss) {
+  if (neg.empty() || pos.empty()) return;
+  const auto count = [](const YmpRange& r, const std::vector<Ymp3>& v) {
+    std::size_t n = 0;
+    for (const auto& q : v) n += inside(r, q) ? 1 : 0;
+    return n;
+  };
+  const double pos0 = static_cast<double>(count(box, pos));
+  for (int iter = 0; iter < 4; ++iter) {
+    const std::size_t neg_in = count(box, neg);
+    if (static_cast<double>(neg_in) <= 0.001 * static_cast<double>(neg.size())) return;
+    YmpRange best = box;
+    double best_gain = 0;
+    // Candidate edges: each at a few quantiles of the none samples still inside.
+    std::vector<double> ys, ms;
+    for (const auto& q : neg)
+      if (inside(box, q)) ys.push_back(q.y), ms.push_back(q.m);
+    std::sort(ys.begin(), ys.end());
+    std::sort(ms.begin(), ms.end());
+    auto try_box = [&](const YmpRange& r) {
+      const double lost = pos0 - static_cast<double>(count(r, pos));
+      if (lost > max_loss * pos0) return;
+      const double removed = static_cast<double>(neg_in) - static_cast<double>(count(r, neg));
+      const double gain = removed / static_cast<double>(neg.size()) - 2.0 * lost / pos0;
+      if (gain > best_gain) best_gain = gain, best = r;
+    };
+    for (double qf : {0.1, 0.25, 0.5, 0.75, 0.9, 0.99}) {
+      const auto k = static_cast<std::size_t>(qf * static_cast<double>(ys.size() - 1));
+      YmpRange r = box;
+      r.y_min = std::ceil(ys[k] + 0.5);
+      if (r.y_min <= r.y_max) try_box(r);
+      r = box;
+      r.y_max = std::floor(ys[ys.size() - 1 - k] - 0.5);
+      if (r.y_min <= r.y_max) try_box(r);
+      r = box;
+      r.m_min = std::ceil(ms[k] + 0.5);
+      if (r.m_min <= r.m_max) try_box(r);
+      r = box;
+      r.m_max = std::floor(ms[ms.size() - 1 - k] - 0.5);
+      if (r.m_min <= r.m_max) try_box(r);
+    }
+    if (best_gain <= 0) return;
+    box = best;
+  }
+}
 }  // namespace
 
 void measure(const ColourConfig& cfg, const std::vector<ClassSamples>& samples, std::vector<ClassFit>& fit) {
@@ -183,7 +236,7 @@ void measure(const ColourConfig& cfg, const std::vector<ClassSamples>& samples, 
     f.other.fill(0);
     const ClassSamples* s = nullptr;
     for (const auto& c : samples)
-      if (c.cls == f.cls) s = &c;
+      if (!c.none && c.cls == f.cls) s = &c;
     if (!s || s->yuv.empty()) continue;
     std::size_t own = 0, none = 0;
     std::array<std::size_t, kColourClassCount> other{};
@@ -204,7 +257,15 @@ void measure(const ColourConfig& cfg, const std::vector<ClassSamples>& samples, 
 Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOptions& o, const ColourConfig* base) {
   // Merge the ball's samples into the ball class (a yellow ball: the yellow class).
   std::vector<ClassSamples> samples;
+  std::vector<Ymp3> none;
   for (const auto& s : in) {
+    if (s.none) {
+      for (const auto& c : s.yuv) {
+        const Ymp q = to_ymp(c.y, c.u, c.v);
+        none.push_back(Ymp3{q.y, q.m, q.p});
+      }
+      continue;
+    }
     const ColourClass c = s.cls == ColourClass::ball ? o.ball_class : s.cls;
     auto it = std::find_if(samples.begin(), samples.end(), [c](const ClassSamples& x) { return x.cls == c; });
     if (it == samples.end()) {
@@ -230,6 +291,18 @@ Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOpti
     f.fitted = true;
     f.achromatic = stats.back().achromatic;
     f.range = box_of(stats.back(), o);
+    if (!none.empty()) {
+      std::vector<Ymp3> pos;
+      pos.reserve(s.yuv.size());
+      for (const auto& c : s.yuv) {
+        const Ymp q = to_ymp(c.y, c.u, c.v);
+        pos.push_back(Ymp3{q.y, q.m, q.p});
+      }
+      tighten(f.range, pos, none, o.max_loss_to_none);
+      std::size_t in_box = 0;
+      for (const auto& q : none) in_box += inside(f.range, q) ? 1 : 0;
+      f.none_inside = static_cast<double>(in_box) / static_cast<double>(none.size());
+    }
     r.classes.push_back(f);
   }
   if (base) {
@@ -294,6 +367,12 @@ Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOpti
   for (const auto& f : r.classes) {
     if (!f.fitted) continue;
     const std::string n(to_string(f.cls));
+    if (f.none_inside > 0.005) {
+      char b[200];
+      std::snprintf(b, sizeof b, "%s: %.1f%% of the none samples still classify as %s (they share its colours)", n.c_str(),
+                    100 * f.none_inside, n.c_str());
+      r.warnings.push_back(b);
+    }
     if (f.own < 0.9) {
       char b[200];
       std::snprintf(b, sizeof b, "%s: only %.1f%% of its samples classify as %s (%.1f%% as nothing): the patches hold other colours, or the light varies more than the margin",
@@ -317,6 +396,11 @@ std::string fit_table(const FitResult& r) {
                       100 * f.other[static_cast<std::size_t>(k)]);
         other += c;
       }
+    if (f.none_inside >= 0.0005) {
+      char c[48];
+      std::snprintf(c, sizeof c, "%snone-patches %.1f%%", other.empty() ? "" : ", ", 100 * f.none_inside);
+      other += c;
+    }
     if (f.fitted) {
       std::snprintf(b, sizeof b, "%-9s %7zu   %3.0f-%-3.0f   %3.0f-%-3.0f   %3.0f-%-3.0f  %6.1f %6.1f  %s\n", std::string(to_string(f.cls)).c_str(),
                     f.samples, f.range.y_min, f.range.y_max, f.range.m_min, f.range.m_max, f.range.p_from, f.range.p_to, 100 * f.own,

@@ -23,12 +23,15 @@ struct FitOptions {
   ColourRange range = ColourRange::studio;  // the calibration's range (samples come in it)
   ColourClass ball_class = ColourClass::ball;
   bool resolve_overlaps = true;
+  double max_loss_to_none = 0.01;  // share of a class's samples a box may give up to leave none samples out
 };
 
-/// Samples of one class, YUV codes in FitOptions::range.
+/// Samples of one class, YUV codes in FitOptions::range. `none`: samples of what must be no class
+/// (the hall floor, the audience): boxes are tightened to leave them out.
 struct ClassSamples {
   ColourClass cls = ColourClass::field;
   std::vector<capture::Yuv8> yuv;
+  bool none = false;
 };
 
 struct ClassFit {
@@ -37,6 +40,7 @@ struct ClassFit {
   bool fitted = false;  // false: kept from the base config (no samples)
   bool achromatic = false;
   YmpRange range;
+  double none_inside = 0;                          // share of the none samples its box still holds
   double own = 0;                                  // share of its samples classified as itself
   std::array<double, kColourClassCount> other{};  // share classified as each other class
   double none = 0;                                 // share classified as nothing

@@ -19,7 +19,7 @@ Guidance guidance(const std::vector<ClassSamples>& samples, capture::ColourRange
   const double y_top = range == capture::ColourRange::studio ? 235 : 255;
   const double y_black = range == capture::ColourRange::studio ? 16 : 0;
   for (const auto& s : samples) {
-    if (s.yuv.empty()) continue;
+    if (s.yuv.empty() || s.none) continue;
     std::vector<double> y, u, v;
     std::size_t clipped = 0;
     for (const auto& c : s.yuv) {

@@ -55,7 +55,11 @@ Result<Patch> read_patch(const std::string& src, const YAML::Node& n, std::size_
     const auto k = kv.first.as<std::string>();
     const auto& v = kv.second;
     if (k == "class") {
-      if (!colour_class_from_name(v.as<std::string>(), p.cls)) return bad(at(src, v), key + ".class", "'" + v.as<std::string>() + "' is not a colour class");
+      if (v.as<std::string>() == "none") {
+        p.none = true;
+      } else if (!colour_class_from_name(v.as<std::string>(), p.cls)) {
+        return bad(at(src, v), key + ".class", "'" + v.as<std::string>() + "' is not a colour class (or none)");
+      }
       has_class = true;
     } else if (k == "frame") {
       try {
@@ -114,7 +118,7 @@ int PatchSet::last_frame() const noexcept {
   return f;
 }
 
-void PatchSet::rasterise(int frame, int w, int h, std::array<std::vector<std::uint32_t>, kColourClassCount>& out) const {
+void PatchSet::rasterise(int frame, int w, int h, PatchPixels& out) const {
   for (auto& v : out) v.clear();
   cv::Mat lab(h, w, CV_8UC1, cv::Scalar(0));
   const double sx = static_cast<double>(w) / width, sy = static_cast<double>(h) / height;
@@ -123,7 +127,7 @@ void PatchSet::rasterise(int frame, int w, int h, std::array<std::vector<std::ui
   };
   for (const auto& p : patches) {
     if (p.frame != frame) continue;
-    const cv::Scalar c(static_cast<double>(static_cast<int>(p.cls) + 1));
+    const cv::Scalar c(static_cast<double>((p.none ? kNonePatch : static_cast<int>(p.cls)) + 1));
     switch (p.shape) {
       case Patch::Shape::rect: cv::rectangle(lab, P(p.points[0]), P(p.points[1]), c, cv::FILLED); break;
       case Patch::Shape::circle:
@@ -205,7 +209,7 @@ std::string to_yaml(const PatchSet& ps) {
   std::snprintf(b, sizeof b, "version: 1\nsize: [%d, %d]\npatches:\n", ps.width, ps.height);
   s += b;
   for (const auto& p : ps.patches) {
-    std::snprintf(b, sizeof b, "  - {class: %s, frame: %d, ", std::string(to_string(p.cls)).c_str(), p.frame);
+    std::snprintf(b, sizeof b, "  - {class: %s, frame: %d, ", p.none ? "none" : std::string(to_string(p.cls)).c_str(), p.frame);
     s += b;
     auto pt = [](const std::array<double, 2>& q) {
       char c[64];

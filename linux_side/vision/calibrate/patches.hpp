@@ -22,10 +22,16 @@ namespace reflex::vision::calibrate {
 ///     - {class: ball, frame: 3, circle: [cx, cy, r]}
 ///     - {class: line, frame: 0, polygon: [[x, y], [x, y], [x, y]]}
 ///     - {class: obstacle, frame: 7, brush: {radius: 4, points: [[x, y], [x, y]]}}
+///     - {class: none, frame: 0, rect: [x0, y0, x1, y1]}           # must be no class (hall floor, audience)
 /// `frame` counts the frames of the source from 0 (for a recording: its frame index).
+/// Rasterised patches: one pixel list per class, and at kNonePatch the "none" patches.
+inline constexpr int kNonePatch = kColourClassCount;
+using PatchPixels = std::array<std::vector<std::uint32_t>, kColourClassCount + 1>;
+
 struct Patch {
   enum class Shape : std::uint8_t { rect, circle, polygon, brush } shape = Shape::rect;
   ColourClass cls = ColourClass::field;
+  bool none = false;  // "class: none": pixels that must not fall in any class (cls is unused)
   int frame = 0;
   std::vector<std::array<double, 2>> points;  // rect: 2 corners; circle: centre; polygon / brush: vertices
   double radius = 0;                          // circle, brush
@@ -40,8 +46,9 @@ struct PatchSet {
   /// Highest frame index any patch names (-1 when empty).
   int last_frame() const noexcept;
   /// [non-rt] Pixels (row-major index into a w x h frame) of the patches of `frame`, class by
-  /// class: out[c] lists class c's pixels. Coordinates are scaled from (width, height) to (w, h).
-  void rasterise(int frame, int w, int h, std::array<std::vector<std::uint32_t>, kColourClassCount>& out) const;
+  /// class: out[c] lists class c's pixels, out[kNonePatch] the none patches'. Coordinates are
+  /// scaled from (width, height) to (w, h).
+  void rasterise(int frame, int w, int h, PatchPixels& out) const;
 };
 
 /// [non-rt] Parse / load (errors name file:line: key), write (atomically).

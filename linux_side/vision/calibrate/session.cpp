@@ -49,13 +49,15 @@ bool CalibrationSession::has_patches(int index) const {
 
 void CalibrationSession::collect(const ImageView& f, int index, const PatchSet& ps, capture::ColourRange from, capture::ColourRange to,
                                  std::vector<ClassSamples>& out) {
-  std::array<std::vector<std::uint32_t>, kColourClassCount> px;
+  PatchPixels px;
   ps.rasterise(index, f.width, f.height, px);
-  for (int c = 0; c < kColourClassCount; ++c) {
+  for (int c = 0; c <= kNonePatch; ++c) {
     if (px[static_cast<std::size_t>(c)].empty()) continue;
-    auto it = std::find_if(out.begin(), out.end(), [c](const ClassSamples& s) { return s.cls == static_cast<ColourClass>(c); });
+    const bool none = c == kNonePatch;
+    const ColourClass cls = none ? ColourClass::field : static_cast<ColourClass>(c);
+    auto it = std::find_if(out.begin(), out.end(), [&](const ClassSamples& s) { return s.none == none && (none || s.cls == cls); });
     if (it == out.end()) {
-      out.push_back(ClassSamples{static_cast<ColourClass>(c), {}});
+      out.push_back(ClassSamples{cls, {}, none});
       it = out.end() - 1;
     }
     for (const auto i : px[static_cast<std::size_t>(c)]) {
@@ -129,7 +131,7 @@ cv::Mat CalibrationSession::canvas() const {
   cv::resize(left, a, {}, z, z, cv::INTER_NEAREST);
   cv::resize(right, b, {}, z, z, cv::INTER_NEAREST);
   // Patches of this frame, outlined on the frame.
-  std::array<std::vector<std::uint32_t>, kColourClassCount> px;
+  PatchPixels px;
   patches_.rasterise(current_index(), w_, h_, px);
   for (int c = 0; c < kColourClassCount; ++c) {
     cv::Mat m(h_, w_, CV_8UC1, cv::Scalar(0));
@@ -169,6 +171,7 @@ cv::Mat CalibrationSession::histograms() const {
   const ColourConfig* cfg = colours();
   for (int r = 0; r < rows; ++r) {
     const auto& s = smp[static_cast<std::size_t>(r)];
+    if (s.none) continue;
     const int y0 = r * (kH + 14) + 12;
     cv::putText(img, std::string(to_string(s.cls)) + " (" + std::to_string(s.yuv.size()) + ")", {2, y0 - 2}, cv::FONT_HERSHEY_PLAIN, 0.8,
                 kClassBgr[static_cast<int>(s.cls)], 1);

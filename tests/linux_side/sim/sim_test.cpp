@@ -23,10 +23,13 @@ namespace {
 const std::string kSim = REFLEX_SOURCE_DIR "/config/sim.yaml";
 constexpr auto kDt = std::chrono::milliseconds(50);
 
-Simulator make(int w = 320, int h = 240, std::uint64_t seed = 7) {
+// ideal: every camera effect off (config/sim.yaml switches them all on at realistic levels): the
+// palette and the geometry alone, for the tests that check those pixel by pixel.
+Simulator make(int w = 320, int h = 240, std::uint64_t seed = 7, bool ideal = false) {
   auto spec = load_sim(kSim);
   EXPECT_TRUE(spec) << spec.error().message;
   spec->seed = seed;
+  if (ideal) spec->effects = EffectsSpec{};
   auto s = Simulator::load(*spec, kSim, w, h);
   EXPECT_TRUE(s) << s.error().message;
   return std::move(*s);
@@ -148,7 +151,7 @@ TEST(Sim, BallVisibilityVariesOverARun) {
 }
 
 TEST(Sim, ColoursAreTheClassicHues) {
-  Simulator sim = make();
+  Simulator sim = make(320, 240, 7, true);
   std::vector<std::uint8_t> buf(sim.frame_bytes());
   int balls = 0;
   for (int f = 0; f < 600 && balls < 20; ++f) {
@@ -176,7 +179,7 @@ TEST(Sim, ColoursAreTheClassicHues) {
 }
 
 TEST(Sim, OmniLineSamplesLieOnWhitePixels) {
-  Simulator sim = make(160, 120);
+  Simulator sim = make(160, 120, 7, true);
   std::vector<std::uint8_t> buf(sim.frame_bytes());
   std::set<LineType> types;
   int frames_with_lines = 0;
@@ -325,8 +328,10 @@ TEST(SimConfig, EffectsChangeTheImageButNotTheTruth) {
   ASSERT_TRUE(spec);
   SimSpec clean = *spec;
   clean.effects = EffectsSpec{};
+  // config/sim.yaml has motion blur on; the same without it differs while the robot turns.
+  ASSERT_GT(spec->effects.motion_blur, 0.0);
   SimSpec blurry = *spec;
-  blurry.effects.motion_blur = true;
+  blurry.effects.motion_blur = 0.0;
   auto a = Simulator::load(clean, kSim, 320, 240);
   auto b = Simulator::load(*spec, kSim, 320, 240);
   auto c = Simulator::load(blurry, kSim, 320, 240);
