@@ -16,11 +16,13 @@
 namespace reflex::pipeline {
 
 struct VisionAssets {
-  std::vector<vision::CameraAssets> cameras;  // per camera index
-  std::vector<std::string> warnings;
+  std::vector<vision::CameraAssets> cameras;  // per camera index, each with its geometry
+  std::vector<std::string> warnings;          // said at start-up by reflex-vision
   /// [init-only] Each camera from its calibration file (config/cameras/<name>.yaml unless
   /// cameras.<name>.calibration says otherwise), at the camera's size; colours from the camera
-  /// file's `colours`, else cfg.colours, else the built-in defaults.
+  /// file's `colours`, else cfg.colours, else the built-in defaults. A missing or unreadable
+  /// calibration (or colour file) is an error naming the file and the key: there is no run
+  /// without geometry.
   static Result<std::unique_ptr<VisionAssets>> load(const RobotConfig& cfg);
 };
 

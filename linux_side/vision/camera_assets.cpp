@@ -9,6 +9,7 @@ Result<CameraAssets> load_camera_assets(const std::string& name, const std::stri
   a.name = name;
   auto m = geometry::CameraModel::load(file);
   if (!m) {
+    a.geometry_error = m.error().message;
     a.warnings.push_back("camera '" + name + "': no geometry (" + m.error().message + "): ground positions off");
   } else {
     if (m->width() != width || m->height() != height) {

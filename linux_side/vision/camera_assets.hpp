@@ -21,7 +21,8 @@ struct CameraAssets {
   std::string name;
   ColourConfig colours;                            // the calibration in use
   std::unique_ptr<ColourTable> table;              // compiled for vision.range
-  std::unique_ptr<geometry::GroundModel> ground;   // nullptr: no geometry (ground positions off)
+  std::unique_ptr<geometry::GroundModel> ground;   // nullptr: no geometry (ground positions off)...
+  std::string geometry_error;                      // ...and why (the calibration's load error)
   CameraVision vision;
   std::vector<std::string> warnings;
 };

@@ -41,7 +41,8 @@ class CostModel {
 struct RunResult {
   bool ok = false;        // the tracker ran (frame valid)
   bool found = false;
-  bool budget_hit = false;  // the tracker's pixel cap cut its search short (ball)
+  bool budget_hit = false;   // the tracker's pixel cap cut its search short (ball)
+  bool rtdb_failed = false;  // the RTDB item could not be written
   std::uint32_t pixels = 0;
 };
 
