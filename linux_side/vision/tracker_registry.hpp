@@ -15,10 +15,14 @@
 
 namespace reflex::vision {
 
+struct ScanParams;
+
 struct TrackerSetup {
   int width = 320, height = 240;
   const ColourTable* table = nullptr;        // borrowed; must outlive the tracker
-  const ImageToGround* geometry = nullptr;   // borrowed, optional (no ground positions without it)
+  const GroundModel* geometry = nullptr;     // borrowed, optional (no ground positions without it)
+  const ScanParams* scan = nullptr;          // obstacle kinds: the camera's scan geometry (nullptr: built-in)
+  std::span<const std::uint8_t> self_mask;   // width * height, non-zero = our own robot (empty: none)
 };
 
 /// What a tracker kind produces (and so the type of its RTDB item).
