@@ -12,25 +12,14 @@
 #include <string>
 #include <vector>
 
+#include "tests/linux_side/rtdb/installed/installed_prefix.hpp"
+
 namespace fs = std::filesystem;
 
 namespace {
 
-struct ShResult {
-  int code = -1;
-  std::string out;
-};
-
-ShResult sh(const std::string& cmd) {
-  ShResult r;
-  FILE* p = ::popen((cmd + " 2>&1").c_str(), "r");
-  if (!p) return r;
-  char buf[4096];
-  while (std::size_t n = std::fread(buf, 1, sizeof buf, p)) r.out.append(buf, n);
-  const int st = ::pclose(p);
-  r.code = WIFEXITED(st) ? WEXITSTATUS(st) : -1;
-  return r;
-}
+using ShResult = reflex::test::Sh;
+using reflex::test::sh;
 
 bool have(const std::string& tool) { return sh("command -v " + tool + " >/dev/null").code == 0; }
 
