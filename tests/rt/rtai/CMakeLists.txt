@@ -29,6 +29,7 @@ reflex_test(NAME rtai_noalloc_test SOURCES noalloc_test.cpp LIBS ${RTAI_TEST_LIB
 # pkg-config reflex-rtai, and run them. It installs the whole build tree, so it depends on every
 # installed target (built by `all`). no-asan: the programs are plain C builds (see the install test).
 reflex_test(NAME rtai_installed_programs_test SOURCES installed_programs_test.cpp LABELS "integration;no-asan" TIMEOUT 600)
+target_include_directories(rtai_installed_programs_test PRIVATE ${PROJECT_SOURCE_DIR})  # tests/linux_side/rtdb/installed/installed_prefix.hpp
 target_compile_definitions(rtai_installed_programs_test PRIVATE
   REFLEX_BUILD_DIR="${CMAKE_BINARY_DIR}"
   REFLEX_RTAI_PROGRAMS="${CMAKE_CURRENT_SOURCE_DIR}/programs"
