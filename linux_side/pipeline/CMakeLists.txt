@@ -13,7 +13,7 @@ reflex_target(reflex_pipeline_core)
 
 add_library(reflex_pipeline STATIC preflight.cpp signal_wait.cpp children.cpp collector.cpp health.cpp summary.cpp supervisor.cpp
             sources.cpp capture.cpp soft.cpp external.cpp pman_publish.cpp monolithic.cpp display.cpp)
-target_link_libraries(reflex_pipeline PUBLIC reflex_pipeline_core reflex_tasks reflex_sched reflex_team reflex_report reflex_sim reflex_rt
+target_link_libraries(reflex_pipeline PUBLIC reflex_pipeline_core reflex_tasks reflex_sched_config reflex_team reflex_report reflex_sim reflex_rt
                       reflex_pman_core
                       nlohmann_json::nlohmann_json ${OpenCV_LIBS})
 reflex_target(reflex_pipeline)

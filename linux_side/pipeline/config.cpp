@@ -28,7 +28,8 @@ Where where(const Node& n) { return Where{n.file(), n.where().line}; }
 
 void parse_camera(CameraConfig& c, const Node& n) {
   n.expect_map();
-  n.allow_keys({"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration", "controls"});
+  n.allow_keys({"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration", "controls",
+                "capture_wcet_ms"});
   c.where = where(n);
   if (auto v = n["source"])
     c.source = v.choice<SourceKind>({{"synthetic", SourceKind::synthetic}, {"raw", SourceKind::raw},
@@ -42,6 +43,7 @@ void parse_camera(CameraConfig& c, const Node& n) {
   if (auto v = n["height"]) c.height = v.integer();
   if (auto v = n["fps"]) c.fps = v.number();
   if (auto v = n["pool_slots"]) c.pool_slots = v.integer();
+  if (auto v = n["capture_wcet_ms"]) c.capture_wcet = v.ms();
   if (auto v = n["calibration"]) {
     c.calibration = v.str();
     c.where_calibration = where(v);

@@ -54,6 +54,7 @@ struct CameraConfig {
   int pool_slots = 0;               // 0: readers + 2 (the frame pool's never-wait bound)
   std::string calibration;          // OpenCV calibration file; empty: config/cameras/<name>.yaml
   std::vector<CameraControl> controls;  // v4l2: camera controls, in file order
+  Duration capture_wcet{};          // declared cost of its capture process per frame (0: measured at start-up)
   Where where, where_path, where_calibration;
   /// Frame period as an exact Duration (rounded to ns).
   Duration period() const noexcept {

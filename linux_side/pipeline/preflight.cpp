@@ -10,6 +10,7 @@
 
 #include "linux_side/pipeline/sources.hpp"
 #include "linux_side/rtdb/rtdb_conf.hpp"
+#include "linux_side/sched/config_model.hpp"
 #include "linux_side/rtdb/type_registry.hpp"
 #include "linux_side/sim/config.hpp"
 #include "linux_side/team/team_config.hpp"
@@ -190,31 +191,19 @@ Duration capture_cost(const RobotConfig& cfg, int camera) {
 }  // namespace
 
 Result<std::vector<sched::TaskModel>> admission_models(const RobotConfig& cfg, const VisionAssets& assets) {
-  std::vector<sched::TaskModel> models;
-  if (cfg.architecture != Architecture::modular) return models;
-  const auto cpus = tasks::hard_task_cpus(cfg, cfg.cameras.size(), static_cast<long>(online_cpus().size()));
-  int top = 0;
-  for (const auto& p : cfg.processes) top = std::max(top, p.priority);
-  for (std::size_t c = 0; c < cfg.cameras.size(); ++c) {
-    // The capture processes run above every task, on the RT CPUs when given (else anywhere):
-    // count each against every camera task it may share a CPU with.
-    const auto cap = capture_cost(cfg, static_cast<int>(c));
-    for (int cpu : std::vector<int>(cpus.begin(), cpus.end()))
-      models.push_back({"capture " + cfg.cameras[c].name, cpu, top + 1, cfg.cameras[c].period(), {}, cap, {}, {}, false});
-  }
+  if (cfg.architecture != Architecture::modular) return std::vector<sched::TaskModel>{};
+  sched::Costs costs;
+  costs.process.assign(cfg.processes.size(), Duration::zero());
   for (std::size_t i = 0; i < cfg.processes.size(); ++i) {
-    const auto& p = cfg.processes[i];
-    if (p.klass != TaskClass::hard) continue;
+    if (cfg.processes[i].klass != TaskClass::hard) continue;
     auto cost = hard_cost(cfg, static_cast<int>(i), assets);
     if (!cost) return Unexpected<Error>{cost.error()};
-    const int cam = cfg.camera_index(p.camera);
-    models.push_back({p.name, cpus[static_cast<std::size_t>(cam)], p.priority, p.period, p.period, *cost, {}, {}, true});
+    costs.process[i] = *cost;
   }
-  // Duplicated capture rows (one per CPU) interfere once per CPU: keep one per (camera, cpu).
-  std::sort(models.begin(), models.end(), [](const auto& a, const auto& b) { return std::tie(a.name, a.cpu) < std::tie(b.name, b.cpu); });
-  models.erase(std::unique(models.begin(), models.end(), [](const auto& a, const auto& b) { return a.name == b.name && a.cpu == b.cpu; }),
-               models.end());
-  return models;
+  for (std::size_t c = 0; c < cfg.cameras.size(); ++c)
+    costs.capture.push_back(cfg.cameras[c].capture_wcet > Duration::zero() ? cfg.cameras[c].capture_wcet
+                                                                          : capture_cost(cfg, static_cast<int>(c)));
+  return sched::config_model(cfg, costs, true, static_cast<long>(online_cpus().size())).tasks;
 }
 
 Result<Preflight> preflight(const RobotConfig& cfg, const std::string& exe) {

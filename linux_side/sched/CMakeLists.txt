@@ -1,5 +1,11 @@
-# linux_side/sched/: schedulability analysis (fixed-priority response-time analysis) — the
-# admission check at start-up and the reports. Ordinary non-RT code. Target: reflex_sched.
+# linux_side/sched/: schedulability analysis (fixed-priority response-time analysis with offsets)
+# — the admission check at start-up, the reports, the offset planner. Ordinary non-RT code.
+# reflex_sched: the analysis on task models; reflex_sched_config: the task set of a robot.yaml.
 add_library(reflex_sched STATIC rta.cpp)
 target_link_libraries(reflex_sched PUBLIC reflex_shared)
 reflex_target(reflex_sched)
+
+add_library(reflex_sched_config STATIC config_model.cpp)
+target_link_libraries(reflex_sched_config PUBLIC reflex_sched reflex_tasks reflex_pipeline_core)
+reflex_target(reflex_sched_config)
+
