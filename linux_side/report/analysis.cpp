@@ -227,21 +227,16 @@ print("\n".join(files))
 
 }  // namespace
 
-Result<std::vector<std::string>> plot_intervals(const Report& r, const std::string& dir, const std::string& prefix) {
+Result<std::vector<std::string>> run_plot_script(const char* script_text, const nlohmann::json& data_json, const std::string& dir,
+                                                 const std::string& prefix) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) return fail(Errc::io, dir + ": cannot create the plot directory: " + ec.message());
-  nlohmann::json d;
-  d["architecture"] = r.architecture;
-  d["processes"] = nlohmann::json::array();
-  for (const auto& p : r.processes)
-    d["processes"].push_back({{"name", p.name}, {"priority", p.priority}, {"period", p.period_ms},
-                              {"sd", p.interval.sd_ms}, {"intervals", p.intervals_ms}});
   const auto base = (std::filesystem::path(dir) / prefix).string();
   const auto data = base + "plot-data.json";
   const auto script = base + "plot.py";
-  std::ofstream(data) << d.dump();
-  std::ofstream(script) << kPlotScript;
+  std::ofstream(data) << data_json.dump();
+  std::ofstream(script) << script_text;
   const char* py = "/usr/bin/python3";
   if (!std::filesystem::exists(py))
     return fail(Errc::not_found, "/usr/bin/python3 not found: install python3-matplotlib (config/debian-packages.txt)");
@@ -266,6 +261,16 @@ Result<std::vector<std::string>> plot_intervals(const Report& r, const std::stri
     pos = nl + 1;
   }
   return files;
+}
+
+Result<std::vector<std::string>> plot_intervals(const Report& r, const std::string& dir, const std::string& prefix) {
+  nlohmann::json d;
+  d["architecture"] = r.architecture;
+  d["processes"] = nlohmann::json::array();
+  for (const auto& p : r.processes)
+    d["processes"].push_back({{"name", p.name}, {"priority", p.priority}, {"period", p.period_ms},
+                              {"sd", p.interval.sd_ms}, {"intervals", p.intervals_ms}});
+  return run_plot_script(kPlotScript, d, dir, prefix);
 }
 
 Comparison compare(const Report& mono, const Report& mod) {

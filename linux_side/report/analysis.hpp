@@ -68,6 +68,12 @@ nlohmann::json perfetto_json(const Trace& t);
 /// (`<prefix>intervals.png`), with /usr/bin/python3 + matplotlib. Returns the files written.
 Result<std::vector<std::string>> plot_intervals(const Report& r, const std::string& dir, const std::string& prefix);
 
+/// [non-rt] Run a matplotlib script (`python3 SCRIPT DATA.json PREFIX`) on `data` with the files
+/// named `<dir>/<prefix>...`; the script prints the files it wrote, one a line. The one way the
+/// report draws PNGs.
+Result<std::vector<std::string>> run_plot_script(const char* script, const nlohmann::json& data, const std::string& dir,
+                                                 const std::string& prefix);
+
 /// The experiment's comparison: monolithic processes vs modular tasks.
 struct Comparison {
   double mono_interval_sd_ms = 0;        // worst (max) monolithic inter-activation stddev
