@@ -256,7 +256,7 @@ Result<std::vector<std::string>> run_plot_script(const char* script_text, const 
   while (pos < out.size()) {
     const auto nl = out.find('\n', pos);
     auto l = out.substr(pos, nl == std::string::npos ? std::string::npos : nl - pos);
-    if (!l.empty()) files.push_back(l);
+    if (!l.empty() && std::filesystem::exists(l)) files.push_back(l);  // anything else is the script's chatter
     if (nl == std::string::npos) break;
     pos = nl + 1;
   }

@@ -48,6 +48,10 @@ int run_schedulability(const Trace& trace, const SchedArgs& a) {
       std::fprintf(stderr, "reflex-report: %s\n", files.error().message.c_str());
       return 1;
     }
+    if (files->empty()) {
+      std::fprintf(stderr, "reflex-report: the plot script wrote no file\n");
+      return 1;
+    }
     out["plots"] = *files;
     if (!a.json) std::cout << "plot: " << files->front() << "\n";
   }

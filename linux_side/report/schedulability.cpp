@@ -70,36 +70,35 @@ void apply_analysis(const sched::Analysis& a, const sched::ConfigModel& model, S
   s.notes.insert(s.notes.end(), model.notes.begin(), model.notes.end());
 }
 
-/// The platform's wake-up latency per CPU, analysed as a blocking term: for the tasks at fixed
-/// priorities the largest start - release of the hard tasks there (they run above everything
-/// modelled but the capture); for soft processes at SCHED_OTHER (whose wake-up the kernel's fair
-/// scheduler decides) the largest start - release of any of them there.
-void add_latency(const RobotConfig& cfg, const std::map<std::string, Measured>& measured, sched::ConfigModel& m, Schedulability& s) {
-  const bool fair = cfg.policy.soft_scheduling == pipeline::SoftScheduling::normal;
+/// The platform's wake-up latency per CPU (see sched::Costs): for the tasks at fixed priorities
+/// the largest start - release of the hard tasks there (they run above everything modelled but
+/// the capture); for soft processes at SCHED_OTHER (whose wake-up the kernel's fair scheduler
+/// decides) the largest start - release of any of them there.
+void add_latency(const RobotConfig& cfg, const std::map<std::string, Measured>& measured, sched::Costs& costs, Schedulability& s,
+                 long online) {
+  const auto m = sched::config_model(cfg, costs, false, online);
   std::map<int, double> hard, soft;
-  auto klass = [&](std::size_t k) { return cfg.processes[static_cast<std::size_t>(m.process[k])].klass; };
   for (std::size_t k = 0; k < m.tasks.size(); ++k) {
-    if (m.process[k] < 0) continue;
     auto it = measured.find(m.tasks[k].name);
-    if (it == measured.end()) continue;
-    auto& w = klass(k) == pipeline::TaskClass::hard ? hard[m.tasks[k].cpu] : soft[m.tasks[k].cpu];
+    if (m.process[k] < 0 || it == measured.end()) continue;
+    const bool is_hard = cfg.processes[static_cast<std::size_t>(m.process[k])].klass == pipeline::TaskClass::hard;
+    auto& w = is_hard ? hard[m.tasks[k].cpu] : soft[m.tasks[k].cpu];
     w = std::max(w, it->second.latency_max);
   }
-  for (std::size_t k = 0; k < m.tasks.size(); ++k) {
-    const bool other = fair && m.process[k] >= 0 && klass(k) == pipeline::TaskClass::soft;
-    const double l = std::max(hard[m.tasks[k].cpu], other ? soft[m.tasks[k].cpu] : 0.0);
-    m.tasks[k].blocking = Duration(static_cast<std::int64_t>(l * 1e6 + 0.5));
-  }
+  auto ns = [](double v) { return Duration(static_cast<std::int64_t>(v * 1e6 + 0.5)); };
   char buf[200];
   for (const auto& [cpu, l] : hard) {
+    costs.latency[cpu] = ns(l);
     s.latency_ms.push_back({cpu, l});
     std::snprintf(buf, sizeof buf, "CPU %d: platform latency %.3f ms (the hard tasks' worst start - release), analysed as blocking", cpu, l);
     s.notes.push_back(buf);
-    if (fair && soft[cpu] > l) {
-      std::snprintf(buf, sizeof buf, "CPU %d: SCHED_OTHER wake-up latency %.3f ms (the soft processes' worst start - release), "
-                    "analysed as blocking of the soft processes", cpu, soft[cpu]);
-      s.notes.push_back(buf);
-    }
+  }
+  if (cfg.policy.soft_scheduling != pipeline::SoftScheduling::normal) return;
+  for (const auto& [cpu, l] : soft) {
+    costs.soft_latency[cpu] = ns(l);
+    std::snprintf(buf, sizeof buf, "CPU %d: SCHED_OTHER wake-up latency %.3f ms (the soft processes' worst start - release), "
+                  "analysed as blocking of the soft processes", cpu, l);
+    s.notes.push_back(buf);
   }
 }
 
@@ -161,8 +160,9 @@ Schedulability schedulability(const Trace& t, const RobotConfig& cfg, double mar
     s.processes.push_back(std::move(ps));
   }
   for (const auto& c : cfg.cameras) costs.capture.push_back(c.capture_wcet);
-  auto model = sched::config_model(cfg, costs, false, online);
-  if (latency) add_latency(cfg, measured, model, s);
+  if (latency) add_latency(cfg, measured, costs, s, online);
+  const auto model = sched::config_model(cfg, costs, false, online);
+  s.costs = costs;
   apply_analysis(sched::analyse(model.tasks), model, s);
   return s;
 }
@@ -178,7 +178,7 @@ std::string fmt_ms(double v, int width) {
 
 /// `text` as lines of at most 78 columns, the first after `lead`, the rest indented.
 std::string wrap(const std::string& lead, const std::string& text) {
-  std::string out = lead, line;
+  std::string out = lead;
   std::size_t col = lead.size();
   std::size_t pos = 0;
   while (pos < text.size()) {
@@ -248,11 +248,12 @@ std::string format_schedulability(const Schedulability& s) {
   std::string over, missing;
   for (const auto& p : s.processes) {
     if (p.cpu >= 0 && p.measured_over_bound) over += (over.empty() ? "" : ", ") + p.name + " " + std::to_string(p.measured_over_bound);
-    if (p.cpu >= 0 && !p.meets) missing += (missing.empty() ? "" : ", ") + p.name + " (most interference: " + p.worst_interferer + ")";
+    if (p.cpu >= 0 && !p.meets) missing += (missing.empty() ? "" : ", ") + p.name;
   }
   if (!over.empty()) out += wrap("measured above the bound (activations): ", over);
   out += s.schedulable ? "verdict: SCHEDULABLE - every modelled process meets its deadline\n"
-                       : wrap("verdict: NOT SCHEDULABLE -", missing.empty() ? "nothing was modelled" : missing + " miss");
+                       : wrap("verdict: NOT SCHEDULABLE - ", missing.empty() ? "nothing was modelled"
+                                                                            : missing + " miss (worst interferers above)");
   for (const auto& n : s.notes) out += wrap("note: ", n);
   return out;
 }
@@ -318,7 +319,8 @@ for i, p in enumerate(procs):
     a.set_xlim(0, hi)
     a.set_title("%s: measured max %.2f ms, deadline %.0f ms" % (p["name"], max(p["responses"]), p["deadline"]), fontsize=9)
     a.set_xlabel("response time (ms)", fontsize=8)
-    a.legend(fontsize=6)
+    if a.get_legend_handles_labels()[0]:
+        a.legend(fontsize=6)
     a.tick_params(labelsize=7)
 fig.tight_layout()
 f = "%sschedulability.png" % out

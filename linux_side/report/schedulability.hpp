@@ -15,6 +15,7 @@
 
 #include "linux_side/pipeline/config.hpp"
 #include "linux_side/report/trace.hpp"
+#include "linux_side/sched/config_model.hpp"
 #include "linux_side/sched/rta.hpp"
 #include "shared/error.hpp"
 
@@ -54,6 +55,7 @@ struct Schedulability {
   std::vector<std::string> notes;    // the model's assumptions, unmodelled parts
   bool schedulable = false;          // every modelled process meets its deadline
   std::vector<sched::TaskModel> models;  // what was analysed (for the timeline)
+  sched::Costs costs;                    // the costs it was analysed with
 };
 
 /// [non-rt] The process table of a trace as a robot config (cameras, processes; default policy).

@@ -73,6 +73,15 @@ ConfigModel config_model(const RobotConfig& cfg, const Costs& costs, bool hard_o
       m.process.push_back(-1);
     }
   }
+  const bool fair = cfg.policy.soft_scheduling == SoftScheduling::normal;
+  auto at = [](const std::map<int, Duration>& per_cpu, int cpu) {
+    auto it = per_cpu.find(cpu);
+    return it == per_cpu.end() ? Duration::zero() : it->second;
+  };
+  for (std::size_t k = 0; k < m.tasks.size(); ++k) {
+    const bool other = fair && m.process[k] >= 0 && cfg.processes[static_cast<std::size_t>(m.process[k])].klass == TaskClass::soft;
+    m.tasks[k].blocking = std::max(at(costs.latency, m.tasks[k].cpu), other ? at(costs.soft_latency, m.tasks[k].cpu) : Duration::zero());
+  }
   add_notes(cfg, costs, hard_only, m);
   return m;
 }

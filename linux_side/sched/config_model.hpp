@@ -7,6 +7,7 @@
 // trace) and reflex-plan. [non-rt]
 #pragma once
 
+#include <map>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,9 @@ namespace reflex::sched {
 struct Costs {
   std::vector<Duration> process;  // per cfg.processes entry; 0: not modelled
   std::vector<Duration> capture;  // per camera; 0: its capture process is not modelled
+  // The platform's own delay before a released task starts (wake-up latency), per CPU, analysed
+  // as blocking of every task there; `soft_latency` instead for soft processes at SCHED_OTHER.
+  std::map<int, Duration> latency, soft_latency;
 };
 
 struct ConfigModel {

@@ -202,7 +202,12 @@ std::string describe(const Plan& p) {
   char buf[200];
   auto bound = [](const Analysis& a, const std::string& name) {
     for (const auto& t : a.tasks)
-      if (t.name == name) return t.response == Duration::max() ? std::string("unbounded") : num(to_ms(t.response));
+      if (t.name == name) {
+        if (t.response == Duration::max()) return std::string("unbounded");
+        char b[32];
+        std::snprintf(b, sizeof b, "%.3f", to_ms(t.response));
+        return std::string(b);
+      }
     return std::string("-");
   };
   auto meets = [](const Analysis& a, const std::string& name) {

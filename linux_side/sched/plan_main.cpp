@@ -23,13 +23,12 @@ namespace {
 /// The costs the plan uses, or an error naming what has none.
 Result<sched::Costs> costs_of(const pipeline::RobotConfig& cfg, const std::string& trace_path, double margin, long online) {
   sched::Costs c;
-  for (const auto& cam : cfg.cameras) c.capture.push_back(cam.capture_wcet);
   if (!trace_path.empty()) {
     auto t = report::read_trace(trace_path);
     if (!t) return Unexpected<Error>{t.error()};
-    const auto s = report::schedulability(*t, cfg, margin, online);
-    for (const auto& p : s.processes) c.process.push_back(Duration(static_cast<std::int64_t>(p.wcet_ms * 1e6 + 0.5)));
+    c = report::schedulability(*t, cfg, margin, online).costs;  // the report's costs and platform latency
   } else {
+    for (const auto& cam : cfg.cameras) c.capture.push_back(cam.capture_wcet);
     for (const auto& p : cfg.processes) c.process.push_back(p.wcet);
   }
   std::string none;
@@ -70,9 +69,17 @@ int main(int argc, char** argv) {
   const auto p = sched::plan(*cfg, *costs, online, objective == "load" ? sched::Objective::load : sched::Objective::response,
                              priorities == "dm");
   std::cout << sched::describe(p);
+  if (!trace.empty())
+    std::printf("costs: the execution times of %s, max x %.2f, and its platform latency (reflex-report --schedulability)\n",
+                trace.c_str(), margin);
+  else std::printf("costs: the process table's wcet_ms\n");
   namespace fs = std::filesystem;
   const auto dir = out.empty() ? fs::current_path() : fs::absolute(out).parent_path();
-  const auto yaml = sched::overlay_yaml(p.after, fs::relative(fs::absolute(config), dir).string());
+  // the base beside or above the overlay by a relative path (the overlay moves with the config
+  // folder), else absolute
+  auto base = fs::relative(fs::absolute(config), dir);
+  if (base.empty() || base.string().rfind("../../..", 0) == 0) base = fs::absolute(config).lexically_normal();
+  const auto yaml = sched::overlay_yaml(p.after, base.string());
   if (out.empty()) {
     std::cout << "\n" << yaml;
   } else {
