@@ -8,6 +8,7 @@
 #include <cstring>
 
 #include "linux_side/rtdb/include/reflex_items.h"
+#include "linux_side/vision/ball_detector.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
 namespace reflex::tasks {
@@ -63,8 +64,11 @@ Result<std::unique_ptr<TaskRunner>> TaskRunner::create(const RobotConfig& cfg, i
   vision::TrackerSetup setup;
   setup.width = cam.width;
   setup.height = cam.height;
-  setup.table = &assets.table;
-  setup.geometry = assets.ground[static_cast<std::size_t>(r->camera_)].get();
+  const auto& ca = assets.cameras[static_cast<std::size_t>(r->camera_)];
+  setup.table = ca.table.get();
+  setup.geometry = ca.ground.get();
+  setup.scan = ca.vision.has_scan ? &ca.vision.scan : nullptr;
+  setup.self_mask = ca.vision.self_mask;
   auto t = vision::make_tracker(p.tracker, setup);
   if (!t) return fail(t.error().code, "process " + p.name + ": " + t.error().message);
   r->tracker_ = std::move(*t);
@@ -96,6 +100,8 @@ RunResult TaskRunner::run(const FrameRef& f, Duration cpu_start) noexcept {
   res.found = res.ok && (output_ == vision::TrackerOutput::obstacles ? true : out.object.found);
   if (output_ == vision::TrackerOutput::lines) res.found = res.ok && out.lines.n_points > 0;
   res.pixels = out.object.pixels_visited;
+  res.budget_hit = res.ok && output_ == vision::TrackerOutput::ball && (out.object.flags & vision::kBallBudgetHit);
+  budget_hits_ += res.budget_hit ? 1 : 0;
   if (cost_->enabled()) CostModel::spin_cpu_until(cpu_start, cost_->cost(res.pixels, cost_scale_));
   if (extra_ > Duration::zero()) CostModel::spin_cpu_until(CostModel::thread_cpu(), extra_);
   if (res.ok) {

@@ -41,6 +41,7 @@ class CostModel {
 struct RunResult {
   bool ok = false;        // the tracker ran (frame valid)
   bool found = false;
+  bool budget_hit = false;   // the tracker's pixel cap cut its search short (ball)
   bool rtdb_failed = false;  // the RTDB item could not be written
   std::uint32_t pixels = 0;
 };
@@ -60,6 +61,8 @@ class TaskRunner {
   std::uint64_t rtdb_errors() const noexcept { return rtdb_errors_; }
   rtdb::DbError last_rtdb_error() const noexcept { return last_rtdb_error_; }
   std::uint64_t track_errors() const noexcept { return track_errors_; }
+  /// Activations whose search the tracker's pixel cap cut short (see vision::BallDetector).
+  std::uint64_t budget_hits() const noexcept { return budget_hits_; }
 
  private:
   TaskRunner() = default;
@@ -74,7 +77,7 @@ class TaskRunner {
   std::unique_ptr<CostModel> cost_;
   rtdb::Rtdb* db_ = nullptr;
   int item_ = -1;
-  std::uint64_t rtdb_errors_ = 0, track_errors_ = 0;
+  std::uint64_t rtdb_errors_ = 0, track_errors_ = 0, budget_hits_ = 0;
   rtdb::DbError last_rtdb_error_ = rtdb::DbError::no_data;
   void note(const Expected<void, rtdb::DbError>& r) noexcept {
     if (!r) {
