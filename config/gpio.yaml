@@ -8,5 +8,5 @@ gpio:
   # activity:                          # high from a task's start to its end (logic analyser)
   #   Avoid_Fr: {line: 5}
   #   Avoid_Om: {line: 6}
-  # frame_trigger:                     # hardware-triggered camera: edges = frame arrivals
+  # frame_trigger:                     # a camera with `pacing: trigger` takes a frame at each edge (stamped with it)
   #   front: {line: 22, edge: rising}

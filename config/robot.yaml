@@ -15,6 +15,7 @@ cameras:
     pool_slots: 0         # frame pool slots; 0 = readers + 2, the bound at which the writer never waits
     calibration: config/cameras/front.yaml   # OpenCV calibration file + pose (linux_side/geometry)
     # capture_wcet_ms: 1   # the capture process's cost per frame, for the analysis (absent: measured at start-up)
+    # pacing: timer        # timer (the frame rate) | trigger: a frame at each edge of gpio.frame_trigger.front, stamped with the edge
     # controls: {exposure: 300, gain: 10, white_balance: 4500, brightness: 128}   # v4l2: set at start, read back
   omni:                   # looking at the floor, ~1 m around the robot
     source: synthetic

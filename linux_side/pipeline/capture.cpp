@@ -37,19 +37,23 @@ void capture_scheduling(const RobotConfig& cfg, const std::string& who) {
 /// Frames from the source into the pool until stop, the frame budget or the source's end. A
 /// source that keeps failing (not a camera being reopened: a recording or file that cannot be
 /// read) for two seconds of frames is given up on: false, said, and the run stops.
-bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRecorder* rec, SimTruthWriter* truth) {
+bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRecorder* rec, SimTruthWriter* truth,
+                    hw::FrameTrigger* trigger) {
   auto& h = ctx.shm().header();
   auto& cb = ctx.shm().camera(static_cast<std::size_t>(cam));
   auto& pool = ctx.pool();
   // Paced sources: released by the timer; cameras (self-paced): the loop waits in next().
-  CapturePacer pacer(src, h.start_time, ctx.cfg.cameras[static_cast<std::size_t>(cam)].period());
+  CapturePacer pacer(src, h.start_time, ctx.cfg.cameras[static_cast<std::size_t>(cam)].period(), trigger);
   publish_source_state(src, cb);
   std::uint64_t published = 0;
   unsigned failing = 0, truth_failures = 0;
   const auto give_up = static_cast<unsigned>(2 * ctx.cfg.cameras[static_cast<std::size_t>(cam)].fps);
   while (!ctx.stopping()) {
     if (h.frame_budget && published >= h.frame_budget) break;
-    pacer.wait();
+    if (!pacer.wait()) {  // triggered, and no edge for two periods
+      if (pacer.trigger_timeouts() == 1) std::fprintf(stderr, "%s: no frame-trigger edge for two frame periods\n", ctx.who.c_str());
+      continue;
+    }
     auto slot = pool.try_acquire();
     if (!slot) {
       cb.acquire_failures.fetch_add(1, std::memory_order_relaxed);
@@ -79,7 +83,7 @@ bool capture_frames(RoleContext& ctx, int cam, capture::FrameSource& src, RawRec
     // The camera's own stamp (V4L2: the driver's); a paced source's frame is "exposed" at its release.
     info.capture_time = pacer.self_paced() ? meta->capture_time : pacer.last_release();
     info.bytes_used = meta->bytes_used;
-    info.dropped_before = meta->dropped_before;
+    info.dropped_before = meta->dropped_before + pacer.missed_edges();
     if (rec) (void)rec->write(slot->data.data(), meta->bytes_used, meta->sequence, info.capture_time);
     (void)pool.publish(slot->index, info);
     ++published;
@@ -120,6 +124,13 @@ int run_capture(const RoleArgs& a) {
   std::unique_ptr<SimTruthWriter> truth;
   if (writes_truth && synthetic_truth(**src))
     truth = std::make_unique<SimTruthWriter>((*ctx)->db(), cfg.cameras[static_cast<std::size_t>(cam)].period(), who.c_str());
+  // `pacing: trigger`: this process owns the camera's trigger line (the executive does not request it).
+  std::unique_ptr<hw::FrameTrigger> trigger;
+  if (const auto& c = cfg.cameras[static_cast<std::size_t>(cam)]; c.trigger_paced) {
+    auto t = hw::FrameTrigger::create(hw::make_libgpiod_backend(), cfg.gpio.frame_trigger.at(c.name), c.name);
+    if (!t) return role_failed(who, t.error());
+    trigger = std::move(*t);
+  }
   capture_scheduling(cfg, who);
   auto& h = (*ctx)->shm().header();
   auto& cb = (*ctx)->shm().camera(static_cast<std::size_t>(cam));
@@ -128,7 +139,7 @@ int run_capture(const RoleArgs& a) {
     if ((*ctx)->stopping()) return 0;
     std::this_thread::sleep_for(std::chrono::milliseconds(2));
   }
-  const bool ok = capture_frames(**ctx, cam, **src, rec.get(), truth.get());
+  const bool ok = capture_frames(**ctx, cam, **src, rec.get(), truth.get(), trigger.get());
   cb.finished.store(1, std::memory_order_release);
   (*src)->stop();
   return ok ? 0 : 1;

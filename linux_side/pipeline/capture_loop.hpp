@@ -1,7 +1,9 @@
 // Pieces of the capture process's loop ("ReadXC", capture.cpp) kept apart so tests drive them with
 // the fake V4L2 driver: CapturePacer paces sources the loop must pace (synthetic, recordings,
-// video files) with the absolute-time timer, and lets self-paced sources (V4L2 cameras) block in
-// next() instead — a timer in front of a camera would add up to one period of latency. The
+// video files) with the absolute-time timer — or, for a camera with `pacing: trigger`, with the
+// edges of its GPIO frame trigger, each frame stamped with its edge's kernel timestamp — and lets
+// self-paced sources (V4L2 cameras) block in next() instead — a timer in front of a camera would
+// add up to one period of latency. The
 // camera's state and loss counters go into its CameraBlock (and from there into VISION_HEALTH).
 #pragma once
 
@@ -12,6 +14,7 @@
 
 #include "linux_side/capture/frame_source.hpp"
 #include "linux_side/capture/v4l2_source.hpp"
+#include "linux_side/hw/gpio.hpp"
 #include "shared/pipeline_layout.hpp"
 #include "linux_side/rtdb/include/reflex_items.h"
 #include "rt/periodic.hpp"
@@ -21,17 +24,29 @@ namespace reflex::pipeline {
 class CapturePacer {
  public:
   /// Frame k of a paced source is released at start + k * period.
-  CapturePacer(const capture::FrameSource& src, TimePoint start, Duration period) noexcept
-      : self_paced_(src.self_paced()), period_(period), timer_(start, period, rt::OverrunPolicy::skip) {}
+  /// With `trigger` (not owned; a paced source only): frame k is released by the trigger's k-th edge.
+  CapturePacer(const capture::FrameSource& src, TimePoint start, Duration period,
+               hw::FrameTrigger* trigger = nullptr) noexcept
+      : self_paced_(src.self_paced()), period_(period), timer_(start, period, rt::OverrunPolicy::skip),
+        trigger_(self_paced_ ? nullptr : trigger) {}
   /// [non-rt] Before asking the source for a frame: wait for the next release (paced sources), or
-  /// return at once (self-paced: the source's next() waits for the frame itself).
-  void wait() noexcept {
-    if (self_paced_) return;
+  /// return at once (self-paced: the source's next() waits for the frame itself). False: no
+  /// trigger edge within two periods (no frame now; the caller checks for stop and asks again).
+  bool wait() noexcept {
+    if (self_paced_) return true;
+    if (trigger_) return wait_edge();
     last_release_ = timer_.wait_next().release;
     ++timer_waits_;
+    return true;
   }
-  /// The release of the frame wait() just waited for (paced sources): the frame's capture time.
+  /// The release of the frame wait() just waited for (paced sources): the frame's capture time
+  /// (the trigger edge's kernel timestamp when triggered).
   TimePoint last_release() const noexcept { return last_release_; }
+  /// Edges that came while the loop was busy (frames of the trigger not taken), since the last frame.
+  std::uint32_t missed_edges() const noexcept { return missed_; }
+  /// wait() calls that saw no edge within two periods.
+  std::uint64_t trigger_timeouts() const noexcept { return timeouts_; }
+  bool triggered() const noexcept { return trigger_ != nullptr; }
   /// How long next() may block: two periods for a camera (a late frame is still taken), none
   /// for a paced source (its frame is ready when its release is).
   Duration next_timeout() const noexcept { return self_paced_ ? 2 * period_ : period_; }
@@ -46,11 +61,31 @@ class CapturePacer {
   std::uint64_t timer_waits() const noexcept { return timer_waits_; }
 
  private:
+  bool wait_edge() noexcept {
+    const auto w = trigger_->wait(seen_, monotonic_now() + 2 * period_);
+    if (w.status != exec::WaitStatus::signalled) {
+      ++timeouts_;
+      return false;
+    }
+    // Edges queued while the loop was busy: take the newest (the frame is now, not then); the
+    // others are frames of the trigger not taken.
+    std::uint64_t seq = w.seq;
+    for (auto more = trigger_->wait(seq, monotonic_now()); more.status == exec::WaitStatus::signalled;
+         more = trigger_->wait(seq, monotonic_now()))
+      seq = more.seq;
+    missed_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(seq - seen_ - 1, UINT32_MAX));
+    seen_ = seq;
+    last_release_ = trigger_->last_edge();
+    return true;
+  }
+
   bool self_paced_;
   Duration period_;
   rt::PeriodicTimer timer_;
+  hw::FrameTrigger* trigger_;
   TimePoint last_release_{};
-  std::uint64_t timer_waits_ = 0;
+  std::uint64_t timer_waits_ = 0, seen_ = 0, timeouts_ = 0;
+  std::uint32_t missed_ = 0;
 };
 
 /// [non-rt] The source's state and loss counters into its camera block (V4L2: CameraState and

@@ -29,8 +29,12 @@ Where where(const Node& n) { return Where{n.file(), n.where().line}; }
 void parse_camera(CameraConfig& c, const Node& n) {
   n.expect_map();
   n.allow_keys({"source", "path", "loop", "width", "height", "fps", "pool_slots", "calibration", "controls",
-                "capture_wcet_ms"});
+                "capture_wcet_ms", "pacing"});
   c.where = where(n);
+  if (auto v = n["pacing"]) {
+    c.trigger_paced = v.choice<bool>({{"timer", false}, {"trigger", true}});
+    c.where_pacing = where(v);
+  }
   if (auto v = n["source"])
     c.source = v.choice<SourceKind>({{"synthetic", SourceKind::synthetic}, {"raw", SourceKind::raw},
                                      {"video", SourceKind::video}, {"v4l2", SourceKind::v4l2}});
@@ -434,6 +438,29 @@ Result<void> validate_table(const RobotConfig& cfg) {
   return {};
 }
 
+/// A camera paced by its GPIO frame trigger (`pacing: trigger`) needs the trigger line
+/// (gpio.frame_trigger.<camera>) and a source the capture loop paces; a trigger line needs a
+/// camera that takes its frames from it.
+Result<void> validate_triggers(const RobotConfig& cfg) {
+  const Where top{cfg.file, 0};
+  for (const auto& cam : cfg.cameras) {
+    if (!cam.trigger_paced) continue;
+    if (!cfg.gpio.frame_trigger.count(cam.name))
+      return err(cam.where_pacing, "cameras." + cam.name + ".pacing", "trigger needs a line: gpio.frame_trigger." + cam.name);
+    if (cam.source == SourceKind::v4l2)
+      return err(cam.where_pacing, "cameras." + cam.name + ".pacing",
+                 "trigger paces sources the capture loop paces (synthetic, raw, video); a triggered V4L2 camera paces itself");
+  }
+  for (const auto& [name, t] : cfg.gpio.frame_trigger) {
+    (void)t;
+    const auto* cam = cfg.camera(name);
+    if (!cam) return err(top, "gpio.frame_trigger." + name, "unknown camera '" + name + "'");
+    if (!cam->trigger_paced)
+      return err(cam->where, "cameras." + name + ".pacing", "gpio.frame_trigger." + name + " is set: say `pacing: trigger`");
+  }
+  return {};
+}
+
 }  // namespace
 
 Result<void> validate(const RobotConfig& cfg) {
@@ -459,6 +486,7 @@ Result<void> validate(const RobotConfig& cfg) {
     if (pi < 0 || cfg.processes[static_cast<std::size_t>(pi)].klass != TaskClass::hard)
       return err(top, "gpio.activity." + task, "'" + task + "' is not a hard task of the process table (activity pins are driven by hard tasks)");
   }
+  if (auto r = validate_triggers(cfg); !r) return r;
   if (cfg.trace_ring < 16 || (cfg.trace_ring & (cfg.trace_ring - 1)) != 0)
     return err(top, "trace.ring", "must be a power of two >= 16");
   return {};

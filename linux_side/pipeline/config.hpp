@@ -55,7 +55,11 @@ struct CameraConfig {
   std::string calibration;          // OpenCV calibration file; empty: config/cameras/<name>.yaml
   std::vector<CameraControl> controls;  // v4l2: camera controls, in file order
   Duration capture_wcet{};          // declared cost of its capture process per frame (0: measured at start-up)
-  Where where, where_path, where_calibration;
+  // `pacing: trigger`: frames are taken at the edges of gpio.frame_trigger.<name> (an external
+  // trigger, e.g. the motion controller's or a strobe's) instead of the frame-rate timer, and
+  // stamped with the edge's kernel timestamp: latency then starts at the trigger.
+  bool trigger_paced = false;
+  Where where, where_path, where_calibration, where_pacing;
   /// Frame period as an exact Duration (rounded to ns).
   Duration period() const noexcept {
     return Duration(static_cast<std::int64_t>(1e9 / fps + 0.5));

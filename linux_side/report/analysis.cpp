@@ -67,13 +67,14 @@ Report analyse(const Trace& t) {
     p.hard = tp.hard;
     p.period_ms = to_ms(tp.period);
     p.activations = recs.size();
-    OnlineStats resp, exec, lat, ival;
+    OnlineStats resp, exec, lat, ival, cap;
     for (std::size_t k = 0; k < recs.size(); ++k) {
       const auto& r = *recs[k];
       const auto response = r.end - r.release;
       resp.add(response);
       exec.add(r.end - r.start);
       lat.add(r.start - r.release);
+      if (r.frame_capture != TimePoint{}) cap.add(r.start - r.frame_capture);
       p.responses_ms.push_back(to_ms(response));
       if (k > 0) {
         const auto d = r.start - recs[k - 1]->start;
@@ -89,6 +90,7 @@ Report analyse(const Trace& t) {
     p.response = summarise(resp);
     p.execution = summarise(exec);
     p.latency = summarise(lat);
+    p.from_capture = summarise(cap);
     p.interval = summarise(ival);
     rep.processes.push_back(std::move(p));
   }
@@ -136,6 +138,7 @@ nlohmann::json to_json(const Report& r) {
                      {"response", summary_json(p.response)},
                      {"execution", summary_json(p.execution)},
                      {"latency", summary_json(p.latency)},
+                     {"from_capture", summary_json(p.from_capture)},
                      {"interval", summary_json(p.interval)},
                      {"skipped_frames", p.skipped_frames},
                      {"skipped_activations", p.skipped_activations},

@@ -33,6 +33,8 @@ struct ProcessReport {
   Summary response;    // end - release (Table 1)
   Summary execution;   // end - start
   Summary latency;     // start - release
+  Summary from_capture;  // start - the frame's capture stamp (V4L2: the driver's; pacing: trigger:
+                         // the trigger edge; synthetic / recordings: the paced release)
   Summary interval;    // start(k) - start(k-1) (Table 3)
   std::uint64_t skipped_frames = 0;
   std::uint64_t skipped_activations = 0;

@@ -115,7 +115,10 @@ struct Host {
 /// line: this process fails, and with it the start-up).
 Result<void> open_gpio(const RobotConfig& cfg, const std::vector<RuntimeProcess>& table, Host& host) {
   if (cfg.gpio.empty()) return {};
-  auto g = hw::GpioSet::open(cfg.gpio);
+  auto lines = cfg.gpio;
+  lines.frame_trigger.clear();  // a trigger line belongs to its camera's capture process (pacing: trigger)
+  if (lines.empty()) return {};
+  auto g = hw::GpioSet::open(lines);
   if (!g) return fail(g.error().code, cfg.file + ": " + g.error().message);
   host.gpio = std::move(*g);
   const auto hard = std::count_if(table.begin(), table.end(), [](const auto& r) { return r.kind == RuntimeKind::hard; });

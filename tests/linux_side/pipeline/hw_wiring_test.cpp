@@ -316,3 +316,50 @@ TEST(CaptureLoop, CameraStateAndLossesReachTheHealthEntry) {
   fill_camera_health(cb, "front", false, h);
   EXPECT_EQ(h.state, static_cast<std::uint32_t>(REFLEX_CAMSTATE_ENDED));
 }
+
+// --- the GPIO frame trigger as a camera's frame source (`pacing: trigger`), through the fake ---
+
+TEST(CaptureLoop, ATriggeredCameraTakesAFrameAtEachEdgeStampedWithTheEdge) {
+  auto gpio = std::make_shared<hw::FakeGpio>();
+  hw::GpioConfig::Trigger t{{"gpiochip0", 22, false}, hw::Edge::rising};
+  auto trig = hw::FrameTrigger::create(gpio, t, "omni");
+  ASSERT_TRUE(trig) << trig.error().message;
+  PacedStub stub;
+  // A 1 ms timer would release five frames in 5 ms; the trigger releases exactly one per edge.
+  CapturePacer pacer(stub, Clock::now(), 1ms, trig->get());
+  ASSERT_TRUE(pacer.triggered());
+  EXPECT_FALSE(pacer.wait()) << "no edge: no frame (after two periods)";
+  EXPECT_EQ(pacer.trigger_timeouts(), 1u);
+  const auto e1 = monotonic_now() - 3ms;  // the edge's kernel timestamp, before the wait returns
+  gpio->inject_edge(0, 22, e1);
+  ASSERT_TRUE(pacer.wait());
+  EXPECT_EQ(pacer.last_release(), e1) << "the frame is stamped with its edge, not with the wake-up";
+  EXPECT_EQ(pacer.missed_edges(), 0u);
+  // Three edges while the loop was busy: one frame, two edges counted as frames not taken.
+  const auto e4 = monotonic_now();
+  for (int i = 0; i < 3; ++i) gpio->inject_edge(0, 22, e4 - std::chrono::milliseconds(2 - i));
+  ASSERT_TRUE(pacer.wait());
+  EXPECT_EQ(pacer.missed_edges(), 2u);
+  EXPECT_EQ(pacer.last_release(), e4) << "the newest edge";
+  EXPECT_EQ(pacer.timer_waits(), 0u) << "the frame-rate timer is not used";
+}
+
+TEST(RobotConfigHw, TriggerPacingNeedsItsLineAndAPacedSource) {
+  const std::string with_line = replace(kRobot, "  activity:\n", "  frame_trigger:\n    omni: {line: 22}\n  activity:\n");
+  auto cfg = parse_config(replace(with_line, "omni: {fps: 20}", "omni: {fps: 20, pacing: trigger}"), "robot.yaml");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  EXPECT_TRUE(cfg->cameras[1].trigger_paced);
+  EXPECT_FALSE(cfg->cameras[0].trigger_paced);
+  // pacing: trigger without a line.
+  auto e = error_of(replace(kRobot, "omni: {fps: 20}", "omni: {fps: 20, pacing: trigger}"));
+  EXPECT_EQ(e.rfind("robot.yaml:7: cameras.omni.pacing: trigger needs a line: gpio.frame_trigger.omni", 0), 0u) << e;
+  // A line without pacing: trigger (its frames would silently come from the timer).
+  e = error_of(with_line);
+  EXPECT_NE(e.find("cameras.omni.pacing"), std::string::npos) << e;
+  // A V4L2 camera paces itself.
+  e = error_of(replace(replace(kRobot, "  activity:\n", "  frame_trigger:\n    front: {line: 22}\n  activity:\n"),
+                       "    path: /dev/video9\n", "    path: /dev/video9\n    pacing: trigger\n"));
+  EXPECT_NE(e.find("cameras.front.pacing: trigger paces sources"), std::string::npos) << e;
+  e = error_of(replace(kRobot, "omni: {fps: 20}", "omni: {fps: 20, pacing: strobe}"));
+  EXPECT_NE(e.find("cameras.omni.pacing"), std::string::npos) << e;
+}
