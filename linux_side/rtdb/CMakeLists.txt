@@ -26,6 +26,11 @@ reflex_target(reflex_rtdb)
 find_package(CLI11 REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 add_executable(reflex-rtdb rtdb_tool.cpp rtdb_probe.cpp)
+# GCC 12 misreports -Wmaybe-uninitialized inside <regex>'s own std::function moves at -O1 (the
+# sanitizer builds; GCC PR 105562, fixed in GCC 13): not this file's code, so not an error here.
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  set_source_files_properties(rtdb_probe.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
+endif()
 target_link_libraries(reflex-rtdb PRIVATE reflex_rtdb nlohmann_json::nlohmann_json CLI11::CLI11)
 target_compile_definitions(reflex-rtdb PRIVATE
   REFLEX_RTDB_ITEMS_INCLUDE="${CMAKE_CURRENT_SOURCE_DIR}/include"
