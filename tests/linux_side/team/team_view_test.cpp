@@ -6,7 +6,6 @@
 #include <gtest/gtest.h>
 
 #include <cstring>
-#include <regex>
 #include <sstream>
 
 #include "linux_side/rtdb/rtdb_conf.hpp"
@@ -17,6 +16,20 @@ using namespace reflex;
 using namespace reflex::team;
 
 namespace {
+
+// Characters a terminal shows: ANSI colour sequences (ESC [ digits ; ... m) take no column.
+std::size_t visible_width(const std::string& l) {
+  std::size_t n = 0;
+  for (std::size_t i = 0; i < l.size(); ++i) {
+    if (l[i] == '\x1b' && i + 1 < l.size() && l[i + 1] == '[') {
+      i += 2;
+      while (i < l.size() && l[i] != 'm') ++i;
+      continue;
+    }
+    ++n;
+  }
+  return n;
+}
 TimePoint at(Duration d) { return TimePoint(d); }
 
 struct Feed {
@@ -99,8 +112,7 @@ TEST(TeamView, NewValuesNotResendsLostHoldsNoSlotLatenessIsTheMeanAndItFits80Col
   // The table fits 80 columns, colours or not; --wide may use more.
   for (bool color : {false, true}) {
     std::istringstream lines(f.view->render({color, false}));
-    const std::regex ansi("\x1b\\[[0-9;]*m");
-    for (std::string l; std::getline(lines, l);) EXPECT_LE(std::regex_replace(l, ansi, "").size(), 80u) << l;
+    for (std::string l; std::getline(lines, l);) EXPECT_LE(visible_width(l), 80u) << l;
   }
   std::istringstream wide(f.view->render({false, true}));
   std::size_t longest = 0;
