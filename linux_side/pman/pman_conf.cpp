@@ -7,25 +7,14 @@
 #include <sstream>
 
 #include "linux_side/pman/include/pman.h"
-#include "linux_side/rtdb/conf_text.hpp"  // printable(): the one way reflex shows odd bytes in messages
+#include "linux_side/rtdb/conf_text.hpp"  // printable(), words(): shared with the rtdb.conf / table parsers
 
 namespace reflex::pman {
 
 namespace {
 
 using reflex::rtdb::printable;
-
-std::vector<std::string_view> words(std::string_view s) {
-  std::vector<std::string_view> w;
-  std::size_t i = 0;
-  while (i < s.size()) {
-    while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r')) ++i;
-    const std::size_t b = i;
-    while (i < s.size() && s[i] != ' ' && s[i] != '\t' && s[i] != '\r') ++i;
-    if (i > b) w.push_back(s.substr(b, i - b));
-  }
-  return w;
-}
+using reflex::rtdb::words;
 
 }  // namespace
 

@@ -5,6 +5,7 @@
 #include <cstdio>
 #include <string>
 #include <string_view>
+#include <vector>
 
 namespace reflex::rtdb {
 
@@ -21,6 +22,19 @@ inline std::string printable(std::string_view s) {
     }
   }
   return o;
+}
+
+// The words of a line: split at spaces, tabs and carriage returns (rtdb_user.h tables, pman.conf).
+inline std::vector<std::string_view> words(std::string_view s) {
+  std::vector<std::string_view> w;
+  std::size_t i = 0;
+  while (i < s.size()) {
+    while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r')) ++i;
+    const std::size_t b = i;
+    while (i < s.size() && s[i] != ' ' && s[i] != '\t' && s[i] != '\r') ++i;
+    if (i > b) w.push_back(s.substr(b, i - b));
+  }
+  return w;
 }
 
 // Offset of the first byte that breaks UTF-8 (RFC 3629: no overlong forms, no surrogates), or npos.

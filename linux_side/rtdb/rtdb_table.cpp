@@ -100,17 +100,6 @@ class TableParser {
     return fail(Errc::parse, std::string(file_) + ":" + std::to_string(line) + ": " + m);
   }
 
-  static std::vector<std::string_view> words(std::string_view s) {
-    std::vector<std::string_view> w;
-    std::size_t i = 0;
-    while (i < s.size()) {
-      while (i < s.size() && (s[i] == ' ' || s[i] == '\t' || s[i] == '\r')) ++i;
-      const std::size_t b = i;
-      while (i < s.size() && s[i] != ' ' && s[i] != '\t' && s[i] != '\r') ++i;
-      if (i > b) w.push_back(s.substr(b, i - b));
-    }
-    return w;
-  }
 
   // A whole word as a number in [lo, hi]; the message names `what`.
   Result<std::uint64_t> number(std::string_view w, const char* what, std::uint64_t lo, std::uint64_t hi) const {
