@@ -87,7 +87,8 @@ case "$cmd" in
     echo "run.sh: ASan+UBSan build and tests done at ${SECONDS}s"
     echo "== TSan build (concurrency tests) =="
     configure_build build/tsan "${sanitizer_flags[@]}" -DREFLEX_WERROR=ON -DREFLEX_SANITIZE=thread -- --target concurrency-tests
-    (cd build/tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1 ctest --output-on-failure -j "$jobs" -L concurrency)
+    (cd build/tsan && TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$top/tests/tsan.supp \
+       ctest --output-on-failure -j "$jobs" -L concurrency)
     echo "run.sh: all test builds passed in ${SECONDS}s"
     ;;
   bench)

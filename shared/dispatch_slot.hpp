@@ -11,6 +11,7 @@
 
 #include "shared/clock.hpp"
 #include "shared/event.hpp"
+#include "shared/latest_cell.hpp"  // detail::seq_fence_*: the seqlock fences (TSan: ordered words instead)
 
 namespace reflex {
 
@@ -60,12 +61,12 @@ struct TimingMailbox {
   void post(std::uint32_t f, bool at_next, std::uint32_t per, std::uint32_t ph, std::uint32_t ddl) noexcept {
     const auto s = seq.load(std::memory_order_relaxed);
     seq.store(s + 1, std::memory_order_relaxed);
-    std::atomic_thread_fence(std::memory_order_release);
-    fields.store(f, std::memory_order_relaxed);
-    next.store(at_next ? 1u : 0u, std::memory_order_relaxed);
-    period.store(per, std::memory_order_relaxed);
-    phase.store(ph, std::memory_order_relaxed);
-    deadline_us.store(ddl, std::memory_order_relaxed);
+    detail::seq_fence_release();
+    fields.store(f, detail::kSeqWordStore);
+    next.store(at_next ? 1u : 0u, detail::kSeqWordStore);
+    period.store(per, detail::kSeqWordStore);
+    phase.store(ph, detail::kSeqWordStore);
+    deadline_us.store(ddl, detail::kSeqWordStore);
     seq.store(s + 2, std::memory_order_release);
   }
 };

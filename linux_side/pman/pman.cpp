@@ -190,8 +190,8 @@ void init_table(PROC_TABLE_TYPE* t, key_t shm_key, key_t sem_key, void* qosfun, 
   ::pthread_mutexattr_setrobust(&a, PTHREAD_MUTEX_ROBUST);
   ::pthread_mutex_init(&e.lock, &a);
   ::pthread_mutexattr_destroy(&a);
-  std::atomic_thread_fence(std::memory_order_release);
-  e.magic = P::kMagic;
+  // Release: everything above is visible to whoever sees the magic (TSan understands this, not a fence).
+  std::atomic_ref(e.magic).store(P::kMagic, std::memory_order_release);
 }
 
 // One due process (ACTIV or PEND): release it if its predecessors finished (SIGCONT, stamps, trace),
@@ -278,8 +278,8 @@ int init_attach(key_t shm_key) {
     return -1;
   }
   auto* t = static_cast<PROC_TABLE_TYPE*>(r->payload());
-  std::atomic_thread_fence(std::memory_order_acquire);
-  if (P::layout_of(t)->ext.magic != P::kMagic) return -1;  // the master is still initialising it
+  if (std::atomic_ref(P::layout_of(t)->ext.magic).load(std::memory_order_acquire) != P::kMagic)
+    return -1;  // the master is still initialising it
   return take_slot(std::move(*r), t, nullptr, false);
 }
 

@@ -164,12 +164,12 @@ class Dispatcher {
     const auto s1 = m->seq.load(std::memory_order_acquire);
     if (s1 == st.mailbox_seen || (s1 & 1u)) return;
     TimingChange c;
-    c.fields = static_cast<std::uint8_t>(m->fields.load(std::memory_order_relaxed));
-    c.value = Timing{m->period.load(std::memory_order_relaxed), m->phase.load(std::memory_order_relaxed),
-                     m->deadline_us.load(std::memory_order_relaxed)};
-    const bool at_next = m->next.load(std::memory_order_relaxed) != 0;
+    c.fields = static_cast<std::uint8_t>(m->fields.load(reflex::detail::kSeqWordLoad));
+    c.value = Timing{m->period.load(reflex::detail::kSeqWordLoad), m->phase.load(reflex::detail::kSeqWordLoad),
+                     m->deadline_us.load(reflex::detail::kSeqWordLoad)};
+    const bool at_next = m->next.load(reflex::detail::kSeqWordLoad) != 0;
     // Acquire fence: the words were read before seq is read again (a writer in between shows).
-    std::atomic_thread_fence(std::memory_order_acquire);
+    reflex::detail::seq_fence_acquire();
     if (m->seq.load(std::memory_order_relaxed) != s1) return;  // being rewritten: next frame
     st.mailbox_seen = s1;
     if (check(c) != TimingChangeError::none) return;
