@@ -14,6 +14,7 @@
 
 #include "linux_side/pipeline/preflight.hpp"
 #include "linux_side/pipeline/role.hpp"
+#include "linux_side/pipeline/signal_wait.hpp"
 #include "linux_side/pipeline/summary.hpp"
 #include "linux_side/pipeline/supervisor.hpp"
 #include "linux_side/report/analysis.hpp"
@@ -62,6 +63,10 @@ int run_experiment(RunOptions o, const std::string& overlay_file) {
       return 1;
     }
     if (r->exit_code == kExitFault) return r->exit_code;
+    if (g_stop.load()) {  // a stop signal ends the experiment, not just this half of it
+      std::fprintf(stderr, "reflex-vision: experiment stopped during the %s run; no comparison\n", to_string(arch));
+      return std::max(r->exit_code, 1);
+    }
     worst = std::max(worst, r->exit_code);  // misses are results of the experiment: reported, and in the exit code
     auto rep = report::analyse(r->trace);
     std::ofstream(dir + "/" + to_string(arch) + ".perfetto.json") << report::perfetto_json(r->trace).dump();
@@ -140,6 +145,7 @@ Result<RobotConfig> configure(const Cli& c, std::string& overlay) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  catch_stop_signals();  // a role child replaces these (child_signals)
   CLI::App app{"reflex-vision: the real-time vision subsystem (Pedreiras et al. 2005, modular architecture)"};
   Cli c;
   add_options(app, c);

@@ -21,6 +21,13 @@ void on_signal(int sig) {
 }
 }  // namespace
 
+void catch_stop_signals() {
+  struct sigaction sa {};
+  sa.sa_handler = on_signal;
+  sigemptyset(&sa.sa_mask);
+  for (int s : {SIGINT, SIGTERM, SIGHUP}) ::sigaction(s, &sa, nullptr);
+}
+
 // The dispositions are installed explicitly BEFORE the signals are blocked: a background job of a
 // non-interactive shell inherits SIGINT as SIG_IGN, and an ignored signal is discarded even while
 // blocked for a signalfd.

@@ -14,6 +14,11 @@ extern std::atomic<bool> g_stop;
 /// The last stop signal received (0: none, or request_stop()).
 extern std::atomic<int> g_stop_signal;
 
+/// From the first line of main: SIGINT / SIGTERM / SIGHUP only set g_stop, so a stop asked for
+/// while the config is read or preflight builds the vision assets (seconds on a loaded machine)
+/// ends the run at the start of the supervisor, with a summary, instead of killing it silently.
+void catch_stop_signals();
+
 class SignalWait {
  public:
   SignalWait();

@@ -271,8 +271,8 @@ void request_stop() noexcept { g_stop.store(true, std::memory_order_relaxed); }
 
 Result<RunOutcome> run_supervisor(const RunOptions& o) {
   const auto table = runtime_table(o.cfg);
-  g_stop.store(false);
-  g_stop_signal.store(0);
+  // g_stop is not cleared: a stop signal that came during preflight (or during the experiment's
+  // first run) ends this run at its start, said in its summary.
   // The vision assets (colour LUT, per-camera ground tables), built once: forked children
   // inherit them instead of each rebuilding them.
   std::unique_ptr<VisionAssets> own;

@@ -1,7 +1,7 @@
 // Overload: Ball_Fr made to overrun its period ten times over (extra_work_ms = 10 x 50 ms). The
 // skip policy drops its releases while it is busy (counted, never queued), and the hard tasks
-// are not delayed: zero missed activations and the same response times as in a run without the
-// overload, compared as a ratio within this test.
+// are not delayed: no missed activations beyond the stall allowance, and no response time pushed
+// towards the overrunning tracker's 500 ms (compared against a run without the overload).
 #include <algorithm>
 
 #include "tests/integration/vision_run.hpp"
@@ -65,11 +65,12 @@ TEST(VisionOverload, OverrunningTrackerLeavesHardTasksUntouched) {
     ASSERT_TRUE(pn && po);
     const double mn = median(pn->responses_ms), mo = median(po->responses_ms);
     ASSERT_GT(mn, 0);
-    // Unchanged response times: the medians with and without overload within a factor of 2.
-    // Both are ~0.1 ms here, where this VM's wake-up noise alone moves them by 2x; a 1 ms floor
-    // (2 % of the frame period) keeps the ratio about the task, not the hypervisor.
-    const double ratio = (mo + 1.0) / (mn + 1.0);
+    // Not delayed by the overrun: a hard task serialised behind Ball_Fr would wait for its
+    // 500 ms of work, so the effect to catch is hundreds of ms. Only that direction is asserted,
+    // with a 10 ms floor (a fifth of the period): the two runs are seconds apart on a shared VM
+    // whose load alone moves a ~0.1 ms median by 2-20x either way (CI saw the run *without*
+    // overload at 2.5 ms). Timing targets live in tests/bench, not here.
+    const double ratio = (mo + 10.0) / (mn + 10.0);
     EXPECT_LT(ratio, 2.0) << hard << ": median response " << mn << " ms without, " << mo << " ms with overload";
-    EXPECT_GT(ratio, 1 / 2.0) << hard;
   }
 }
