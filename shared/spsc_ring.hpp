@@ -76,30 +76,34 @@ class SpscRing {
   /// [rt-safe] Producer side only. False if full. Wait-free.
   bool try_push(const T& v) noexcept {
     const std::uint64_t head = head_;  // our own index: never read back from the shared line
-    if (head - tail_cache_ >= capacity_) {
+    SpscRingHeader* const h = h_;      // locals: the slot copy below cannot alias them
+    if (head == free_end_) [[unlikely]] {
       // Acquire pairs with the consumer's release store of tail: its reads of the slot are done.
-      tail_cache_ = h_->tail.load(std::memory_order_acquire);
-      if (head - tail_cache_ >= capacity_) return false;
+      free_end_ = h->tail.load(std::memory_order_acquire) + capacity_;
+      if (head == free_end_) return false;
     }
-    std::memcpy(static_cast<void*>(&slots_[head & mask_]), &v, sizeof(T));
+    T* const slot = slots_ + (head & mask_);
     head_ = head + 1;
+    std::memcpy(static_cast<void*>(slot), &v, sizeof(T));
     // Release pairs with the consumer's acquire load of head: the slot's bytes are visible first.
-    h_->head.store(head_, std::memory_order_release);
+    h->head.store(head + 1, std::memory_order_release);
     return true;
   }
 
   /// [rt-safe] Consumer side only. False if empty. Wait-free.
   bool try_pop(T& out) noexcept {
     const std::uint64_t tail = tail_;  // our own index: never read back from the shared line
-    if (tail == head_cache_) {
+    SpscRingHeader* const h = h_;
+    if (tail == head_cache_) [[unlikely]] {
       // Acquire pairs with the producer's release store of head.
-      head_cache_ = h_->head.load(std::memory_order_acquire);
+      head_cache_ = h->head.load(std::memory_order_acquire);
       if (tail == head_cache_) return false;
     }
-    std::memcpy(&out, &slots_[tail & mask_], sizeof(T));
+    const T* const slot = slots_ + (tail & mask_);
     tail_ = tail + 1;
+    std::memcpy(&out, slot, sizeof(T));
     // Release pairs with the producer's acquire load of tail: our read of the slot happened first.
-    h_->tail.store(tail_, std::memory_order_release);
+    h->tail.store(tail + 1, std::memory_order_release);
     return true;
   }
 
@@ -116,7 +120,7 @@ class SpscRing {
   explicit SpscRing(SpscRingHeader* h) noexcept
       : h_(h), slots_(reinterpret_cast<T*>(reinterpret_cast<std::byte*>(h) + sizeof(SpscRingHeader))),
         capacity_(h->capacity), mask_(h->capacity - 1),
-        head_(h->head.load(std::memory_order_acquire)), tail_cache_(h->tail.load(std::memory_order_acquire)),
+        head_(h->head.load(std::memory_order_acquire)), free_end_(h->tail.load(std::memory_order_acquire) + capacity_),
         tail_(h->tail.load(std::memory_order_acquire)), head_cache_(h->head.load(std::memory_order_acquire)) {}
   // Read-only after attach (capacity and mask copied: the shared header line is never read on the
   // hot path).
@@ -126,7 +130,7 @@ class SpscRing {
   std::uint64_t mask_;
   // Producer-private line: its own index and its cached view of the consumer's (rigtorp's trick).
   alignas(kCacheLineSize) std::uint64_t head_;
-  std::uint64_t tail_cache_;
+  std::uint64_t free_end_;  // the consumer's tail as last read + capacity: we may write up to here
   // Consumer-private line.
   alignas(kCacheLineSize) std::uint64_t tail_;
   std::uint64_t head_cache_;
