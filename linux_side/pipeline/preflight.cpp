@@ -136,17 +136,24 @@ Result<void> check_team(const RobotConfig& cfg, const std::string& exe) {
 }
 
 /// The CPU time one call of `f` takes at most, over a few calls after a first one that may set
-/// things up lazily (thread CPU time: preemption by other processes does not count).
+/// things up lazily. Thread CPU time, so preemption by other processes does not count, but a VM's
+/// stolen time does (the guest cannot see it: this one stalls for tens of ms). So: three rounds of
+/// `calls`, each round's maximum, and the smallest of those: a code path that is slow shows in
+/// every round, a one-off stall in one only (it refused admission under load, 110 ms per frame).
 template <class F>
 Duration worst_cpu(F&& f, int calls) {
   f();
-  Duration worst{};
-  for (int i = 0; i < calls; ++i) {
-    const auto t0 = tasks::CostModel::thread_cpu();
-    f();
-    worst = std::max(worst, tasks::CostModel::thread_cpu() - t0);
+  Duration best_round = Duration::max();
+  for (int round = 0; round < 3; ++round) {
+    Duration worst{};
+    for (int i = 0; i < calls; ++i) {
+      const auto t0 = tasks::CostModel::thread_cpu();
+      f();
+      worst = std::max(worst, tasks::CostModel::thread_cpu() - t0);
+    }
+    best_round = std::min(best_round, worst);
   }
-  return worst;
+  return best_round;
 }
 
 /// A hard task's cost: declared, or its scan measured natively on a blank frame plus what the

@@ -105,20 +105,45 @@ std::uint64_t mix(std::uint64_t x) noexcept {
   return x ^ (x >> 31);
 }
 
-// Value noise in [-1, 1] on a unit lattice (smoothstep between hashed corners).
-double value_noise(double x, double y, std::uint64_t seed) noexcept {
-  const double fx = std::floor(x), fy = std::floor(y);
-  const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
-  auto corner = [seed](std::int64_t a, std::int64_t b) {
-    const std::uint64_t h = mix(seed ^ mix(static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(b)));
+// Value noise in [-1, 1] on a unit lattice (smoothstep between hashed corners). The corners are
+// hashed once into a table around the origin: the carpet's three noise fields are looked up for
+// every floor pixel, and hashing each corner there was 43 % of a frame. Outside the table (more
+// than kHalf lattice cells out) a corner is hashed as before: the same value either way.
+class LatticeNoise {
+ public:
+  static constexpr std::int64_t kHalf = 64;
+
+  LatticeNoise() = default;  // empty: every corner hashed
+  explicit LatticeNoise(std::uint64_t seed) : seed_(seed), table_(static_cast<std::size_t>(kSide * kSide)) {
+    for (std::int64_t b = -kHalf; b < kSide - kHalf; ++b)
+      for (std::int64_t a = -kHalf; a < kSide - kHalf; ++a) table_[slot(a, b)] = hashed(a, b);
+  }
+
+  double at(double x, double y) const noexcept {
+    const double fx = std::floor(x), fy = std::floor(y);
+    const auto ix = static_cast<std::int64_t>(fx), iy = static_cast<std::int64_t>(fy);
+    double tx = x - fx, ty = y - fy;
+    tx = tx * tx * (3 - 2 * tx);
+    ty = ty * ty * (3 - 2 * ty);
+    const double a = corner(ix, iy), b = corner(ix + 1, iy), c = corner(ix, iy + 1), d = corner(ix + 1, iy + 1);
+    return (a + (b - a) * tx) * (1 - ty) + (c + (d - c) * tx) * ty;
+  }
+
+ private:
+  static constexpr std::int64_t kSide = 2 * kHalf + 2;  // corners -kHalf .. kHalf + 1
+  static std::size_t slot(std::int64_t a, std::int64_t b) noexcept { return static_cast<std::size_t>((b + kHalf) * kSide + a + kHalf); }
+  double hashed(std::int64_t a, std::int64_t b) const noexcept {
+    const std::uint64_t h = mix(seed_ ^ mix(static_cast<std::uint64_t>(a) * 0x9E3779B97F4A7C15ULL + static_cast<std::uint64_t>(b)));
     return static_cast<double>(h >> 11) * (2.0 / 9007199254740992.0) - 1.0;
-  };
-  double tx = x - fx, ty = y - fy;
-  tx = tx * tx * (3 - 2 * tx);
-  ty = ty * ty * (3 - 2 * ty);
-  const double a = corner(ix, iy), b = corner(ix + 1, iy), c = corner(ix, iy + 1), d = corner(ix + 1, iy + 1);
-  return (a + (b - a) * tx) * (1 - ty) + (c + (d - c) * tx) * ty;
-}
+  }
+  double corner(std::int64_t a, std::int64_t b) const noexcept {
+    const bool inside = a >= -kHalf && a < kSide - kHalf && b >= -kHalf && b < kSide - kHalf;
+    return inside && !table_.empty() ? table_[slot(a, b)] : hashed(a, b);
+  }
+
+  std::uint64_t seed_ = 0;
+  std::vector<double> table_;
+};
 
 double dot(Vec3 a, Vec3 b) noexcept { return a.x * b.x + a.y * b.y + a.z * b.z; }
 Vec3 unit(Vec3 a) noexcept {
@@ -213,6 +238,8 @@ class CameraRenderer {
     gain_.assign(n, kUnity);
     seed_ = mix(sim.seed ^ (static_cast<std::uint64_t>(id) << 56));
     carpet_seed_ = mix(sim.seed ^ 0xCA9E7ULL);
+    if (fx_.carpet_variation > 0)
+      for (std::uint64_t k = 0; k < 3; ++k) carpet_noise_[k] = LatticeNoise(carpet_seed_ + k);
     const double g = fx_.illumination_gradient, vig = fx_.vignetting;
     const double cx = (w_ - 1) / 2.0, cy = (h_ - 1) / 2.0, rmax2 = cx * cx + cy * cy;
     for (int v = 0; v < h_; ++v)
@@ -323,13 +350,13 @@ class CameraRenderer {
   // on the carpet: they share the brightness variation, not the hue.
   void carpet_tone(double X, double Y, bool line, std::uint16_t& shade, std::int8_t& hue) const noexcept {
     const double k = fx_.carpet_variation;
-    const double n1 = value_noise(X / 1.7, Y / 1.7, carpet_seed_), n2 = value_noise(X / 0.45, Y / 0.45, carpet_seed_ + 1);
+    const double n1 = carpet_noise_[0].at(X / 1.7, Y / 1.7), n2 = carpet_noise_[1].at(X / 0.45, Y / 0.45);
     double f = 1.0 + k * (0.07 * n1 + 0.03 * n2);
     const double strip = (Y + 100.0) / 2.0, frac = strip - std::floor(strip);
     if (!line) {
       f *= (static_cast<long>(std::floor(strip)) % 2) ? 1.0 + 0.04 * k : 1.0 - 0.04 * k;
       if (std::min(frac, 1 - frac) * 2.0 < 0.01) f *= 1.0 - std::min(0.5, 0.15 * k);  // seam: 1 cm
-      hue = static_cast<std::int8_t>(std::clamp(std::lround(k * 9.0 * value_noise(X / 2.3, Y / 2.3, carpet_seed_ + 2)), -60L, 60L));
+      hue = static_cast<std::int8_t>(std::clamp(std::lround(k * 9.0 * carpet_noise_[2].at(X / 2.3, Y / 2.3)), -60L, 60L));
     }
     shade = static_cast<std::uint16_t>(std::clamp(std::lround(shade * f), 0L, 4095L));
   }
@@ -520,6 +547,7 @@ class CameraRenderer {
   CameraId id_;
   EffectsSpec fx_;
   std::uint64_t seed_ = 0, carpet_seed_ = 0;
+  std::array<LatticeNoise, 3> carpet_noise_;  // brightness (1.7 m, 0.45 m lattices) and hue (2.3 m)
   std::vector<std::uint8_t> label_;
   std::vector<std::uint16_t> shade_;  // kUnity = 1.0
   std::vector<std::uint8_t> spec_;    // blend towards white, 255 = all white
