@@ -67,17 +67,31 @@ PY
 read -r whole_cpu whole_wall <<<"$whole"
 echo "CPU use, whole run incl. start-up (${whole_wall} s wall): ${whole_cpu} % of one core"
 
-echo "== pipeline: idle run (${secs} s + start-up) =="
-"$bin" --config config/robot.yaml --instance bench-pipe --duration "$((secs + 4))" --trace "$work/idle.trace" --quiet >/dev/null &
-vpid=$!
-sleep 3   # start-up (the supervisor loads the assets once; children fork) is not steady state
-c0=$(cpu_of_tree "$vpid"); t0=$(date +%s.%N)
-sleep "$((secs - 2))"
-c1=$(cpu_of_tree "$vpid"); t1=$(date +%s.%N)
-wait "$vpid"
+steady_cpu() {  # config trace instance -> % of one core of the whole tree, after the start-up
+  "$bin" --config "$1" --instance "$3" --duration "$((secs + 4))" --trace "$2" --quiet >/dev/null &
+  local vpid=$! c0 c1 t0 t1
+  sleep 3   # start-up (the supervisor loads the assets once; children fork) is not steady state
+  c0=$(cpu_of_tree "$vpid"); t0=$(date +%s.%N)
+  sleep "$((secs - 2))"
+  c1=$(cpu_of_tree "$vpid"); t1=$(date +%s.%N)
+  wait "$vpid"
+  awk -v a="$c0" -v b="$c1" -v s="$t0" -v e="$t1" 'BEGIN { printf "%.2f", 100 * (b - a) / (e - s) }'
+}
+
+echo "== pipeline: idle run (${secs} s + start-up), synthetic cameras =="
+synth_cpu=$(steady_cpu config/robot.yaml "$work/idle.trace" bench-pipe)
 read -r p50 p99 max n <<<"$(latency "$work/idle.trace")"
-cpu=$(awk -v a="$c0" -v b="$c1" -v s="$t0" -v e="$t1" 'BEGIN { printf "%.2f", 100 * (b - a) / (e - s) }')
 echo "frame arrival -> hard start, idle:   p50 ${p50} ms  p99 ${p99} ms  max ${max} ms  (${n} activations)"
+echo "CPU use with the synthetic field rendered live (every camera effect on): ${synth_cpu} % of one core"
+
+# The robot's figure: the cameras replayed from a recording of that field, so a capture process
+# does what it does with V4L2 (frames arrive, are copied into the pool and published) and the
+# simulator's rendering (a test double for the camera, ~5 ms a frame) is not counted.
+echo "== pipeline: idle run, cameras replayed from a recording of the same field =="
+"$bin" --config config/robot.yaml --instance bench-rec --frames 40 --record "$work/rec" --quiet >/dev/null
+printf 'base: %s/config/robot.yaml\ncameras:\n  front: {source: raw, path: %s, loop: true}\n  omni: {source: raw, path: %s, loop: true}\n' \
+  "$top" "$work/rec" "$work/rec" >"$work/replay.yaml"
+cpu=$(steady_cpu "$work/replay.yaml" "$work/replay.trace" bench-pipe)
 echo "CPU use, whole subsystem, 2 x 20 fps 320x240, no emulation: ${cpu} % of one core (target < 5 %)"
 
 sp50=0 sp99=0 smax=0 sn=0
@@ -106,6 +120,7 @@ cat >"$out/pipeline.json" <<JSON
 {"idle": {"p50_ms": $p50, "p99_ms": $p99, "max_ms": $max, "n": $n},
  "stress": {"p50_ms": $sp50, "p99_ms": $sp99, "max_ms": $smax, "n": $sn},
  "cpu_percent_one_core": $cpu,
+ "cpu_percent_one_core_synthetic_rendering": $synth_cpu,
  "cpu_percent_whole_run_with_startup": $whole_cpu,
  "experiment_jitter_ratio": $ratio}
 JSON
