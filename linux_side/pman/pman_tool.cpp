@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <chrono>
 #include <cstdio>
 #include <cstring>
 #include <iomanip>
@@ -105,10 +106,28 @@ int cmd_check(const std::string& file, bool as_json) {
   return 0;
 }
 
+/// The table's processes that no process has attached to yet ("a, b"; empty: all attached).
+std::string unattached() {
+  std::string out;
+  for (const auto& p : p_table->proc)
+    if (p.PROC_name[0] && p.PROC_id == PMAN_NOPID)
+      out += (out.empty() ? "" : ", ") + std::string(p.PROC_name, ::strnlen(p.PROC_name, sizeof p.PROC_name));
+  return out;
+}
+
+/// --wait-attached: hold the first tick until every process has attached (a slave started with
+/// the master would otherwise miss the ticks before it gets there); false on timeout or a signal.
+bool wait_attached(double seconds) {
+  const auto until = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  while (!g_stop && !unattached().empty() && std::chrono::steady_clock::now() < until) ::usleep(10000);
+  return unattached().empty();
+}
+
 struct MasterArgs {
   std::string file;
   KeyArgs key;
   double period_ms = 50;
+  double wait_attached = 0;
   long ticks = 0;
   std::vector<std::string> prec;
   bool trace = false;
@@ -134,6 +153,11 @@ int cmd_master(const MasterArgs& m) {
   }
   ::signal(SIGINT, on_signal);
   ::signal(SIGTERM, on_signal);
+  if (m.wait_attached > 0 && !wait_attached(m.wait_attached)) {
+    const std::string missing = unattached();
+    PMAN_close(PMAN_CLFREE);
+    return die("--wait-attached: not attached after " + std::to_string(static_cast<int>(m.wait_attached)) + " s: " + missing);
+  }
   std::printf("reflex-pman: master of table 0x%x, %zu processes, tick every %.1f ms\n", static_cast<unsigned>(key), v->size(), m.period_ms);
   std::fflush(stdout);
   timespec next{};
@@ -214,6 +238,8 @@ int main(int argc, char** argv) {
   master->add_option("FILE", m.file, "pman.conf")->required();
   add_key_options(master, m.key);
   master->add_option("--period-ms", m.period_ms, "tick period (default 50 ms: 20 fps)")->check(CLI::Range(1.0, 10000.0));
+  master->add_option("--wait-attached", m.wait_attached, "hold the first tick until every process has attached (at most this many s)")
+      ->check(CLI::Range(0.0, 3600.0));
   master->add_option("--ticks", m.ticks, "stop after this many ticks (default: until SIGINT/SIGTERM)");
   master->add_option("--prec", m.prec, "precedence PRED:SUCC (repeatable)");
   master->add_flag("--trace", m.trace, "save the trace (<time>-trace.txt) at the end");

@@ -96,7 +96,9 @@ TEST_F(PmanInstalled, TheSameSlavesUnderReflexPmanMaster) {
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("3 processes"), std::string::npos) << r.out;
   // SHMEM_OCAM_PMAN_KEY + 2 * AGENT, as the slaves' PMAN_init computes it.
-  auto [m, ticks] = run("reflex-pman master pman.conf --key 0x9011 --agent 1 --period-ms 40 --ticks 9 --prec slave1:slave2");
+  // --wait-attached: the slaves start with the master; on a loaded machine one may attach a few
+  // ticks late, and would then (rightly) not see them.
+  auto [m, ticks] = run("reflex-pman master pman.conf --key 0x9011 --agent 1 --period-ms 40 --wait-attached 10 --ticks 9 --prec slave1:slave2");
   ASSERT_EQ(m.code, 0) << m.out;
   EXPECT_EQ(ticks["slave1"], upto(9, 1, 0));
   EXPECT_EQ(ticks["slave2"], upto(9, 1, 0));

@@ -388,8 +388,10 @@ TEST(TeamNetns, ImpairedLinkConvergesWithoutOverlapOrFalseLoss) {
   std::printf("bursts of different members closer than half a slot (%.1f ms): %d of %d\n", slot_ms / 2, close, pairs);
   EXPECT_GT(pairs, 500);
   // A member descheduled at its slot by this shared VM sends late; the protocol cannot prevent
-  // that, so up to 5 % (before the fix the slots overlapped for good: offsets beyond a slot).
-  EXPECT_LE(close * 20, pairs) << "more than 5 % of consecutive bursts overlap";
+  // that: 2.6 % idle, 5.9 % with stress-ng on every CPU. Unsynchronised members (the bug this
+  // guards: offsets beyond a slot) land at random phases, ~40 % closer than half a slot; so the
+  // bound sits between, at 15 %, where load alone does not reach it.
+  EXPECT_LE(close * 100, pairs * 15) << "more than 15 % of consecutive bursts overlap";
   for (const auto& [src, count] : in_window) {
     const double expected = 20000 / cycle_ms;
     EXPECT_GT(count, expected * 0.9) << "member " << src << ": the cycle stretched (it was 25 % longer)";
