@@ -131,7 +131,8 @@ TEST(VisionEndToEnd, TenSecondsOnTheSyntheticField) {
     ASSERT_NE(js, nullptr) << p.name;
     const double per_frames = to_ms(p.period) / to_ms(cfg->cameras[0].period());
     const double expected = frames / per_frames;
-    EXPECT_NEAR((*js)["activations"].get<double>(), expected, 0.05 * expected + 2) << p.name;
+    // Within the stall allowance (a wrong period or a process that stops is off by half or more).
+    EXPECT_NEAR((*js)["activations"].get<double>(), expected, reflex::testing::stall_allowance(expected) + 0.04 * expected) << p.name;
     const auto* pr = rep.find(p.name);
     ASSERT_NE(pr, nullptr);
     // The typical interval is the period (median: one skipped release of an 800 ms process in a

@@ -63,9 +63,11 @@ TEST(VisionPman, PrecedenceExternalProcessAndOnLineTimingChange) {
   // releases than half the frames an unchanged period 2 would give.
   EXPECT_EQ((*ext)["timing_changes"], 1);
   EXPECT_LT((*ext)["released"].get<double>(), VisionRun::frames(s, "front") / 2 - 5);
-  // BGoal (every frame) waits for Ball_Fr (every frame) each time: Ball_Fr is released first, and
-  // its completion releases BGoal (through the dispatcher's poll, woken by the completion).
-  EXPECT_GE((*bgoal)["held_for_predecessors"].get<double>(), 0.8 * (*bgoal)["released"].get<double>());
+  // BGoal (every frame) waits for Ball_Fr (every frame): Ball_Fr is released first, and its
+  // completion releases BGoal (through the dispatcher's poll, woken by the completion). Not every
+  // time on a loaded machine: a Ball_Fr release skipped because it was still busy holds nothing
+  // (47 of 84 held with stress-ng on every CPU; without precedence none is).
+  EXPECT_GE((*bgoal)["held_for_predecessors"].get<double>(), 0.4 * (*bgoal)["released"].get<double>());
   EXPECT_GE((*bgoal)["activations"].get<int>(), 40);
   // In the trace: BGoal's held releases, the external's changed one.
   const auto t = report::read_trace(run.trace);

@@ -115,9 +115,11 @@ inline bool clean_or_late(int rc, const nlohmann::json& s) {
   return rc == 3 && (s.value("hard_misses", 0) + s.value("hard_frames_skipped", 0)) > 0;
 }
 
-/// What a hypervisor stall may cost a hard task on this VM: a stall of a few frame periods now
-/// and then, never a steady share. Losing the obstacle scan for real (serialised hard tasks, a
+/// What a hypervisor stall may cost a hard task on this VM: with every vCPU busy (stress-ng on
+/// each) the whole VM stops for ~100 ms now and then — the capture process (SCHED_FIFO above the
+/// hard tasks) misses its release in the same gap — up to 9 times in 10 s: 2 frames each, 9 % of
+/// them. Never a steady share: losing the obstacle scan for real (serialised hard tasks, a
 /// starved executive) loses most frames, far above this bound.
-inline double stall_allowance(double frames) { return 0.03 * frames + 4; }
+inline double stall_allowance(double frames) { return 0.10 * frames + 4; }
 
 }  // namespace reflex::testing

@@ -57,7 +57,10 @@ TEST(VisionSignals, SigintStopsASupervisorStartedWithSigintIgnored) {
   const auto s = run.summary();
   EXPECT_TRUE(reflex::testing::clean_or_late(WEXITSTATUS(st), s)) << WEXITSTATUS(st) << "\n" << run.text("stderr.txt");
   EXPECT_LT(s["duration_s"].get<double>(), 50.0);
-  EXPECT_EQ(s["error"], "");
+  // No error, except the late-hard-task report a loaded machine may cause (rc 3, said and counted).
+  if (WEXITSTATUS(st) == 0) {
+    EXPECT_EQ(s["error"], "");
+  }
   EXPECT_FALSE(shm_exists(names.pipeline));
   for (const auto& p : names.pools) EXPECT_FALSE(shm_exists(p)) << p;
   EXPECT_FALSE(shm_exists(names.exec));

@@ -71,6 +71,18 @@ std::vector<int> upto(int n, int period, int phase) {
   return v;
 }
 
+// A slave prints the table's tick when it runs, not the tick that released it: on a loaded
+// machine a release (a successor's above all) may run after the next tick. Released once per due
+// tick, in order: the k-th activation ran in its tick or, late, in the next one.
+::testing::AssertionResult once_per_due_tick(const std::vector<int>& got, int n, int period, int phase) {
+  const auto due = upto(n, period, phase);
+  if (got.size() != due.size()) return ::testing::AssertionFailure() << got.size() << " activations, " << due.size() << " due";
+  for (std::size_t k = 0; k < due.size(); ++k)
+    if (got[k] < due[k] || got[k] > due[k] + 1 || (k > 0 && got[k] < got[k - 1]))
+      return ::testing::AssertionFailure() << "activation " << k << " ran at tick " << got[k] << ", due at " << due[k];
+  return ::testing::AssertionSuccess();
+}
+
 }  // namespace
 
 TEST_F(PmanInstalled, MasterAndSlavesInTheMannerOfCambadasTesters) {
@@ -84,9 +96,9 @@ TEST_F(PmanInstalled, MasterAndSlavesInTheMannerOfCambadasTesters) {
   EXPECT_NE(m.out.find("proc slave1 nact 12 ndm 0"), std::string::npos) << m.out;
   EXPECT_NE(m.out.find("proc slave2 nact 12 ndm 0"), std::string::npos) << m.out;
   EXPECT_NE(m.out.find("proc every3 nact 4 ndm 0"), std::string::npos) << m.out;
-  EXPECT_EQ(ticks["slave1"], upto(12, 1, 0));
-  EXPECT_EQ(ticks["slave2"], upto(12, 1, 0));
-  EXPECT_EQ(ticks["every3"], upto(12, 3, 1));
+  EXPECT_TRUE(once_per_due_tick(ticks["slave1"], 12, 1, 0));
+  EXPECT_TRUE(once_per_due_tick(ticks["slave2"], 12, 1, 0));
+  EXPECT_TRUE(once_per_due_tick(ticks["every3"], 12, 3, 1));
 }
 
 TEST_F(PmanInstalled, TheSameSlavesUnderReflexPmanMaster) {
@@ -100,8 +112,8 @@ TEST_F(PmanInstalled, TheSameSlavesUnderReflexPmanMaster) {
   // ticks late, and would then (rightly) not see them.
   auto [m, ticks] = run("reflex-pman master pman.conf --key 0x9011 --agent 1 --period-ms 40 --wait-attached 10 --ticks 9 --prec slave1:slave2");
   ASSERT_EQ(m.code, 0) << m.out;
-  EXPECT_EQ(ticks["slave1"], upto(9, 1, 0));
-  EXPECT_EQ(ticks["slave2"], upto(9, 1, 0));
-  EXPECT_EQ(ticks["every3"], upto(9, 3, 1));
+  EXPECT_TRUE(once_per_due_tick(ticks["slave1"], 9, 1, 0));
+  EXPECT_TRUE(once_per_due_tick(ticks["slave2"], 9, 1, 0));
+  EXPECT_TRUE(once_per_due_tick(ticks["every3"], 9, 3, 1));
   EXPECT_NE(m.out.find("\"precedence_waits\": 9"), std::string::npos) << m.out;
 }
