@@ -372,7 +372,11 @@ Result<Report> run(const Options& opt) {
           float u = 0, v = 0;
           const double n0 = cpu_us();
           const bool nf = naive[c].detect(buf[c].data(), w, h, u, v);
-          score_ball(rep.naive[c], bt, nf, u, v, cpu_us() - n0, t, nullptr, nerr[c], nerr_n[c]);
+          const double nus = cpu_us() - n0;
+          score_ball(rep.naive[c], bt, nf, u, v, nus, t, nullptr, nerr[c], nerr_n[c]);
+          const double ratio = nus / std::max(us, 1e-3);
+          B.slowest_ratio = rep.frames == 1 ? ratio : std::min(B.slowest_ratio, ratio);
+          B.slower_frames += us > nus ? 1 : 0;
         }
       }
       // Goals and posts (front).
@@ -493,6 +497,11 @@ std::string to_table(const Report& r) {
     std::snprintf(b, sizeof b, "  %-42s %6.1f us  %6.1f us (max %.0f / %.0f)\n", "CPU time per frame", B.mean_us, N.mean_us, B.max_us,
                   N.max_us);
     s += b;
+    if (N.found.n + N.silent_absent.n > 0) {
+      std::snprintf(b, sizeof b, "  %-42s %5.1fx, slower on %ld frames\n", "slowest frame vs naive (naive/reflex)", B.slowest_ratio,
+                    B.slower_frames);
+      s += b;
+    }
     row("ground error <= 10% of distance (reflex)", B.ground_ok);
     std::snprintf(b, sizeof b, "  %-46s %.0f mean, %.0f max, cap hit %ld\n", "pixels visited (reflex)", B.mean_pixels, B.max_pixels,
                   B.budget_hits);
@@ -531,7 +540,8 @@ nlohmann::json ball_json(const BallScore& B) {
           {"found_far", rate(B.found_far)},   {"silent_absent", rate(B.silent_absent)}, {"wrong_place", rate(B.wrong_place)},
           {"ground_ok", rate(B.ground_ok)},   {"mean_error_px", B.mean_error_px},      {"max_error_px", B.max_error_px},
           {"mean_us", B.mean_us},             {"max_us", B.max_us},                    {"mean_pixels", B.mean_pixels},
-          {"max_pixels", B.max_pixels},       {"budget_hits", B.budget_hits}};
+          {"max_pixels", B.max_pixels},       {"budget_hits", B.budget_hits},          {"slowest_ratio", B.slowest_ratio},
+          {"slower_frames", B.slower_frames}};
 }
 nlohmann::json report_json(const Report& r) {
   using nlohmann::json;
@@ -648,6 +658,23 @@ std::string sweep_table(const std::vector<SweepRow>& rows) {
     };
     std::snprintf(b, sizeof b, "  %-28.28s %4dx%-4d %s %s | %s %s\n", r.name.c_str(), r.width, r.height,
                   cell(R.ball[0]).c_str(), cell(R.naive[0]).c_str(), cell(R.ball[1]).c_str(), cell(R.naive[1]).c_str());
+    s += b;
+  }
+  double slowest[2] = {1e300, 1e300};
+  long slower[2] = {0, 0}, frames = 0;
+  bool timed = false;
+  for (const auto& r : rows)
+    for (int c = 0; c < 2; ++c) {
+      const auto& B = r.report.ball[c];
+      if (r.report.naive[c].found.n + r.report.naive[c].silent_absent.n == 0) continue;
+      slowest[c] = std::min(slowest[c], B.slowest_ratio);
+      slower[c] += B.slower_frames;
+      frames += c == 0 ? r.report.frames : 0;
+      timed = true;
+    }
+  if (timed) {
+    std::snprintf(b, sizeof b, "slowest frame vs naive (CPU time, naive/reflex): front %.1fx, omni %.1fx; reflex slower on %ld + %ld of %ld frames\n",
+                  slowest[0], slowest[1], slower[0], slower[1], frames);
     s += b;
   }
   return s;

@@ -56,6 +56,11 @@ struct BallScore {
   double mean_us = 0, max_us = 0;              // CPU time per frame
   double mean_pixels = 0, max_pixels = 0;      // pixels visited (reflex only)
   long budget_hits = 0;                        // frames where the pixel cap cut the search (reflex only)
+  // Frame by frame against the naive detector on the same frame (reflex only, with the naive one
+  // run): the smallest naive / reflex CPU-time ratio, and the frames where reflex took longer.
+  // One CPU-time reading each: a VM stall counted as thread time on our side can flip a frame.
+  double slowest_ratio = 0;
+  long slower_frames = 0;
 };
 
 struct Report {
