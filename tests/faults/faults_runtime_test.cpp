@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <filesystem>
 
 #include "linux_side/pipeline/config.hpp"
@@ -160,7 +161,12 @@ TEST(FaultsRuntime, TheNextStartKillsWhatAKilledSupervisorLeftStopped) {
   ASSERT_EQ(::kill(line[0], SIGSTOP), 0);  // a stopped child does not act on its parent-death signal
   ASSERT_EQ(::kill(a.pid, SIGKILL), 0);
   (void)a.wait();
-  ASSERT_TRUE(eventually([&] { return ::kill(line[0], 0) == 0 && reflex::testing::pids_named("rv-Line").size() == 1; }, 2s));
+  // The orphan is still there (other runs' rv-Line processes may exist beside it under ctest -j).
+  auto orphan_alive = [&] {
+    const auto all = reflex::testing::pids_named("rv-Line");
+    return ::kill(line[0], 0) == 0 && std::find(all.begin(), all.end(), line[0]) != all.end();
+  };
+  ASSERT_TRUE(eventually(orphan_alive, 2s));
   VisionRun b("orphan", "");  // same instance name
   b.start({"--duration", "2"});
   const int rc = b.wait();

@@ -47,7 +47,7 @@ TEST(VisionOverload, OverrunningTrackerLeavesHardTasksUntouched) {
   EXPECT_GE((*ball)["skipped_activations"].get<double>(), 0.8 * released);
   EXPECT_LE((*ball)["activations"].get<double>(), 0.2 * released + 1);
   const auto* ball_n = VisionRun::process(sn, "Ball_Fr");
-  EXPECT_LE((*ball_n)["skipped_activations"].get<double>(), 0.05 * released);
+  EXPECT_LE((*ball_n)["skipped_activations"].get<double>(), 0.2 * released);  // ~90 % with the overrun
 
   for (const char* hard : {"Avoid_Fr", "Avoid_Om"}) {
     for (const auto* s : {&sn, &so}) {

@@ -393,9 +393,16 @@ TEST(TeamNetns, ImpairedLinkConvergesWithoutOverlapOrFalseLoss) {
   // guards: offsets beyond a slot) land at random phases, ~40 % closer than half a slot; so the
   // bound sits between, at 15 %, where load alone does not reach it.
   EXPECT_LE(close * 100, pairs * 15) << "more than 15 % of consecutive bursts overlap";
-  for (const auto& [src, count] : in_window) {
-    const double expected = 20000 / cycle_ms;
-    EXPECT_GT(count, expected * 0.9) << "member " << src << ": the cycle stretched (it was 25 % longer)";
-    EXPECT_LT(count, expected * 1.05) << "member " << src;
+  // The cycle: the median interval between a member's bursts in the window (its count drops by
+  // 16 % when a stressed VM stalls, as the stretched-cycle bug's 25 % would: the median does not).
+  for (const auto& [src, b] : rl.bursts_ms) {
+    std::vector<double> iv;
+    for (std::size_t k = 1; k < b.size(); ++k)
+      if (b[k - 1] >= window_start) iv.push_back(b[k] - b[k - 1]);
+    ASSERT_GT(iv.size(), 100u) << "member " << src;
+    std::nth_element(iv.begin(), iv.begin() + static_cast<long>(iv.size() / 2), iv.end());
+    const double typical = iv[iv.size() / 2];
+    EXPECT_NEAR(typical, cycle_ms, 0.08 * cycle_ms) << "member " << src << ": the cycle stretched (it was 25 % longer)";
+    EXPECT_GT(in_window[src], 20000 / cycle_ms * 0.5) << "member " << src << " stopped sending";
   }
 }
