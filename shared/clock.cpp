@@ -7,6 +7,7 @@
 #include <x86intrin.h>
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstdio>
 #include <cstdlib>
@@ -44,16 +45,22 @@ struct SharedCalibration {
   char boot_id[40];
   ClockCalibration first;                       // the first calibration: the long baseline starts here
   std::atomic<std::uint32_t> resync_lock;       // 0 free, 1 a resync is writing params (try-lock only)
-  std::uint32_t reserved0;
+  std::atomic<std::uint32_t> steps;             // re-anchors after a TSC jump (was reserved: same layout)
   std::atomic<std::int64_t> last_resync_ns;     // CLOCK_MONOTONIC of the last resync
   alignas(64) unsigned char params[SeqCellRaw::bytes_for(sizeof(Params))];
 };
 static_assert(std::atomic<std::int64_t>::is_always_lock_free);
 
+bool resync_shared(SharedCalibration* s, bool force);  // below, with Clock::resync
+
 constexpr std::uint32_t kSharedVersion = 2;
 constexpr const char* kName = "/reflex.clock";
 constexpr std::int64_t kSlewHorizonNs = 1'000'000'000;  // remove a measured offset over 1 s
 constexpr double kMaxSlew = 200e-6;                      // never change the rate by more than 200 ppm
+// |Clock - CLOCK_MONOTONIC| beyond this is no drift but a jump of the TSC (a VM migrated, or its
+// TSC offset changed: this VM's shared calibration was found 6.6 h off): step, do not slew (at
+// 200 ppm that would take years).
+constexpr std::int64_t kStepNs = 50'000'000;
 
 // The shared region stays mapped for the whole process lifetime (RT threads may read Clock until
 // the very end), so it lives in static storage that is never destroyed — not on the heap, where
@@ -194,39 +201,71 @@ void Clock::init() {
   std::call_once(g_once, [] {
     g_cal = load_or_calibrate();
     g_ready.store(true, std::memory_order_release);
+    // A shared calibration that no longer agrees with CLOCK_MONOTONIC (the TSC jumped since it
+    // was made) is re-anchored now, said once, and counted in the region.
+    if (g_cal.source == ClockSource::tsc && g_shared != nullptr) {
+      const auto off = std::chrono::abs(offset_from_monotonic());
+      if (off > std::chrono::nanoseconds(kStepNs) && resync_shared(g_shared, true))
+        std::fprintf(stderr, "reflex: the shared TSC calibration was %.3f s off CLOCK_MONOTONIC (the TSC jumped); re-anchored\n",
+                     std::chrono::duration<double>(off).count());
+    }
   });
   resync();
 }
 
-void Clock::resync() {
-  if (!g_ready.load(std::memory_order_acquire)) init();
-  if (g_cal.source != ClockSource::tsc || g_shared == nullptr) return;
-  SharedCalibration* s = g_shared;
-  if (mono_ns() - s->last_resync_ns.load(std::memory_order_relaxed) < 200'000'000) return;  // at most 5 Hz
+namespace {
+
+// Re-anchor the shared conversion at (tsc, mono) with the first calibration's rate, and restart
+// the long baseline there. Under the resync lock.
+void step_locked(SharedCalibration* s, std::uint64_t tsc, std::int64_t mono) {
+  s->first.tsc_anchor = tsc;
+  s->first.mono_anchor_ns = mono;
+  const Params q{tsc, mono, s->first.mult, tsc, mono, s->first.mult};
+  g_params->write(&q, sizeof q);
+  s->steps.fetch_add(1, std::memory_order_relaxed);
+}
+
+/// One resync of the shared conversion (at most 5 Hz unless forced); true if it had to step.
+bool resync_shared(SharedCalibration* s, bool force) {
+  if (!force && mono_ns() - s->last_resync_ns.load(std::memory_order_relaxed) < 200'000'000) return false;  // at most 5 Hz
   std::uint64_t tsc = 0;
   std::int64_t mono = 0;
   sample(tsc, mono);
   std::uint32_t expected = 0;
-  if (!s->resync_lock.compare_exchange_strong(expected, 1, std::memory_order_acquire)) return;
+  if (!s->resync_lock.compare_exchange_strong(expected, 1, std::memory_order_acquire)) return false;
   Params p{};
   g_params->read(&p, sizeof p);
   const std::int64_t now_ns = convert(p, tsc);  // what Clock says now: continuity point
   const double err_ns = static_cast<double>(mono - now_ns);  // > 0: Clock is behind CLOCK_MONOTONIC
-  // Base rate over the longest baseline we have (the first calibration to now): tracks the
-  // kernel's slewing of CLOCK_MONOTONIC and shrinks the calibration error as uptime grows.
-  const double ns_per_tick = static_cast<double>(mono - s->first.mono_anchor_ns) /
-                             static_cast<double>(tsc - s->first.tsc_anchor);
-  const double slew = std::clamp(err_ns / static_cast<double>(kSlewHorizonNs), -kMaxSlew, kMaxSlew);
-  Params q{};
-  q.tsc_anchor = tsc;
-  q.ns_anchor = now_ns;
-  q.mult_base = static_cast<std::uint64_t>(ns_per_tick * 4294967296.0);
-  q.mult_slew = static_cast<std::uint64_t>(ns_per_tick * (1.0 + slew) * 4294967296.0);
-  q.slew_end_tsc = tsc + static_cast<std::uint64_t>(static_cast<double>(kSlewHorizonNs) / ns_per_tick);
-  q.slew_end_ns = now_ns + static_cast<std::int64_t>(static_cast<double>(kSlewHorizonNs) * (1.0 + slew));
-  g_params->write(&q, sizeof q);
+  const bool jump = std::abs(err_ns) > static_cast<double>(kStepNs) || tsc <= s->first.tsc_anchor;
+  if (jump) {
+    step_locked(s, tsc, mono);
+  } else {
+    // Base rate over the longest baseline we have (the first calibration to now): tracks the
+    // kernel's slewing of CLOCK_MONOTONIC and shrinks the calibration error as uptime grows.
+    const double ns_per_tick = static_cast<double>(mono - s->first.mono_anchor_ns) /
+                               static_cast<double>(tsc - s->first.tsc_anchor);
+    const double slew = std::clamp(err_ns / static_cast<double>(kSlewHorizonNs), -kMaxSlew, kMaxSlew);
+    Params q{};
+    q.tsc_anchor = tsc;
+    q.ns_anchor = now_ns;
+    q.mult_base = static_cast<std::uint64_t>(ns_per_tick * 4294967296.0);
+    q.mult_slew = static_cast<std::uint64_t>(ns_per_tick * (1.0 + slew) * 4294967296.0);
+    q.slew_end_tsc = tsc + static_cast<std::uint64_t>(static_cast<double>(kSlewHorizonNs) / ns_per_tick);
+    q.slew_end_ns = now_ns + static_cast<std::int64_t>(static_cast<double>(kSlewHorizonNs) * (1.0 + slew));
+    g_params->write(&q, sizeof q);
+  }
   s->last_resync_ns.store(mono, std::memory_order_relaxed);
   s->resync_lock.store(0, std::memory_order_release);
+  return jump;
+}
+
+}  // namespace
+
+void Clock::resync() {
+  if (!g_ready.load(std::memory_order_acquire)) init();
+  if (g_cal.source != ClockSource::tsc || g_shared == nullptr) return;
+  (void)resync_shared(g_shared, false);
 }
 
 Duration Clock::offset_from_monotonic() noexcept {
