@@ -220,7 +220,7 @@ namespace {
 void step_locked(SharedCalibration* s, std::uint64_t tsc, std::int64_t mono) {
   s->first.tsc_anchor = tsc;
   s->first.mono_anchor_ns = mono;
-  const Params q{tsc, mono, s->first.mult, tsc, mono, s->first.mult};
+  const Params q = params_from(s->first);  // as a fresh calibration at this point would start
   g_params->write(&q, sizeof q);
   s->steps.fetch_add(1, std::memory_order_relaxed);
 }
