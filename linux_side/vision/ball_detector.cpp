@@ -8,12 +8,33 @@ namespace reflex::vision {
 
 namespace {
 constexpr float kPi = 3.14159265f;
-enum Fine : std::uint8_t { kOther = 0, kBallPx = 1, kFieldPx = 2, kMasked = 3, kBlob = 4, kMaskedSeen = 5 };
+// Fine-window codes. kFieldPx is carpet, kLinePx a line (or anything white: a highlight on the ball).
+enum Fine : std::uint8_t { kOther = 0, kBallPx = 1, kFieldPx = 2, kMasked = 3, kBlob = 4, kMaskedSeen = 5, kLinePx = 6 };
 constexpr int kRing = 24;
+// The ring's directions: 0 = up, clockwise (computed once, on first use).
+struct RingDirs {
+  float s[kRing], c[kRing];
+};
+const RingDirs& ring_dirs() noexcept {
+  static const RingDirs d = [] {
+    RingDirs r{};
+    for (int k = 0; k < kRing; ++k) {
+      const float a = 2 * kPi * (static_cast<float>(k) + 0.5f) / kRing;
+      r.s[k] = std::sin(a), r.c[k] = std::cos(a);
+    }
+    return r;
+  }();
+  return d;
+}
 constexpr int kMaxPoints = 4 * 56;
+constexpr int kStandRows = 24, kStripPairs = 8;
+constexpr int kStandReads = kStandRows * 4 * kStripPairs;  // per row: the strip and its two halves, two rows each
 
 float clamp01(float v) noexcept { return std::clamp(v, 0.f, 1.f); }
 bool masked(std::uint8_t code) noexcept { return code == kMasked || code == kMaskedSeen; }
+// The length of (x, y): std::hypot guards against overflow at many times the cost, and the fits
+// call this for every silhouette point of every trial.
+float len(float x, float y) noexcept { return std::sqrt(x * x + y * y); }
 
 // Kasa circle fit (algebraic least squares) of points relative to their mean. False if degenerate.
 bool fit_circle(const float* xs, const float* ys, int n, float& cx, float& cy, float& r) noexcept {
@@ -90,7 +111,12 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
     for (int cx = 0; cx < d->cells_x_; ++cx) {
       const float u = static_cast<float>(std::min(w - 1, cx * kCell + kCell / 2));
       const float v = static_cast<float>(std::min(h - 1, cy * kCell + kCell / 2));
-      d->expected_[static_cast<std::size_t>(cy * d->cells_x_ + cx)] = ground ? ground->sphere_radius_px(u, v, p.radius_m) : free_r;
+      float e = ground ? ground->sphere_radius_px(u, v, p.radius_m) : free_r;
+      // Beyond max_distance_m no ball is searched for: the same range at every resolution.
+      GroundPos g;
+      const float gh = ground && ground->kind() == geometry::CameraKind::perspective ? p.radius_m : 0.f;
+      if (ground && p.max_distance_m > 0 && (!ground->to_ground(u, v, gh, g) || std::hypot(g.x, g.y) > p.max_distance_m)) e = 0.f;
+      d->expected_[static_cast<std::size_t>(cy * d->cells_x_ + cx)] = e;
     }
   // Grid rows: spacing from the smallest searchable expected radius along each cell row.
   d->budget_ = static_cast<std::uint32_t>(p.max_pixels_fraction * static_cast<float>(w) * static_cast<float>(h));
@@ -112,11 +138,16 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
         y = (cy + 1) * kCell;
         continue;
       }
-      const int step = std::max(1, static_cast<int>(p.grid_step * rmin * scale));
+      // Along a row the samples are pixel pairs (YUYV: one chroma sample per pair), so no closer
+      // than two pixels; a ball of min_radius_px still covers a whole pair of its lit cap.
+      const int ystep = std::max(1, static_cast<int>(p.grid_step * rmin * scale)), step = std::max(2, ystep);
       const int first = x0 + std::min(step / 2, x1 - x0);
-      d->rows_.push_back(Row{y, step, first, x1});
+      bool masked = false;
+      if (!d->mask_.empty())
+        for (int x = first; x <= x1 && !masked; ++x) masked = d->mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] != 0;
+      d->rows_.push_back(Row{y, step, first, x1, masked});
       cost += static_cast<std::uint64_t>((x1 - first) / step + 1);
-      y += step;
+      y += ystep;
     }
     d->grid_cost_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(cost, 0xffffffffu));
     if (cost <= static_cast<std::uint64_t>(d->budget_) * 6 / 10 || scale > 64) break;
@@ -138,6 +169,21 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
   d->fine_.resize(static_cast<std::size_t>(kFine) * kFine);
   d->queue_.resize(static_cast<std::size_t>(kFine) * kFine);
   return d;
+}
+
+float BallDetector::table_radius(float u, float v) const noexcept {
+  // Bilinear between the cell centres; next to a cell without a ball (beyond the range, off the
+  // floor) the nearest cell's value.
+  const float fx = std::clamp(u / kCell - 0.5f, 0.f, static_cast<float>(cells_x_ - 1));
+  const float fy = std::clamp(v / kCell - 0.5f, 0.f, static_cast<float>(cells_y_ - 1));
+  const int i0 = static_cast<int>(fx), j0 = static_cast<int>(fy);
+  const int i1 = std::min(i0 + 1, cells_x_ - 1), j1 = std::min(j0 + 1, cells_y_ - 1);
+  const float ax = fx - static_cast<float>(i0), ay = fy - static_cast<float>(j0);
+  auto at = [this](int i, int j) { return expected_[static_cast<std::size_t>(j * cells_x_ + i)]; };
+  const float e00 = at(i0, j0), e10 = at(i1, j0), e01 = at(i0, j1), e11 = at(i1, j1);
+  if (!(e00 > 0 && e10 > 0 && e01 > 0 && e11 > 0))
+    return at(ax < 0.5f ? i0 : i1, ay < 0.5f ? j0 : j1);
+  return (1 - ay) * ((1 - ax) * e00 + ax * e10) + ay * ((1 - ax) * e01 + ax * e11);
 }
 
 float BallDetector::expected_radius(float u, float v) const noexcept {
@@ -194,7 +240,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   }
   const float cx = 0.5f * static_cast<float>(c.x0 + c.x1), cy = 0.5f * static_cast<float>(c.y0 + c.y1);
   const float rc = 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1);
-  float re = ground_ ? expected_radius(cx, cy) : 0.f;
+  float re = ground_ ? table_radius(cx, cy) : 0.f;
   if (ground_ && re <= 0) return false;
   const float scale = std::max(re, rc);
   // The fine window: the component and a margin, sampled at about a fifth of the radius.
@@ -205,7 +251,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   while ((wx1 - wx0) / s + 1 > kFine || (wy1 - wy0) / s + 1 > kFine) ++s;
   const int nx = (wx1 - wx0) / s + 1, ny = (wy1 - wy0) / s + 1;
   // Its worst cost: the samples, the ring and every silhouette point's walk.
-  if (reads + static_cast<std::uint32_t>(nx * ny + kRing + 2 * (nx + ny) * s + 128 + 256) > budget_) {
+  if (reads + static_cast<std::uint32_t>(nx * ny + kRing + 2 * (nx + ny) * s + kStandReads + 256) > budget_) {
     over = true;
     return false;
   }
@@ -222,7 +268,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
         code = kMasked;
       } else {
         const ClassMask m = cls(f, x, y);
-        code = (m & want_) ? kBallPx : (m & grass) ? kFieldPx : kOther;
+        code = (m & want_) ? kBallPx : (m & bit(ColourClass::field)) ? kFieldPx : (m & grass) ? kLinePx : kOther;
       }
       fine[j * nx + i] = code;
       if (code == kBallPx) {
@@ -324,7 +370,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
     const int x = wx0 + i * s;
     if (t > 0 && !masked(fine[(t - 1) * nx + i]))
       if (const float e = edge_y(x, wy0 + t * s, -1); e >= 0) add(static_cast<float>(x), e, 0);
-    if (b < ny - 1 && b != t && fine[(b + 1) * nx + i] == kFieldPx)
+    if (b < ny - 1 && b != t && (fine[(b + 1) * nx + i] == kFieldPx || fine[(b + 1) * nx + i] == kLinePx))
       if (const float e = edge_y(x, wy0 + b * s, 1); e >= 0) add(static_cast<float>(x), e, 0);
   }
   const float bw = static_cast<float>(bi1 - bi0 + 1) * fs, bh = static_cast<float>(bj1 - bj0 + 1) * fs;
@@ -333,7 +379,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   auto residual = [](const float* xs, const float* ys, int n, float cu, float cv, float cr) {
     double e = 0;
     for (int k = 0; k < n; ++k) {
-      const double d = std::hypot(xs[k] - cu, ys[k] - cv) - cr;
+      const double d = len(xs[k] - cu, ys[k] - cv) - cr;
       e += d * d;
     }
     return static_cast<float>(std::sqrt(e / std::max(1, n)));
@@ -348,7 +394,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
     if (rms > 0.06f * r) {
       int m = 0;
       for (int k = 0; k < np; ++k)
-        if (std::abs(std::hypot(px[k] - u, py[k] - v) - r) <= 2 * rms) qx[m] = px[k], qy[m] = py[k], ++m;
+        if (std::abs(len(px[k] - u, py[k] - v) - r) <= 2 * rms) qx[m] = px[k], qy[m] = py[k], ++m;
       float u2, v2, r2;
       if (m >= 6 && m < np && fit_circle(qx, qy, m, u2, v2, r2)) u = u2, v = v2, r = r2, rms = residual(qx, qy, m, u, v, r);
     }
@@ -382,17 +428,25 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   }
   // Round, or its lit upper half: not a flat streak (a disc lying on the floor far away, a line's
   // rim, a motion-blurred sliver of colour).
-  if (bh < p.min_aspect * (bw - blur)) return false;
+  // A ball a few pixels across shows its lit cap as a row or two as wide as the ball: its height is
+  // known to a pixel only.
+  const bool tiny = ground_ && re < p.tiny_radius_px;
+  if ((tiny ? bh + 1.f : bh) < p.min_aspect * (bw - blur)) return false;
+  // One pixel pair on one row: a chroma speck's footprint (one chroma sample).
+  if (bh < 1.5f && (static_cast<int>(X(bi1)) >> 1) == (static_cast<int>(X(bi0)) >> 1)) return false;
   if (!fitted) {
     // Too few silhouette points (a tiny ball): its box, the lit top and the full width.
     r = 0.5f * bw;
     u = 0.5f * (X(bi0) + X(bi1));
     v = Y(bj0) - hs + r;
     rms = 0.f;
-    if (bh < 1.5f) return false;  // a one-row speck
+    // A one-row speck (a chroma speck is one pixel pair), unless a tiny ball's cap.
+    if (bh < 1.5f && !(tiny && bw >= 1.5f * re)) return false;
   }
   if (ground_) {
-    const float re2 = expected_radius(u, v);  // at the fitted centre (the component's is the lit part's)
+    // At the fitted centre (the component's is the lit part's).
+    const bool inside = u >= 0 && v >= 0 && u < static_cast<float>(w_) && v < static_cast<float>(h_);
+    const float re2 = inside ? table_radius(u, v) : 0.f;
     if (re2 > 0) re = re2;
   } else {
     re = r;
@@ -405,14 +459,18 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   if (!ground_ && (r < 0.8f * free_lo || r > p.free_max_radius * static_cast<float>(h_))) return false;
   // Enough of it: its ball-coloured area against the disc a ball has here (a chroma speck, or a
   // highlight's rim, is a few pixels where a ball would have dozens).
-  const float area_ratio = static_cast<float>(count) * fs * fs / (3.14159265f * re * re);
+  const float re_in = std::max(0.5f, re - 0.6f);  // less the rim
+  const float area_ratio = static_cast<float>(count) * fs * fs / (kPi * re_in * re_in);
   if (ground_ && area_ratio < p.min_area_ratio) return false;
   const float round = std::max(0.f, rms - 0.6f) / r;  // points are exact to about a pixel
   if (round > p.max_roundness) return false;
   // Fill of the lit half and carpet inside the disc, on the fine samples.
   int top_n = 0, top_ball = 0, all_n = 0, all_ball = 0, in_n = 0, in_field = 0;
-  double m_sum = 0;
+  float ms[256];  // the modulus of its pixels (chroma depth)
   int m_n = 0;
+  // Carpet inside the disc (not white: a highlight), less the rim, whose pixel pairs blend ball and
+  // carpet chroma.
+  const float r_in = std::max(0.f, 0.8f * r - 0.6f);
   for (int j = 0; j < ny; ++j)
     for (int i = 0; i < nx; ++i) {
       const std::uint8_t code = fine[j * nx + i];
@@ -421,14 +479,13 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
       const bool ball = code == kBallPx || code == kBlob;
       if (code == kBlob && m_n < 256) {
         const std::uint8_t* pq = f.row(wy0 + j * s) + (static_cast<unsigned>(wx0 + i * s) >> 1) * 4;
-        m_sum += table_->modulus(pq[1], pq[3]);
-        ++m_n;
+        ms[m_n++] = table_->modulus(pq[1], pq[3]);
       }
       if (d2 <= 0.81f * r * r) {
         ++all_n, all_ball += ball;
         if (dy <= 0) ++top_n, top_ball += ball;
       }
-      if (d2 <= 0.64f * r * r) ++in_n, in_field += code == kFieldPx;
+      if (d2 <= r_in * r_in) ++in_n, in_field += code == kFieldPx;
     }
   // The lit (upper) half for a front camera's shadowed ball; the whole disc where the upper half is
   // out of view or the light comes from the camera's side (omni).
@@ -444,17 +501,18 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   const ClassMask context = static_cast<ClassMask>((grass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow)) & ~want_);
   int ring_n = 0, ring_ball = 0, ring_up = 0, ring_field = 0, ring_ctx = 0;
   const float rr = 1.35f * r + 1.5f;
+  const RingDirs& dirs = ring_dirs();
   for (int k = 0; k < kRing; ++k) {
-    const float a = 2 * kPi * (static_cast<float>(k) + 0.5f) / kRing;  // 0 = up, clockwise
-    const float ra = rr + 0.5f * blur * std::abs(std::sin(a));  // beyond the smear, sideways
-    const int x = static_cast<int>(std::lround(u + ra * std::sin(a))), y = static_cast<int>(std::lround(v - rr * std::cos(a)));
+    const float sa = dirs.s[k], ca = dirs.c[k];
+    const float ra = rr + 0.5f * blur * std::abs(sa);  // beyond the smear, sideways
+    const int x = static_cast<int>(std::floor(u + ra * sa + 0.5f)), y = static_cast<int>(std::floor(v - rr * ca + 0.5f));
     if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
     if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) continue;
     const ClassMask m = cls(f, x, y);
     ++ring_n;
     ring_ball += (m & want_) != 0;
     ring_ctx += (m & context) != 0;
-    const bool bottom = std::cos(a) < -0.7071f;
+    const bool bottom = ca < -0.7071f;
     if (!bottom) ++ring_up, ring_field += (m & grass) != 0;
   }
   reads += kRing;
@@ -463,51 +521,20 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   if (ring_b > p.max_ring_ball) return false;
   // A ball only a few pixels across has no shape to judge: it must lie where a ball lies.
   const float ring_c = ring_n ? static_cast<float>(ring_ctx) / static_cast<float>(ring_n) : 0.f;
-  // Where it stands: a ball lies on the carpet. Down from its foot (the lowest point of the larger
-  // of the fitted and the expected circle: the fitted one sits high when the dark underside is not
-  // ball-coloured) carpet, a line, a robot or a goal must come within stand_gap_m on the floor —
-  // past its dark underside and its shadow, not beyond the hall floor behind the carpet's edge.
-  // (Metres, from the ground model: the same at any resolution.) Off the image: no say.
-  bool stands = !ground_;
-  int foot_reads = 0;
-  if (ground_) {
-    const float rb = std::max(r, re);
-    const float foot_v = v + rb;
-    GroundPos g0;
-    if (foot_v >= static_cast<float>(h_ - 1) || !ground_->to_ground(u, std::min(foot_v, static_cast<float>(h_ - 1)), 0.f, g0)) {
-      stands = true;
-    } else {
-      const float d0 = std::hypot(g0.x, g0.y);
-      const int step = std::max(1, static_cast<int>(rb / 4));
-      for (const float dx : {-0.5f * rb, 0.f, 0.5f * rb}) {
-        const int x = static_cast<int>(std::lround(u + dx));
-        if (x < 0 || x >= w_) continue;
-        const int y_first = static_cast<int>(std::ceil(foot_v)), min_rows = 2 + static_cast<int>(0.3f * rb);
-        for (int y = y_first; y < h_ && !stands && foot_reads < 96; y += step) {
-          if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) {
-            stands = true;  // our own robot right under it: being dribbled
-            break;
-          }
-          GroundPos g;
-          // (At least a couple of rows: far away a row spans more than the gap.)
-          if (y - y_first > min_rows && ground_->to_ground(static_cast<float>(x), static_cast<float>(y), 0.f, g) &&
-              std::abs(d0 - std::hypot(g.x, g.y)) > p.stand_gap_m)
-            break;
-          ++foot_reads;
-          if (cls(f, x, y) & context) stands = true;
-        }
-        if (stands) break;
-      }
-      if (foot_v + 1 >= static_cast<float>(h_)) stands = true;
-    }
-  }
-  reads += static_cast<std::uint32_t>(foot_reads);
-  if (!stands) return false;
+  // Where it stands: a ball lies on the carpet.
+  if (ground_ && !stands_on_floor(f, u, v + std::max(r, re), std::max(r, re), context, p.stand_gap_m, reads)) return false;
   // Colour strength: where in the class's chroma range its pixels sit. A ball's colour is deep
-  // (even shaded); blobs of colour noise on a floor of a nearby hue sit at the range's rim.
+  // (even shaded); blobs of colour noise on a floor of a nearby hue sit at the range's rim. Judged
+  // on its deeper half (a small or motion-blurred ball's rim blends with the carpet), except in a
+  // noisy frame, where the deeper half of a noise blob is deep by the noise alone.
   float s_colour = 1.f;
   if (const YmpRange* br = table_->region(table_->ball_class()); br && m_n > 0 && br->m_max > br->m_min) {
-    const float depth = (static_cast<float>(m_sum / m_n) - static_cast<float>(br->m_min)) / static_cast<float>(br->m_max - br->m_min);
+    const int half_n = blocks_ ? 0 : m_n / 2;
+    std::nth_element(ms, ms + half_n, ms + m_n);
+    double m_sum = 0;
+    for (int k = half_n; k < m_n; ++k) m_sum += ms[k];
+    const float m_mean = static_cast<float>(m_sum / (m_n - half_n));
+    const float depth = (m_mean - static_cast<float>(br->m_min)) / static_cast<float>(br->m_max - br->m_min);
     s_colour = clamp01((depth - p.min_colour_depth) / 0.2f);
   }
   const float lq = std::log(q);
@@ -526,6 +553,121 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   return true;
 }
 
+ClassMask BallDetector::strip_class(const ImageView& f, int x0, int x1, int y, std::uint32_t& reads) const noexcept {
+  const int p0 = std::max(0, x0) >> 1, p1 = std::min(w_ - 1, x1) >> 1;
+  const int stride = std::max(1, (p1 - p0 + kStripPairs) / kStripPairs);
+  unsigned sy = 0, su = 0, sv = 0, n = 0;
+  for (const int yy : {y, y + 1 < h_ ? y + 1 : y}) {
+    const std::uint8_t* row = f.row(yy);
+    for (int q = p0; q <= p1; q += stride, ++n) {
+      const std::uint8_t* px = row + static_cast<unsigned>(q) * 4;
+      sy += static_cast<unsigned>(px[0] + px[2]), su += px[1], sv += px[3];
+    }
+  }
+  reads += 2 * n;
+  return table_->classify(static_cast<std::uint8_t>((sy + n) / (2 * n)), static_cast<std::uint8_t>((su + n / 2) / n),
+                          static_cast<std::uint8_t>((sv + n / 2) / n));
+}
+
+bool BallDetector::stands_on_floor(const ImageView& f, float u, float foot_v, float rb, ClassMask context, float gap_m,
+                                   std::uint32_t& reads) const noexcept {
+  // Down from its foot (the lowest point of the larger of the fitted and the expected circle: the
+  // fitted one sits high when the dark underside is not ball-coloured) carpet, a line, a robot or a
+  // goal must come within gap_m on the floor: past its dark underside and its shadow, not beyond
+  // the hall floor behind the carpet's edge (metres, from the ground model: the same at any
+  // resolution). The carpet is judged on the mean colour of a strip as wide as the ball (and of
+  // its halves, for a line's edge), so sensor noise that scatters single pixels out of the carpet
+  // class averages out. Off the image, or our own robot right under it (being dribbled): no say.
+  GroundPos g0;
+  if (foot_v + 1 >= static_cast<float>(h_) || !ground_->to_ground(u, foot_v, 0.f, g0)) return true;
+  const float d0 = len(g0.x, g0.y);
+  const int xc = static_cast<int>(std::lround(u)), half = std::max(1, static_cast<int>(std::lround(0.6f * rb)));
+  if (xc < 0 || xc >= w_) return true;
+  const int x0 = std::max(0, xc - half), x1 = std::min(w_ - 1, xc + half);
+  const int y_first = static_cast<int>(std::ceil(foot_v)), min_rows = 2 + static_cast<int>(0.3f * rb);
+  const int step = std::max(1, static_cast<int>(rb / 4));
+  for (int y = y_first, k = 0; y < h_ && k < kStandRows; y += step, ++k) {
+    if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(xc)]) return true;
+    GroundPos g;
+    // (At least a couple of rows: far away a row spans more than the gap.)
+    if (y - y_first > min_rows && ground_->to_ground(static_cast<float>(xc), static_cast<float>(y), 0.f, g) &&
+        std::abs(d0 - len(g.x, g.y)) > gap_m)
+      return false;
+    if ((strip_class(f, x0, x1, y, reads) & context) || (strip_class(f, x0, xc, y, reads) & context) ||
+        (strip_class(f, xc, x1, y, reads) & context))
+      return true;
+  }
+  return false;
+}
+
+int BallDetector::select_candidates(int n) noexcept {
+  // Best pre-scores first, but tiny candidates (a few pixels: far away, or specks of colour noise
+  // on the hall floor beyond the carpet, which a noisy frame has by the hundred) get at most half
+  // of the fine looks while larger ones wait: a near ball must not lose its look to specks.
+  const int k_max = std::min(n, params_.max_candidates);
+  auto by_pre = [this](int a, int b) { return comps_[static_cast<std::size_t>(a)].pre > comps_[static_cast<std::size_t>(b)].pre; };
+  const auto first = order_.begin(), last = order_.begin() + n;
+  const auto mid = std::partition(first, last, [this](int i) { return !comps_[static_cast<std::size_t>(i)].tiny; });
+  const int n_big = static_cast<int>(mid - first), n_tiny = n - n_big;
+  const int k_big = std::min(n_big, std::max(k_max / 2, k_max - n_tiny)), k_tiny = std::min(n_tiny, k_max - k_big);
+  std::partial_sort(first, first + k_big, mid, by_pre);
+  std::partial_sort(mid, mid + k_tiny, last, by_pre);
+  std::rotate(first + k_big, mid, mid + k_tiny);  // the chosen tiny ones right after the chosen large ones
+  return k_big + k_tiny;
+}
+
+template <bool kBlocks>
+int BallDetector::scan_row(const ImageView& f, std::size_t k, int nruns, bool& overflow) noexcept {
+  const Row& g = rows_[k];
+  const std::uint8_t* mrow = g.masked ? &mask_[static_cast<std::size_t>(g.y) * static_cast<std::size_t>(w_)] : nullptr;
+  const std::uint8_t* row = f.row(g.y);
+  const std::uint8_t* below = f.row(g.y + 1 < h_ ? g.y + 1 : g.y);
+  const int cap = static_cast<int>(runs_.size());
+  int open = -1;
+  for (int x = g.x0; x <= g.x1; x += g.step) {
+    const std::size_t off = (static_cast<std::size_t>(x) >> 1) * 4;
+    const std::uint8_t* a = row + off;
+    ClassMask m;
+    if constexpr (kBlocks) {
+      const std::uint8_t* b = below + off;
+      m = table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
+                           static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+    } else {
+      m = table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + 1) >> 1), a[1], a[3]);
+    }
+    if (!(m & want_) || (mrow && mrow[x])) {
+      open = -1;
+      continue;
+    }
+    if (open >= 0) {
+      runs_[static_cast<std::size_t>(open)].x1 = x;
+    } else if (nruns < cap) {
+      runs_[static_cast<std::size_t>(nruns)] = Run{static_cast<int>(k), x, x, nruns};
+      open = nruns++;
+    } else {
+      overflow = true;
+    }
+  }
+  return nruns;
+}
+
+void BallDetector::join_rows(std::size_t k, std::size_t kp, int nruns) noexcept {
+  const Row& g = rows_[k];
+  const Row& pg = rows_[kp];
+  const int tol = std::max(g.step, pg.step);
+  if (g.y - pg.y > static_cast<int>(k - kp + 1) * tol) return;
+  int a = row_first_[kp];
+  const int a_end = row_first_[kp + 1];
+  for (int b = row_first_[k]; b < nruns; ++b) {
+    const Run& rb = runs_[static_cast<std::size_t>(b)];
+    while (a < a_end && runs_[static_cast<std::size_t>(a)].x1 + tol < rb.x0) ++a;
+    for (int a2 = a; a2 < a_end && runs_[static_cast<std::size_t>(a2)].x0 <= rb.x1 + tol; ++a2) {
+      const int ra = find_root(a2), rbr = find_root(b);
+      if (ra != rbr) runs_[static_cast<std::size_t>(std::max(ra, rbr))].parent = std::min(ra, rbr);
+    }
+  }
+}
+
 TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
                               TrackerState& next) noexcept {
   res = ObjectResult{};
@@ -538,43 +680,16 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
   blocks_ = noise_ >= params_.denoise_sigma;
   // 1. The grid: runs of ball-coloured samples per row, joined to overlapping runs of the row above.
   int nruns = 0;
-  const int cap = static_cast<int>(runs_.size());
   bool overflow = false;
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& g = rows_[k];
     row_first_[k] = nruns;
-    const std::uint8_t* mrow = mask_.empty() ? nullptr : &mask_[static_cast<std::size_t>(g.y) * static_cast<std::size_t>(w_)];
-    int open = -1;
-    for (int x = g.x0; x <= g.x1; x += g.step) {
-      const bool ball = (cls(f, x, g.y) & want_) && !(mrow && mrow[x]);
-      if (!ball) {
-        open = -1;
-        continue;
-      }
-      if (open >= 0) {
-        runs_[static_cast<std::size_t>(open)].x1 = x;
-      } else if (nruns < cap) {
-        runs_[static_cast<std::size_t>(nruns)] = Run{static_cast<int>(k), x, x, nruns};
-        open = nruns++;
-      } else {
-        overflow = true;
-      }
-    }
+    nruns = blocks_ ? scan_row<true>(f, k, nruns, overflow) : scan_row<false>(f, k, nruns, overflow);
     reads += static_cast<std::uint32_t>((g.x1 - g.x0) / g.step + 1);
-    if (k == 0) continue;
-    const Row& pg = rows_[k - 1];
-    if (g.y - pg.y > 2 * std::max(g.step, pg.step)) continue;
-    const int tol = std::max(g.step, pg.step);
-    int a = row_first_[k - 1];
-    const int a_end = row_first_[k];
-    for (int b = row_first_[k]; b < nruns; ++b) {
-      const Run& rb = runs_[static_cast<std::size_t>(b)];
-      while (a < a_end && runs_[static_cast<std::size_t>(a)].x1 + tol < rb.x0) ++a;
-      for (int a2 = a; a2 < a_end && runs_[static_cast<std::size_t>(a2)].x0 <= rb.x1 + tol; ++a2) {
-        const int ra = find_root(a2), rbr = find_root(b);
-        if (ra != rbr) runs_[static_cast<std::size_t>(std::max(ra, rbr))].parent = std::min(ra, rbr);
-      }
-    }
+    // Joined to the row above, and to the one above that: in a noisy frame a ball's samples drop
+    // out on a whole grid row now and then, and its halves must still make one component.
+    if (k >= 1) join_rows(k, k - 1, nruns);
+    if (k >= 2) join_rows(k, k - 2, nruns);
   }
   row_first_[rows_.size()] = nruns;
   // 2. Components: extent and sample rows of each root.
@@ -585,7 +700,7 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
     Comp& c = comps_[static_cast<std::size_t>(find_root(i))];
     const int half = g.step / 2;
     if (c.samples == 0) {
-      c = Comp{0, 0, r.x0 - half, r.x1 + half, g.y - half, g.y + half, -1, 0};
+      c = Comp{0, 0, r.x0 - half, r.x1 + half, g.y - half, g.y + half, -1, 0, false};
     }
     c.samples += (r.x1 - r.x0) / g.step + 1;
     c.x0 = std::min(c.x0, r.x0 - half), c.x1 = std::max(c.x1, r.x1 + half);
@@ -606,12 +721,19 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
     if (ground_) {
       const float re = expected_[static_cast<std::size_t>(cj * cells_x_ + ci)];
       ok = re > 0 && rc <= 2.6f * re + static_cast<float>(g.step) && rc >= 0.3f * re;
-      if (ok && re >= 2.5f && c.rows < 2) ok = false;  // one grid row: a speck or a streak
-      if (ok) c.pre = -std::abs(std::log(rc / re)) + 0.05f * std::log(static_cast<float>(c.samples));
+      // One grid sample on one row: a speck (a chroma speck, one pixel pair, cannot cover two samples
+      // this far apart; a streak on one row is left to the fine look's shape checks).
+      if (ok && re >= 2.5f && c.rows < 2 && c.samples < 2) ok = false;
+      // Pre-score: the coarse size against the expected one, and the samples against those the lit
+      // half of a ball there leaves on the grid (a speck of colour noise leaves one or two).
+      const float n_exp = std::max(1.f, 0.5f * kPi * re * re / static_cast<float>(g.step * g.step));
+      if (ok) c.pre = -std::abs(std::log(rc / re)) + 0.5f * std::log(std::min(1.f, static_cast<float>(c.samples) / n_exp));
+      c.tiny = re < params_.tiny_radius_px;
     } else {
       const float lo = expected_[0], hi = params_.free_max_radius * static_cast<float>(h_);
       ok = rc >= 0.3f * lo && rc <= 1.3f * hi + static_cast<float>(g.step);
       c.pre = std::log(static_cast<float>(c.samples));
+      c.tiny = false;
     }
     if (!ok) {
       ++rejected;
@@ -620,10 +742,7 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
     if (in.known && std::hypot(cx - in.u, cy - in.v) < 3 * rc) c.pre += 0.2f;
     order_[static_cast<std::size_t>(n++)] = i;
   }
-  const int k_max = std::min(n, params_.max_candidates);
-  std::partial_sort(order_.begin(), order_.begin() + k_max, order_.begin() + n, [this](int a, int b) {
-    return comps_[static_cast<std::size_t>(a)].pre > comps_[static_cast<std::size_t>(b)].pre;
-  });
+  const int k_max = select_candidates(n);
   // 4. Fine looks within the pixel budget.
   Candidate best;
   bool found = false;
@@ -635,8 +754,10 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
     const float reach = std::max(4.f * 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1), params_.track_reach * static_cast<float>(h_));
     const bool tracked = in.known && in.misses < params_.track_frames && std::hypot(cx - in.u, cy - in.v) <= reach;
     const bool ok = analyse(f, c, tracked, cand, reads, over);
-    // Tiny candidates carry little evidence: they need a higher score; tracked ones less.
-    float need = cand.expected < params_.tiny_radius_px ? params_.tiny_min_score : params_.min_score;
+    // Tiny candidates carry little evidence: they need a higher score, easing off to min_score at
+    // twice the tiny radius; tracked ones less.
+    const float tiny_r = params_.tiny_radius_px, ramp = clamp01((cand.expected - tiny_r) / tiny_r);
+    float need = params_.tiny_min_score + (params_.min_score - params_.tiny_min_score) * ramp;
     if (tracked) need *= params_.track_score;
     if (!ok || cand.score < need) {
       ++rejected;

@@ -25,11 +25,15 @@ struct BallParams {
   std::string kind = "ball";
   float radius_m = 0.11f;  // FIFA size 5
   /// Grid spacing as a fraction of the smallest expected radius along a row (a ball's lit half
-  /// then holds at least two samples in each direction).
+  /// then holds at least two samples in each direction; along a row at least a pixel pair).
   float grid_step = 0.7f;
   /// Balls below this radius are not searched for (rows where every ball would be smaller are
   /// skipped): a camera does not resolve them. Pixels, the one sensor-level constant.
   float min_radius_px = 1.5f;
+  /// Nor beyond this distance on the floor (metres; 0 = no limit): two thirds of the field's length,
+  /// what one robot's camera is asked to cover (teammates see the rest). The same range at every
+  /// resolution, so a finer camera does not search the hall floor beyond the far goal for specks.
+  float max_distance_m = 12.f;
   /// Without a ground model: the expected radius is unknown; balls between these fractions of
   /// the image height are accepted (the size score is then neutral).
   float free_min_radius = 0.006f, free_max_radius = 0.2f;
@@ -38,15 +42,18 @@ struct BallParams {
   float min_fill = 0.45f;       // ball-coloured share of the lit (upper) half disc
   float max_inner_field = 0.3f; // field-coloured share inside the disc (a ring is no ball)
   float max_ring_ball = 0.5f;   // ball-coloured share of the ring around it (part of something larger)
-  float stand_gap_m = 0.25f;    // a ball lies on the carpet: carpet (or a line, a robot, a goal) within
-                                // this floor distance below its foot
+  float stand_gap_m = 0.4f;     // a ball lies on the carpet: carpet (or a line, a robot, a goal) within
+                                // this floor distance below its foot (past its own shadow, which
+                                // reaches about 1.2 radii beyond it; hall-floor clutter stands 0.5 m
+                                // or more beyond the carpet's edge)
   float min_aspect = 0.4f;      // height / width of the coloured blob (a lit half is 0.5)
   float min_area_ratio = 0.3f;  // its coloured area / the area a ball has there
-  float min_colour_depth = 0.1f;// mean M of its pixels, as a share of the ball class's M range above its
-                                // lower end: below this (+0.2 for the full score) it is the rim of the colour
+  float min_colour_depth = 0.1f;// mean M of its pixels (of their deeper half in a clean frame), as a share of
+                                // the ball class's M range above its lower end: below this (+0.2 for the
+                                // full score) it is the rim of the colour
   float tiny_radius_px = 3.f;   // below this expected radius a ball's shape says little...
   float tiny_min_score = 0.45f; // ...so its score must be higher
-  float min_score = 0.3f;
+  float min_score = 0.22f;
   int max_candidates = 8;       // fine looks per frame (best pre-scores first)
   float max_pixels_fraction = 0.25f;  // hard cap on pixels visited per frame, fraction of the frame
   std::uint32_t forget_after = 20;
@@ -96,11 +103,15 @@ class BallDetector final : public Tracker {
   bool last_denoised() const noexcept { return blocks_; }
   /// [rt-safe] Expected radius (px) of a ball seen at (u, v); 0 where none can be.
   float expected_radius(float u, float v) const noexcept;
+  /// [rt-safe] The same from the expected-size table (cells of kCell pixels, interpolated): what the
+  /// search uses, without the ground model's ray geometry per call.
+  float table_radius(float u, float v) const noexcept;
 
  private:
   BallDetector(const BallParams& p, int w, int h, const ColourTable& t, const GroundModel* g);
   struct Row {
     int y, step, x0, x1;  // samples at x0, x0 + step, ... <= x1
+    bool masked;          // the self mask has pixels on this row
   };
   struct Run {
     int row, x0, x1;
@@ -109,9 +120,24 @@ class BallDetector final : public Tracker {
   struct Comp {
     int samples = 0, rows = 0, x0 = 0, x1 = 0, y0 = 0, y1 = 0, last_row = -1;
     float pre = 0;  // pre-score: closeness of the coarse size to the expected one
+    bool tiny = false;  // expected radius below tiny_radius_px
   };
   struct Candidate;
   int find_root(int i) noexcept;
+  // [rt-safe] Joins the runs of grid row k (the last ones, up to nruns) to overlapping runs of row kp.
+  void join_rows(std::size_t k, std::size_t kp, int nruns) noexcept;
+  // [rt-safe] Appends the runs of ball-coloured samples of grid row k (pixel pairs; 2x2 blocks in a
+  // noisy frame) from runs_[nruns]; returns the new count. Sets `overflow` if runs_ is full.
+  template <bool kBlocks>
+  int scan_row(const ImageView& f, std::size_t k, int nruns, bool& overflow) noexcept;
+  // [rt-safe] Orders order_[0, n) so that the candidates to look at come first; returns how many.
+  int select_candidates(int n) noexcept;
+  // [rt-safe] The class of the mean colour of pixels x0..x1 (at most kStripPairs pixel pairs of
+  // them) on rows y and y + 1.
+  ClassMask strip_class(const ImageView& f, int x0, int x1, int y, std::uint32_t& reads) const noexcept;
+  // [rt-safe] Whether a ball whose foot is at (u, foot_v) lies on the carpet (see the .cpp).
+  bool stands_on_floor(const ImageView& f, float u, float foot_v, float rb, ClassMask context, float gap_m,
+                       std::uint32_t& reads) const noexcept;
   // [rt-safe] The frame's sensor noise (sigma, grey levels) from the luma differences within
   // pixel pairs on the carpet, at fixed sample points.
   float measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept;
