@@ -596,7 +596,10 @@ std::vector<std::pair<std::string, sim::EffectsSpec>> sweep_configs(const sim::E
     e.illumination_gradient = real.illumination_gradient;
     e.vignetting = real.vignetting;
   });
-  one("+ motion blur", [&](sim::EffectsSpec& e) { e.motion_blur = real.motion_blur; });
+  one("+ motion blur", [&](sim::EffectsSpec& e) {
+    e.motion_blur = real.motion_blur;
+    e.exposure_ms = real.exposure_ms;  // the blur integrates over the realistic exposure, not the default
+  });
   one("+ chroma specks", [&](sim::EffectsSpec& e) { e.chroma_specks = real.chroma_specks; });
   one("+ own robot", [&](sim::EffectsSpec& e) { e.self_body = real.self_body; });
   one("+ clutter", [&](sim::EffectsSpec& e) { e.clutter = real.clutter; });
