@@ -756,7 +756,7 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
     const bool ok = analyse(f, c, tracked, cand, reads, over);
     // Tiny candidates carry little evidence: they need a higher score, easing off to min_score at
     // twice the tiny radius; tracked ones less.
-    const float tiny_r = params_.tiny_radius_px, ramp = clamp01((cand.expected - tiny_r) / tiny_r);
+    const float tiny_r = params_.tiny_radius_px, ramp = clamp01((cand.expected - tiny_r) / (0.5f * tiny_r));
     float need = params_.tiny_min_score + (params_.min_score - params_.tiny_min_score) * ramp;
     if (tracked) need *= params_.track_score;
     if (!ok || cand.score < need) {
