@@ -48,3 +48,16 @@ obstacle_scan:
    obstacle: not_free
    free_classes: [ field, line, ball ]
    obstacle_classes: [ obstacle ]
+# The ball detector's tunables (linux_side/vision/ball_detector.hpp BallParams; omitted keys keep
+# their defaults). Sizes are relative to the size a ball has at each image position (from this
+# camera's geometry) or in metres, so they hold at any resolution.
+ball_search:
+   max_distance_m: 12.0     # no ball is searched for farther away on the floor (0 = no limit)
+   min_radius_px: 1.5       # nor where it would be smaller than this (what the sensor resolves)
+   stand_gap_m: 0.4         # carpet, a line, a robot or a goal within this far below its foot
+   min_score: 0.22          # the score a candidate needs (tracked: track_score of it)
+   tiny_radius_px: 3.0      # below this expected radius a ball's shape says little...
+   tiny_min_score: 0.45     # ...so it needs this score, easing to min_score at twice that radius
+   max_candidates: 8        # fine looks per frame
+   max_pixels_fraction: 0.25  # hard cap on pixels read per frame (reported when hit)
+   denoise_sigma: 7.0       # sensor noise (grey levels) from which 2x2 blocks are classified

@@ -77,6 +77,50 @@ Result<void> read_scan(const std::string& file, const cv::FileNode& s, ScanParam
   return {};
 }
 
+Result<void> read_ball(const std::string& file, const cv::FileNode& s, BallParams& p) {
+  const std::string k = "ball_search.";
+  if (!s.isMap()) return bad(file, "ball_search", "expected a mapping");
+  struct Key {
+    const char* name;
+    float BallParams::*member;
+    float lo, hi;
+  };
+  static const Key keys[] = {
+      {"radius_m", &BallParams::radius_m, 0.01f, 1.f},           {"grid_step", &BallParams::grid_step, 0.1f, 4.f},
+      {"min_radius_px", &BallParams::min_radius_px, 0.5f, 50.f},  {"max_distance_m", &BallParams::max_distance_m, 0.f, 100.f},
+      {"min_size_ratio", &BallParams::min_size_ratio, 0.05f, 1.f}, {"max_size_ratio", &BallParams::max_size_ratio, 1.f, 10.f},
+      {"max_roundness", &BallParams::max_roundness, 0.f, 1.f},    {"min_fill", &BallParams::min_fill, 0.f, 1.f},
+      {"max_inner_field", &BallParams::max_inner_field, 0.f, 1.f}, {"max_ring_ball", &BallParams::max_ring_ball, 0.f, 1.f},
+      {"stand_gap_m", &BallParams::stand_gap_m, 0.f, 5.f},        {"min_aspect", &BallParams::min_aspect, 0.f, 1.f},
+      {"min_area_ratio", &BallParams::min_area_ratio, 0.f, 1.f},  {"min_colour_depth", &BallParams::min_colour_depth, 0.f, 1.f},
+      {"tiny_radius_px", &BallParams::tiny_radius_px, 0.f, 50.f}, {"tiny_min_score", &BallParams::tiny_min_score, 0.f, 1.f},
+      {"min_score", &BallParams::min_score, 0.f, 1.f},            {"max_pixels_fraction", &BallParams::max_pixels_fraction, 0.01f, 1.f},
+      {"denoise_sigma", &BallParams::denoise_sigma, 0.f, 255.f},  {"track_reach", &BallParams::track_reach, 0.f, 1.f},
+      {"track_score", &BallParams::track_score, 0.f, 1.f}};
+  for (const auto& node : s) {
+    const std::string name = node.name();
+    if (name == "max_candidates") {
+      if (!node.isInt() || static_cast<int>(node) < 1 || static_cast<int>(node) > 64) return bad(file, k + name, "expected an integer 1..64");
+      p.max_candidates = static_cast<int>(node);
+      continue;
+    }
+    const Key* key = nullptr;
+    for (const auto& c : keys)
+      if (name == c.name) key = &c;
+    if (!key) {
+      std::string known = "max_candidates";
+      for (const auto& c : keys) known += std::string(", ") + c.name;
+      return bad(file, k + name, "unknown key (expected " + known + ")");
+    }
+    if (!node.isReal() && !node.isInt()) return bad(file, k + name, "expected a number");
+    const auto v = static_cast<float>(static_cast<double>(node));
+    if (!(v >= key->lo && v <= key->hi))
+      return bad(file, k + name, std::to_string(v) + " is outside " + std::to_string(key->lo) + ".." + std::to_string(key->hi));
+    p.*(key->member) = v;
+  }
+  return {};
+}
+
 }  // namespace
 
 Result<CameraVision> load_camera_vision(const std::string& file, int width, int height) {
@@ -106,6 +150,10 @@ Result<CameraVision> load_camera_vision(const std::string& file, int width, int 
       out.has_scan = true;
     } else {
       out.warnings.push_back(file + ": no obstacle_scan section: the obstacle scan uses its built-in geometry");
+    }
+    if (const auto n = fs["ball_search"]; !n.empty()) {
+      if (auto r = read_ball(file, n, out.ball); !r) return Unexpected<Error>{r.error()};
+      out.has_ball = true;
     }
   } catch (const cv::Exception& e) {
     return fail(Errc::parse, file + ": malformed OpenCV FileStorage file: " + e.msg);

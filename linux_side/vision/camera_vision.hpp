@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "linux_side/vision/ball_detector.hpp"
 #include "linux_side/vision/obstacle_scan.hpp"
 #include "linux_side/vision/ymp.hpp"
 #include "shared/error.hpp"
@@ -33,12 +34,19 @@ namespace reflex::vision {
 ///     obstacle: not_free                      # not_free | classes
 ///     free_classes: [field, line, ball]
 ///     obstacle_classes: [obstacle]
+///   ball_search:                              # the ball detector's tunables (BallParams), any subset:
+///     max_distance_m: 12                      #   metres on the floor (0 = no limit)
+///     stand_gap_m: 0.4                        #   carpet within this far below a ball's foot
+///     min_score: 0.22                         #   and min_radius_px, grid_step, tiny_radius_px,
+///     tiny_min_score: 0.45                    #   max_candidates, max_pixels_fraction, denoise_sigma, ...
 struct CameraVision {
   std::string file;
   ColourRange range = ColourRange::studio;
   std::string colours;       // resolved path, empty: the robot's colours
   bool has_scan = false;     // obstacle_scan present (else the tracker kind's built-in defaults)
   ScanParams scan;
+  bool has_ball = false;     // ball_search present (else the built-in BallParams)
+  BallParams ball;
   std::string self_mask_file;  // resolved path, empty: none
   std::vector<std::uint8_t> self_mask;  // width * height (after scaling), empty: none
   int width = 0, height = 0;

@@ -48,8 +48,13 @@ const TrackerDescriptor* find_tracker(std::string_view kind) noexcept {
 
 Result<std::unique_ptr<Tracker>> make_tracker(std::string_view kind, const TrackerSetup& s) {
   if (!s.table) return fail(Errc::invalid_argument, "make_tracker(" + std::string(kind) + "): no colour table given");
-  if (BallParams bp; ball_params_for(kind, bp))
+  if (BallParams bp; ball_params_for(kind, bp)) {
+    if (s.ball) {
+      bp = *s.ball;
+      bp.kind = std::string(kind);
+    }
     return up(BallDetector::create(bp, s.width, s.height, *s.table, s.geometry, s.self_mask));
+  }
   if (RegionParams rp; region_params_for(kind, rp)) return up(RegionTracker::create(rp, s.width, s.height, *s.table, s.geometry));
   if (ScanParams sp; scan_params_for(kind, sp)) {
     if (s.scan) {

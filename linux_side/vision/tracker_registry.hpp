@@ -16,6 +16,7 @@
 namespace reflex::vision {
 
 struct ScanParams;
+struct BallParams;
 
 struct TrackerSetup {
   int width = 320, height = 240;
@@ -23,6 +24,7 @@ struct TrackerSetup {
   const GroundModel* geometry = nullptr;     // borrowed, optional (no ground positions without it)
   const ScanParams* scan = nullptr;          // obstacle kinds: the camera's scan geometry (nullptr: built-in)
   std::span<const std::uint8_t> self_mask;   // width * height, non-zero = our own robot (empty: none)
+  const BallParams* ball = nullptr;          // ball kinds: the camera's ball_search tunables (nullptr: built-in)
 };
 
 /// What a tracker kind produces (and so the type of its RTDB item).

@@ -68,6 +68,7 @@ Result<std::unique_ptr<TaskRunner>> TaskRunner::create(const RobotConfig& cfg, i
   setup.table = ca.table.get();
   setup.geometry = ca.ground.get();
   setup.scan = ca.vision.has_scan ? &ca.vision.scan : nullptr;
+  setup.ball = ca.vision.has_ball ? &ca.vision.ball : nullptr;
   setup.self_mask = ca.vision.self_mask;
   auto t = vision::make_tracker(p.tracker, setup);
   if (!t) return fail(t.error().code, "process " + p.name + ": " + t.error().message);
