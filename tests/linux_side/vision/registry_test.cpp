@@ -1,6 +1,12 @@
 // Tracker registry: every kind creates, names round-trip, unknown kinds are errors.
 #include <gtest/gtest.h>
+#include <unistd.h>
 
+#include <filesystem>
+#include <fstream>
+
+#include "linux_side/vision/ball_detector.hpp"
+#include "linux_side/vision/camera_vision.hpp"
 #include "linux_side/vision/colour_config.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
@@ -26,4 +32,34 @@ TEST(TrackerRegistry, UnknownKindAndMissingTableAreErrors) {
   EXPECT_NE(r.error().message.find("unknown tracker kind 'ball_rear' (known: ball_front"), std::string::npos);
   EXPECT_FALSE(make_tracker("ball_front", TrackerSetup{320, 240, nullptr, nullptr}));
   EXPECT_FALSE(make_tracker("ball_front", TrackerSetup{321, 240, &t, nullptr}));
+}
+
+// A camera file's ball_search section reaches the ball detector; bad keys name file and key.
+TEST(TrackerRegistry, BallSearchFromTheCameraFile) {
+  const std::string dir = ::testing::TempDir() + "reflex_ball_search_" + std::to_string(::getpid());
+  std::filesystem::create_directories(dir);
+  auto write = [&](const std::string& name, const std::string& body) {
+    std::ofstream(dir + "/" + name) << "%YAML:1.0\n---\n" << body;
+    return dir + "/" + name;
+  };
+  auto cv = load_camera_vision(write("good.yaml", "ball_search:\n   max_distance_m: 7.5\n   max_candidates: 12\n"), 320, 240);
+  ASSERT_TRUE(cv) << cv.error().message;
+  ASSERT_TRUE(cv->has_ball);
+  EXPECT_FLOAT_EQ(cv->ball.max_distance_m, 7.5f);
+  EXPECT_EQ(cv->ball.max_candidates, 12);
+  EXPECT_FLOAT_EQ(cv->ball.min_score, BallParams{}.min_score);  // omitted: the default
+  const ColourTable t = compile(default_colour_config());
+  TrackerSetup s{320, 240, &t, nullptr};
+  s.ball = &cv->ball;
+  auto r = make_tracker("ball_front", s);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_EQ((*r)->kind(), "ball_front");
+  EXPECT_FLOAT_EQ(static_cast<const BallDetector&>(**r).params().max_distance_m, 7.5f);
+  auto bad = load_camera_vision(write("bad.yaml", "ball_search:\n   max_distanse_m: 7.5\n"), 320, 240);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("bad.yaml: ball_search.max_distanse_m: unknown key"), std::string::npos) << bad.error().message;
+  auto range = load_camera_vision(write("range.yaml", "ball_search:\n   min_score: 3\n"), 320, 240);
+  ASSERT_FALSE(range);
+  EXPECT_NE(range.error().message.find("ball_search.min_score"), std::string::npos) << range.error().message;
+  std::filesystem::remove_all(dir);
 }
