@@ -6,13 +6,13 @@
 // are not meant to hold).
 //
 // Asserted where the trackers stand today (measured in brackets), with a margin for the seeds:
-//  - ball: found at the right place when visible, front >= 93% (95.1%), omni >= 97% (100%);
-//    nothing reported without a ball >= 98% (99.7%, 100%); within 2 points of the naive OpenCV
-//    detector's found rate (96.2%) and never more false balls than it (it reports a ball in 97% of
-//    ball-free front frames); ground error <= 10% of the distance >= 98% (100%); the pixel cap
-//    never hit. The targets — >= 95% on every sweep row at 320x240 and 640x480, never
-//    behind the naive detector — are not met yet (far balls: 79.5% beyond 6 m): open work, see
-//    linux_side/vision/README.md.
+//  - ball: found at the right place when visible, front >= 96% (97.1%), omni >= 97% (100%), front
+//    balls farther than 6 m >= 85% (87.9%); nothing reported without a ball >= 99% (99.4%, 100%);
+//    at least the naive OpenCV detector's found rate (96.2%; 84.5% beyond 6 m) and never more
+//    false balls than it (it reports a ball in 97% of ball-free front frames); ground error <= 10%
+//    of the distance >= 98% (99.7%); the pixel cap never hit. The sweep targets (>= 95% on
+//    every row at 320x240 and 640x480 with sigma up to 16, never behind the naive detector) are
+//    not all met: see linux_side/vision/README.md.
 //  - goals and posts: never reported when absent (100%), centre inside the truth's box >= 93%;
 //    found when clearly visible is printed, floors only (blue goal 95.7%, yellow goal 83%, blue
 //    post 56%, yellow post 19%: open work).
@@ -49,7 +49,7 @@ const eval::Report& report() {
 TEST(Truth, BallFrontAndOmni) {
   const auto& r = report();
   ASSERT_GT(r.frames, 0);
-  const double floor[2] = {0.93, 0.97};  // front, omni
+  const double floor[2] = {0.96, 0.97};  // front, omni
   for (int c = 0; c < 2; ++c) {
     const auto& b = r.ball[c];
     SCOPED_TRACE(c == 0 ? "front" : "omni");
@@ -57,8 +57,13 @@ TEST(Truth, BallFrontAndOmni) {
     EXPECT_GE(b.found.rate(), floor[c]);
     EXPECT_GE(b.ground_ok.rate(), 0.98);
     EXPECT_GE(b.silent_absent.n, 50);
-    EXPECT_GE(b.silent_absent.rate(), 0.98);
-    EXPECT_GE(b.found.rate(), r.naive[c].found.rate() - 0.02);
+    EXPECT_GE(b.silent_absent.rate(), 0.99);
+    EXPECT_GE(b.found.rate(), r.naive[c].found.rate());
+    if (c == 0) {
+      EXPECT_GE(b.found_far.n, 100);
+      EXPECT_GE(b.found_far.rate(), 0.85);
+      EXPECT_GE(b.found_far.rate(), r.naive[c].found_far.rate());
+    }
     EXPECT_GE(b.silent_absent.rate(), r.naive[c].silent_absent.rate());
     EXPECT_EQ(b.budget_hits, 0);
   }
