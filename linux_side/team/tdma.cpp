@@ -71,15 +71,22 @@ void TdmaScheduler::on_observed_send(int agent, TimePoint ideal) noexcept {
 // observation: while joining we never plan a send before it.
 void TdmaScheduler::replan(TimePoint latest) noexcept {
   if (cfg_.gain <= 0) return;  // TDMA off (the control configuration)
-  Duration sum{0};
+  // The errors are phases on a circle of one period: their mean is the circular mean. The
+  // arithmetic mean of wrapped errors has stable wrong equilibria (errors of +x and -x across the
+  // wrap cancel): from random joined phases 30 % of five-agent teams froze with three agents in
+  // one slot. With the circular mean the spread team is the only stable state.
+  double sx = 0, sy = 0;
   int k = 0;
+  const double turn = 2 * std::numbers::pi / static_cast<double>(cfg_.period.count());
   for (std::size_t a = 0; a < cycle_heard_.size(); ++a)
     if (cycle_heard_[a]) {
-      sum += cycle_err_[a];
+      const double th = turn * static_cast<double>(cycle_err_[a].count());
+      sx += std::cos(th);
+      sy += std::sin(th);
       ++k;
     }
   if (k == 0) return;
-  const Duration mean = sum / k;
+  const Duration mean(static_cast<Duration::rep>(std::atan2(sy, sx) / turn));
   Duration c{0};
   if (!joined()) {
     c = mean;  // listening: align in one step

@@ -50,8 +50,11 @@ struct SlotOffsetStats {
 /// Convergence (anchored consensus): the agent of rank 0 is the team's phase anchor and never
 /// moves once it has joined; every other agent moves its next send by gain x mean(e_j) over the
 /// team-mates heard in this cycle, later or earlier, at most max_step of a slot per cycle. The
-/// errors then shrink geometrically to the reception jitter (the iteration is a contraction for
-/// 0 < gain <= 1), the period stays P (nobody only ever delays) and the team does not drift.
+/// mean is the circular mean (the errors are phases on a circle of P): the arithmetic mean of
+/// wrapped errors has stable wrong states where errors across the wrap cancel (three agents in
+/// one slot). Near the spread state the errors then shrink geometrically to the reception jitter
+/// (a contraction for 0 < gain <= 1), from any other state they leave it; the period stays P
+/// (nobody only ever delays) and the team does not drift.
 /// Joining (before our first send) we only listen, then align in one step to the team's mean.
 /// Join or leave: ranks and slot length are recomputed at once; the anchor keeps its phase.
 class TdmaScheduler {

@@ -127,6 +127,10 @@ struct Link {
   int jitter_us = 700;       // + uniform 0..jitter
   double loss = 0;           // per delivery
   bool correct_transit = true;  // subtract the (estimated) one-way transit, as the bridge does
+  /// Every agent first sends alone (knows only itself) for this many rounds, then all discover
+  /// each other at once: a slow start where DDS discovery completes after every bridge has joined
+  /// on its own random phase (no listening alignment helps then).
+  int alone_rounds = 0;
 };
 struct SimResult {
   int close_pairs = 0;    // consecutive sends of different agents closer than the fraction
@@ -153,8 +157,9 @@ SimResult simulate(int n, bool adaptive, unsigned seed, double fraction, Link li
   for (int i = 0; i < n; ++i) all.push_back(i);
   for (int i = 0; i < n; ++i) {
     s.emplace_back(cfg, i, at(std::chrono::microseconds(start_us(rng))));
-    s.back().set_alive(all);
+    if (link.alone_rounds == 0) s.back().set_alive(all);
   }
+  bool discovered = link.alone_rounds == 0;
   struct Delivery { TimePoint t; int from, to; Duration late; };
   std::vector<Delivery> pending;
   std::vector<std::pair<TimePoint, int>> sends;
@@ -173,6 +178,10 @@ SimResult simulate(int n, bool adaptive, unsigned seed, double fraction, Link li
       continue;
     }
     if (tsend > end) break;
+    if (!discovered && tsend >= at(cfg.period * link.alone_rounds)) {
+      for (auto& x : s) x.set_alive(all);
+      discovered = true;
+    }
     const TimePoint actual = tsend + std::chrono::microseconds(send_jit_us(rng));
     s[static_cast<std::size_t>(who)].on_sent(actual);
     sends.emplace_back(actual, who);
@@ -215,6 +224,21 @@ TEST(TeamTdma, FiveAgentsFromRandomPhasesSettleOneSlotApart) {
     EXPECT_LT(r.max_recent_abs_ms, 2.0) << "seed " << seed << ": offsets did not settle";
     EXPECT_EQ(r.min_sends, 100) << "seed " << seed << ": the cycle stretched";
     EXPECT_EQ(r.anchor_drift, Duration{0}) << "the anchor never moves once joined";
+  }
+}
+
+TEST(TeamTdma, TeamThatMeetsAfterJoiningAloneSettlesOneSlotApart) {
+  // Every agent already sends on its own random phase when the team discovers itself. With the
+  // arithmetic mean of wrapped errors 30 % of such teams froze with three agents in one slot (seen
+  // on a slow start: 40 % of sends close in the five-bridge loopback test); with the circular mean
+  // every one of 40 seeds spreads.
+  Link late_discovery;
+  late_discovery.alone_rounds = 3;
+  for (unsigned seed = 1; seed <= 40; ++seed) {
+    const auto r = simulate(5, true, seed, 0.5, late_discovery);
+    EXPECT_EQ(r.close_pairs, 0) << "seed " << seed << ": min gap " << std::chrono::duration<double, std::milli>(r.min_gap).count() << " ms";
+    EXPECT_LT(r.max_recent_abs_ms, 2.0) << "seed " << seed << ": offsets did not settle";
+    EXPECT_EQ(r.min_sends, 100) << "seed " << seed << ": the cycle stretched";
   }
 }
 
