@@ -12,6 +12,7 @@
 #include <cstdint>
 #include <cstring>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "rt/rtai/core.hpp"
@@ -133,6 +134,21 @@ void give(const Queue& q, int role) {
   if (SEM* s = sem(q, role)) rt_sem_signal(s);
 }
 
+// Take the side's turn (`turn`: senders or receivers, one at a time) and then what it needs
+// (`need`: a free slot or a message). nullopt when both are held; else what the call returns
+// (RTAI: the untransferred size for a _if call that would block, the error otherwise), with the
+// turn given back unless the queue was deleted while we waited (its block may be unmapped).
+std::optional<int> enter(const Queue& q, int turn, int need, Mode mode, RTIME until, int size) {
+  int rc = take(q, turn, mode, until);
+  if (!failed(rc, mode)) {
+    rc = take(q, need, mode, until);
+    if (!failed(rc, mode)) return std::nullopt;
+    if (rc == RTE_OBJREM) return rc;
+    give(q, turn);
+  }
+  return mode == Mode::only_if && rc < RTE_LOWERR ? size : rc;
+}
+
 // Queue a message (the caller holds `senders` and one free slot). 0, or -ENOMEM if the pool is full.
 int put(Queue& q, const void* msg, int size, int prio, int broadcast) {
   q.lock.lock();
@@ -184,15 +200,8 @@ int send(RT_MSGQ* h, void* msg, int size, int prio, Mode mode, RTIME until) {
   Queue* q = queue_of(h);
   if (!q) return RTE_OBJINV;
   if (size < 0) size = 0;
-  int rc = take(*q, kSenders, mode, until);
-  if (failed(rc, mode)) return mode == Mode::only_if && rc < RTE_LOWERR ? size : rc;
-  rc = take(*q, kFreeSlots, mode, until);
-  if (failed(rc, mode)) {
-    if (rc == RTE_OBJREM) return rc;  // deleted while waiting: the block may be unmapped now
-    give(*q, kSenders);
-    return mode == Mode::only_if && rc < RTE_LOWERR ? size : rc;
-  }
-  rc = put(*q, msg, size, prio, 0);
+  if (const auto out = enter(*q, kSenders, kFreeSlots, mode, until, size)) return *out;
+  const int rc = put(*q, msg, size, prio, 0);
   if (rc == 0) give(*q, kReceived);
   else give(*q, kFreeSlots);
   give(*q, kSenders);
@@ -203,14 +212,7 @@ int receive(RT_MSGQ* h, void* msg, int size, int* prio, Mode mode, RTIME until) 
   Queue* q = queue_of(h);
   if (!q) return RTE_OBJINV;
   if (size < 0) size = 0;
-  int rc = take(*q, kReceivers, mode, until);
-  if (failed(rc, mode)) return mode == Mode::only_if && rc < RTE_LOWERR ? size : rc;
-  rc = take(*q, kReceived, mode, until);
-  if (failed(rc, mode)) {
-    if (rc == RTE_OBJREM) return rc;  // deleted while waiting: the block may be unmapped now
-    give(*q, kReceivers);
-    return mode == Mode::only_if && rc < RTE_LOWERR ? size : rc;
-  }
+  if (const auto out = enter(*q, kReceivers, kReceived, mode, until, size)) return *out;
   q->lock.lock();  // holding `receivers` and a `received` count: the first message is ours
   const std::uint32_t i = q->first;
   bool broadcast = false, last = true;

@@ -101,6 +101,14 @@ int wake_code(Wake w) noexcept {
 
 bool passed(std::optional<TimePoint> d) noexcept { return d && monotonic_now() >= *d; }
 
+// Take the object's lock if it is alive (initialised, not deleted); false, unlocked, if not.
+bool lock_live(SemObj& s) noexcept {
+  s.lock.lock();
+  if (s.state.load(std::memory_order_relaxed) == 1) return true;
+  s.lock.unlock();
+  return false;
+}
+
 }  // namespace
 
 void sem_reset(SemObj& s, int value, int type) noexcept {
@@ -136,11 +144,7 @@ int sem_wait(SemObj& s, std::optional<TimePoint> deadline, bool only_if) noexcep
   Registry* rp = registry_if_open();
   if (!me || !rp) return RTE_OBJINV;
   Registry& r = *rp;
-  s.lock.lock();
-  if (s.state.load(std::memory_order_relaxed) != 1) {
-    s.lock.unlock();
-    return RTE_OBJINV;
-  }
+  if (!lock_live(s)) return RTE_OBJINV;
   const int count = s.count;
   if (count > 0) {
     --s.count;
@@ -181,11 +185,7 @@ int sem_wait(SemObj& s, std::optional<TimePoint> deadline, bool only_if) noexcep
 int sem_signal(SemObj& s) noexcept {
   Registry* rp = registry_if_open();
   if (!rp) return RTE_OBJINV;
-  s.lock.lock();
-  if (s.state.load(std::memory_order_relaxed) != 1) {
-    s.lock.unlock();
-    return RTE_OBJINV;
-  }
+  if (!lock_live(s)) return RTE_OBJINV;
   if (s.kind > 0) {
     TaskSlot* me = self();
     const bool mine = me && s.owner == me->index;
@@ -231,11 +231,7 @@ namespace {
 
 int sem_broadcast(SemObj& s) noexcept {
   Registry& r = *registry_if_open();
-  s.lock.lock();
-  if (s.state.load(std::memory_order_relaxed) != 1) {
-    s.lock.unlock();
-    return RTE_OBJINV;
-  }
+  if (!lock_live(s)) return RTE_OBJINV;
   broadcast_locked(r, s);
   s.lock.unlock();
   poll_notify(r);
@@ -247,11 +243,7 @@ int sem_barrier(SemObj& s) noexcept {
   Registry* rp = registry_if_open();
   if (!me || !rp) return RTE_OBJINV;
   Registry& r = *rp;
-  s.lock.lock();
-  if (s.state.load(std::memory_order_relaxed) != 1) {
-    s.lock.unlock();
-    return RTE_OBJINV;
-  }
+  if (!lock_live(s)) return RTE_OBJINV;
   if (s.barrier == 0) {  // first use: the count given at init is the number of tasks to gather
     s.barrier = s.count < 1 ? 1 : s.count;
     s.count = 0;
@@ -279,11 +271,7 @@ int sem_barrier(SemObj& s) noexcept {
 
 int cond_signal(SemObj& c) noexcept {
   Registry& r = *registry_if_open();
-  c.lock.lock();
-  if (c.state.load(std::memory_order_relaxed) != 1) {
-    c.lock.unlock();
-    return RTE_OBJINV;
-  }
+  if (!lock_live(c)) return RTE_OBJINV;
   while (TaskSlot* t = pop(r, c.head)) {
     if (t->state.load(std::memory_order_acquire) == 1 && !task_dead(*t)) {
       grant(*t, Wake::ok);
