@@ -70,22 +70,22 @@ struct AliveCache {
   }
 };
 
+// Kill every live object of `objs[0..n)` whose creator is gone (checked again under the lock).
+template <class Obj, class Kill>
+void reap_orphans(Registry& r, Obj* objs, std::uint32_t n, AliveCache& alive, Kill kill) noexcept {
+  for (std::uint32_t i = 0; i < n; ++i) {
+    Obj& o = objs[i];
+    if (o.state.load(std::memory_order_acquire) != 1 || !alive.gone(o.creator)) continue;
+    r.h->registry_lock.lock();
+    if (o.state.load(std::memory_order_relaxed) == 1 && alive.gone(o.creator)) kill(r, o);
+    r.h->registry_lock.unlock();
+  }
+}
+
 void reap_objects(Registry& r) noexcept {
   AliveCache alive;
-  for (std::uint32_t i = 0; i < r.lim.sems; ++i) {
-    SemObj& s = r.sems[i];
-    if (s.state.load(std::memory_order_acquire) != 1 || !alive.gone(s.creator)) continue;
-    r.h->registry_lock.lock();
-    if (s.state.load(std::memory_order_relaxed) == 1 && alive.gone(s.creator)) sem_kill(r, s);
-    r.h->registry_lock.unlock();
-  }
-  for (std::uint32_t i = 0; i < r.lim.mbx; ++i) {
-    MbxObj& m = r.mbx[i];
-    if (m.state.load(std::memory_order_acquire) != 1 || !alive.gone(m.creator)) continue;
-    r.h->registry_lock.lock();
-    if (m.state.load(std::memory_order_relaxed) == 1 && alive.gone(m.creator)) mbx_kill(r, m);
-    r.h->registry_lock.unlock();
-  }
+  reap_orphans(r, r.sems, r.lim.sems, alive, [](Registry& reg, SemObj& s) { sem_kill(reg, s); });
+  reap_orphans(r, r.mbx, r.lim.mbx, alive, [](Registry& reg, MbxObj& m) { mbx_kill(reg, m); });
   for (std::uint32_t i = 0; i < r.lim.shm; ++i) {
     ShmRec& s = r.shm[i];
     if (s.state.load(std::memory_order_acquire) != 1) continue;
