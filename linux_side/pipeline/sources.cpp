@@ -21,6 +21,16 @@ namespace reflex::pipeline {
 
 namespace {
 
+// The metadata of a frame these sources make themselves: stamped when it was made (there is no
+// driver timestamp to carry).
+capture::FrameMeta made_now(std::uint64_t sequence, std::size_t bytes) {
+  capture::FrameMeta m;
+  m.sequence = sequence;
+  m.capture_time = Clock::now();
+  m.bytes_used = static_cast<std::uint32_t>(bytes);
+  return m;
+}
+
 capture::FrameFormat format_of(const CameraConfig& c) {
   capture::FrameFormat f;
   f.width = c.width;
@@ -40,11 +50,7 @@ class SyntheticSource final : public capture::FrameSource {
     if (n_ > 0) sim_.step(period_);
     const auto e = sim_.render(cam_, dst);
     if (e != sim::RenderError::ok) return fail(Errc::invalid_argument, std::string("synthetic render: ") + sim::to_string(e));
-    capture::FrameMeta m;
-    m.sequence = n_++;
-    m.capture_time = Clock::now();
-    m.bytes_used = static_cast<std::uint32_t>(fmt_.bytes());
-    return m;
+    return made_now(n_++, fmt_.bytes());
   }
   void stop() override {}
   bool self_paced() const override { return false; }
@@ -128,11 +134,7 @@ class RawSource final : public capture::FrameSource {
       return next(dst, Duration{});
     }
     ++pos_;
-    capture::FrameMeta m;
-    m.sequence = n_++;
-    m.capture_time = Clock::now();
-    m.bytes_used = static_cast<std::uint32_t>(b);
-    return m;
+    return made_now(n_++, b);
   }
   void stop() override {}
   bool self_paced() const override { return false; }
@@ -170,11 +172,7 @@ class VideoSource final : public capture::FrameSource {
     // Studio range, as the cameras deliver it (one convention end to end: linux_side/capture/colour_range.hpp).
     if (!capture::bgr_to_yuyv(bgr_, capture::ColourRange::studio, dst))
       return fail(Errc::invalid_argument, path_ + ": frame is not 8-bit BGR of an even width");
-    capture::FrameMeta m;
-    m.sequence = n_++;
-    m.capture_time = Clock::now();
-    m.bytes_used = static_cast<std::uint32_t>(fmt_.bytes());
-    return m;
+    return made_now(n_++, fmt_.bytes());
   }
   void stop() override {}
   bool self_paced() const override { return false; }
