@@ -11,7 +11,7 @@ constexpr float kPi = 3.14159265f;
 // Fine-window codes. kFieldPx is carpet, kLinePx a line (or anything white: a highlight on the ball).
 enum Fine : std::uint8_t { kOther = 0, kBallPx = 1, kFieldPx = 2, kMasked = 3, kBlob = 4, kMaskedSeen = 5, kLinePx = 6 };
 constexpr int kRing = 24;
-// The ring's directions: 0 = up, clockwise (computed once, on first use).
+// The ring's directions: 0 = up, clockwise (computed once, at the first create()).
 struct RingDirs {
   float s[kRing], c[kRing];
 };
@@ -102,6 +102,7 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
       p.max_candidates < 1 || p.max_candidates > 64 || !(p.max_pixels_fraction > 0 && p.max_pixels_fraction <= 1))
     return fail(Errc::invalid_argument, who + "bad parameters (grid_step, radius_m, size ratios, max_candidates, max_pixels_fraction)");
   std::unique_ptr<BallDetector> d(new BallDetector(p, w, h, table, ground));
+  (void)ring_dirs();  // its one-time initialisation here, not in the first frame's search
   d->mask_.assign(self_mask.begin(), self_mask.end());
   d->cells_x_ = (w + kCell - 1) / kCell;
   d->cells_y_ = (h + kCell - 1) / kCell;
