@@ -200,11 +200,8 @@ int run_mask(const Args& a, const pipeline::RobotConfig& cfg, int ci, const Came
   return 0;
 }
 
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"reflex-calibrate: fit the colour classes of a camera from painted patches, advise its set-up, learn its self mask"};
-  Args a;
+// The command line.
+void add_options(CLI::App& app, Args& a) {
   app.add_option("-c,--config", a.config, "robot config (cameras, colours)")->capture_default_str();
   app.add_option("--camera", a.camera, "camera of the robot config")->capture_default_str();
   app.add_option("--recording", a.recordings, "raw recording folder (reflex-vision --record); repeat: samples of all");
@@ -229,41 +226,30 @@ int main(int argc, char** argv) {
   app.add_option("-n,--frames", a.frames, "frames to read (default: up to the last patched frame; 200 for a mask)");
   app.add_flag("--window", a.window, "paint in a HighGUI window (needs a display)");
   app.add_flag("--json", a.json, "print JSON");
-  CLI11_PARSE(app, argc, argv);
+}
 
-  for (const auto* r : {&a.range, &a.source_range})
-    if (!r->empty() && !capture::colour_range_from_name(*r)) return die("'" + *r + "' is not a colour range (studio | full)");
-  ColourClass ball_class{};
-  if (!colour_class_from_name(a.ball_class, ball_class)) return die("--ball-class: '" + a.ball_class + "' is not a colour class");
-  auto cfg = camera_config(a);
-  if (!cfg) return die(cfg.error().message);
-  const int ci = cfg->camera_index(a.camera);
-  const auto& cc = cfg->cameras[static_cast<std::size_t>(ci)];
-  const std::string cam_file = cc.calibration.empty() ? "config/cameras/" + cc.name + ".yaml" : cc.calibration;
-  auto cam = load_camera_assets(cc.name, cam_file, cc.width, cc.height, a.colours.empty() ? cfg->colours : a.colours);
-  if (!cam) return die(cam.error().message);
-  const auto frames_range = source_range(a, *cfg, cc, cam->vision);
-  nlohmann::json js;
-  js["camera"] = cc.name;
-  js["frames_range"] = std::string(capture::to_string(frames_range));
-
+// What one calibration run has opened and computes, shared by its modes.
+struct Run {
+  const Args& a;
+  const pipeline::RobotConfig& cfg;
+  int ci;
+  const pipeline::CameraConfig& cc;
+  const CameraAssets& cam;
+  capture::ColourRange frames_range;
   SessionOptions so;
-  so.fit.range = *capture::colour_range_from_name(a.range);
-  so.fit.ball_class = ball_class;
-  so.fit.margin = a.margin;
-  so.fit.trim = a.trim;
-  so.frames = frames_range;
-  so.base = cam->colours;
-  so.patches_out = a.patches_out;
-  so.colours_out = a.out;
-  ColourConfig colours = cam->colours;
+  nlohmann::json js;
+  ColourConfig colours;
   bool fitted = false;
+};
 
-  const bool have_display = std::getenv("DISPLAY") && *std::getenv("DISPLAY");
-  if (a.patches.empty() && (a.window || a.mask_out.empty())) {
-    // Window mode.
-    if (!have_display) return die("no display for the window ($DISPLAY is not set): give --patches FILE for the headless mode");
-    auto fr = Frames::open(*cfg, ci);
+// Window mode: paint patches on frames in a HighGUI window, fit with f, save with s.
+int window_mode(Run& r) {
+  const Args& a = r.a;
+  const auto& cc = r.cc;
+  const auto& so = r.so;
+  const auto& cfg = r.cfg;
+  const int ci = r.ci;
+    auto fr = Frames::open(cfg, ci);
     if (!fr) return die(fr.error().message);
     CalibrationSession s(cc.width, cc.height, so);
     ImageView v;
@@ -286,84 +272,151 @@ int main(int argc, char** argv) {
     std::printf("%s%s", fit_table(*s.last_fit()).c_str(),
                 guidance_text(guidance(s.samples(), so.fit.range, controls_of(*fr, cc)), cc.name).c_str());
     return 0;
-  }
+}
 
-  if (!a.patches.empty()) {
-    // Headless: stream the source, collect samples of the patched frames.
-    auto ps = load_patches(a.patches);
-    if (!ps) return die(ps.error().message);
-    std::vector<ClassSamples> samples;
-    CalibrationSession s(cc.width, cc.height, so);
-    s.set_patches(*ps);
-    const int last = a.frames > 0 ? a.frames - 1 : ps->last_frame();
-    int used = 0;
-    std::map<std::string, int> current;
-    for (int pass = 0; pass < passes(a); ++pass) {
-      auto pcfg = camera_config(a, pass);
-      if (!pcfg) return die(pcfg.error().message);
-      auto fr = Frames::open(*pcfg, ci);
-      if (!fr) return die(fr.error().message);
-      ImageView v;
-      int index = 0;
-      for (; index <= last && fr->next(v); ++index) {
-        CalibrationSession::collect(v, index, *ps, frames_range, so.fit.range, samples);
-        bool has = false;
-        for (const auto& p : ps->patches) has = has || p.frame == index;
-        if (has) {
-          ++used;
-          if (!a.report.empty() && pass == 0) s.add_frame(v, index);
-        }
+// Headless: stream the source(s), collect the samples of the patched frames. Returns the number
+// of patched frames used.
+Result<int> collect_samples(Run& r, const PatchSet& ps, CalibrationSession& s, std::vector<ClassSamples>& samples,
+                            std::map<std::string, int>& current) {
+  const int last = r.a.frames > 0 ? r.a.frames - 1 : ps.last_frame();
+  int used = 0;
+  for (int pass = 0; pass < passes(r.a); ++pass) {
+    auto pcfg = camera_config(r.a, pass);
+    if (!pcfg) return Unexpected<Error>{pcfg.error()};
+    auto fr = Frames::open(*pcfg, r.ci);
+    if (!fr) return Unexpected<Error>{fr.error()};
+    ImageView v;
+    int index = 0;
+    for (; index <= last && fr->next(v); ++index) {
+      CalibrationSession::collect(v, index, ps, r.frames_range, r.so.fit.range, samples);
+      bool has = false;
+      for (const auto& p : ps.patches) has = has || p.frame == index;
+      if (has) {
+        ++used;
+        if (!r.a.report.empty() && pass == 0) s.add_frame(v, index);
       }
-      if (!fr->note().empty()) std::fprintf(stderr, "reflex-calibrate: %s\n", fr->note().c_str());
-      if (index <= ps->last_frame())
-        std::fprintf(stderr, "reflex-calibrate: the source ended at frame %d; patches of later frames are unused\n", index);
-      if (pass == 0) current = controls_of(*fr, cc);
     }
-    auto r = fit_colours(samples, so.fit, &cam->colours);
-    if (!r) return die(r.error().message);
-    colours = r->config;
-    fitted = true;
-    auto g = guidance(samples, so.fit.range, current);
-    js["frames_used"] = used;
-    js["classes"] = nlohmann::json::array();
-    for (const auto& f : r->classes)
-      js["classes"].push_back({{"class", std::string(to_string(f.cls))}, {"samples", f.samples}, {"fitted", f.fitted},
-                               {"y", {f.range.y_min, f.range.y_max}}, {"m", {f.range.m_min, f.range.m_max}},
-                               {"p", {f.range.p_from, f.range.p_to}}, {"own", f.own}, {"none", f.none}});
-    js["overlaps"] = nlohmann::json::array();
-    for (const auto& o : r->overlaps)
-      js["overlaps"].push_back({{"a", std::string(to_string(o.a))}, {"b", std::string(to_string(o.b))}, {"resolved", o.resolved}, {"how", o.how}});
-    js["warnings"] = r->warnings;
-    js["advice"] = nlohmann::json::array();
-    for (const auto& ad : g.advice) js["advice"].push_back({{"control", ad.control}, {"why", ad.why}, {"suggested", ad.has_suggestion ? ad.suggested : -1}});
-    if (!a.json) {
-      std::printf("reflex-calibrate %s: %d patched frames (%s range in, %s range out)\n", cc.name.c_str(), used,
-                  std::string(capture::to_string(frames_range)).c_str(), std::string(capture::to_string(so.fit.range)).c_str());
-      std::printf("%s%s", fit_table(*r).c_str(), guidance_text(g, cc.name).c_str());
-    }
-    if (!a.report.empty()) {
-      std::error_code ec;
-      std::filesystem::create_directories(a.report, ec);
-      if (ec) return die(a.report + ": " + ec.message());
-      auto session_fit = s.fit();
-      (void)session_fit;
-      for (int k = 0; k < s.frames(); ++k) {
-        s.select(k);
-        cv::imwrite(a.report + "/calibrate_" + std::to_string(s.current_index()) + ".png", s.canvas());
-      }
-      if (const auto h = s.histograms(); !h.empty()) cv::imwrite(a.report + "/histograms.png", h);
-    }
-    if (!a.out.empty()) {
-      auto w = save_colour_config(colours, a.out);
-      if (!w) return die(w.error().message);
-      if (!a.json) std::printf("wrote %s\n", a.out.c_str());
-    }
+    if (!fr->note().empty()) std::fprintf(stderr, "reflex-calibrate: %s\n", fr->note().c_str());
+    if (index <= ps.last_frame())
+      std::fprintf(stderr, "reflex-calibrate: the source ended at frame %d; patches of later frames are unused\n", index);
+    if (pass == 0) current = controls_of(*fr, r.cc);
   }
+  return used;
+}
+
+// The fit, its overlaps and the set-up advice as JSON.
+void fit_json(nlohmann::json& js, const FitResult& r, const Guidance& g) {
+  js["classes"] = nlohmann::json::array();
+  for (const auto& f : r.classes)
+    js["classes"].push_back({{"class", std::string(to_string(f.cls))}, {"samples", f.samples}, {"fitted", f.fitted},
+                             {"y", {f.range.y_min, f.range.y_max}}, {"m", {f.range.m_min, f.range.m_max}},
+                             {"p", {f.range.p_from, f.range.p_to}}, {"own", f.own}, {"none", f.none}});
+  js["overlaps"] = nlohmann::json::array();
+  for (const auto& o : r.overlaps)
+    js["overlaps"].push_back({{"a", std::string(to_string(o.a))}, {"b", std::string(to_string(o.b))}, {"resolved", o.resolved}, {"how", o.how}});
+  js["warnings"] = r.warnings;
+  js["advice"] = nlohmann::json::array();
+  for (const auto& ad : g.advice) js["advice"].push_back({{"control", ad.control}, {"why", ad.why}, {"suggested", ad.has_suggestion ? ad.suggested : -1}});
+}
+
+// --report: the classified frames and the histograms as PNG.
+int write_report(const std::string& dir, CalibrationSession& s) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return die(dir + ": " + ec.message());
+  auto session_fit = s.fit();
+  (void)session_fit;
+  for (int k = 0; k < s.frames(); ++k) {
+    s.select(k);
+    cv::imwrite(dir + "/calibrate_" + std::to_string(s.current_index()) + ".png", s.canvas());
+  }
+  if (const auto h = s.histograms(); !h.empty()) cv::imwrite(dir + "/histograms.png", h);
+  return 0;
+}
+
+// Headless mode (--patches): fit the classes from the patches, print or write the result.
+int headless(Run& r) {
+  const Args& a = r.a;
+  auto ps = load_patches(a.patches);
+  if (!ps) return die(ps.error().message);
+  std::vector<ClassSamples> samples;
+  CalibrationSession s(r.cc.width, r.cc.height, r.so);
+  s.set_patches(*ps);
+  std::map<std::string, int> current;
+  const auto used = collect_samples(r, *ps, s, samples, current);
+  if (!used) return die(used.error().message);
+  auto fit = fit_colours(samples, r.so.fit, &r.cam.colours);
+  if (!fit) return die(fit.error().message);
+  r.colours = fit->config;
+  r.fitted = true;
+  auto g = guidance(samples, r.so.fit.range, current);
+  r.js["frames_used"] = *used;
+  fit_json(r.js, *fit, g);
+  if (!a.json) {
+    std::printf("reflex-calibrate %s: %d patched frames (%s range in, %s range out)\n", r.cc.name.c_str(), *used,
+                std::string(capture::to_string(r.frames_range)).c_str(), std::string(capture::to_string(r.so.fit.range)).c_str());
+    std::printf("%s%s", fit_table(*fit).c_str(), guidance_text(g, r.cc.name).c_str());
+  }
+  if (!a.report.empty())
+    if (const int rc = write_report(a.report, s); rc != 0) return rc;
+  if (!a.out.empty()) {
+    auto w = save_colour_config(r.colours, a.out);
+    if (!w) return die(w.error().message);
+    if (!a.json) std::printf("wrote %s\n", a.out.c_str());
+  }
+  return 0;
+}
+
+// The session's options from the command line.
+SessionOptions session_options(const Args& a, ColourClass ball_class, capture::ColourRange frames_range, const CameraAssets& cam) {
+  SessionOptions so;
+  so.fit.range = *capture::colour_range_from_name(a.range);
+  so.fit.ball_class = ball_class;
+  so.fit.margin = a.margin;
+  so.fit.trim = a.trim;
+  so.frames = frames_range;
+  so.base = cam.colours;
+  so.patches_out = a.patches_out;
+  so.colours_out = a.out;
+  return so;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reflex-calibrate: fit the colour classes of a camera from painted patches, advise its set-up, learn its self mask"};
+  Args a;
+  add_options(app, a);
+  CLI11_PARSE(app, argc, argv);
+
+  for (const auto* rg : {&a.range, &a.source_range})
+    if (!rg->empty() && !capture::colour_range_from_name(*rg)) return die("'" + *rg + "' is not a colour range (studio | full)");
+  ColourClass ball_class{};
+  if (!colour_class_from_name(a.ball_class, ball_class)) return die("--ball-class: '" + a.ball_class + "' is not a colour class");
+  auto cfg = camera_config(a);
+  if (!cfg) return die(cfg.error().message);
+  const int ci = cfg->camera_index(a.camera);
+  const auto& cc = cfg->cameras[static_cast<std::size_t>(ci)];
+  const std::string cam_file = cc.calibration.empty() ? "config/cameras/" + cc.name + ".yaml" : cc.calibration;
+  auto cam = load_camera_assets(cc.name, cam_file, cc.width, cc.height, a.colours.empty() ? cfg->colours : a.colours);
+  if (!cam) return die(cam.error().message);
+  const auto frames_range = source_range(a, *cfg, cc, cam->vision);
+  Run r{a, *cfg, ci, cc, *cam, frames_range, session_options(a, ball_class, frames_range, *cam), {}, cam->colours};
+  r.js["camera"] = cc.name;
+  r.js["frames_range"] = std::string(capture::to_string(frames_range));
+
+  if (a.patches.empty() && (a.window || a.mask_out.empty())) {
+    if (!(std::getenv("DISPLAY") && *std::getenv("DISPLAY")))
+      return die("no display for the window ($DISPLAY is not set): give --patches FILE for the headless mode");
+    return window_mode(r);
+  }
+  if (!a.patches.empty())
+    if (const int rc = headless(r); rc != 0) return rc;
   if (!a.mask_out.empty()) {
-    if (!fitted && a.colours.empty() && cfg->colours.empty() && cam->vision.colours.empty())
+    if (!r.fitted && a.colours.empty() && cfg->colours.empty() && cam->vision.colours.empty())
       std::fprintf(stderr, "reflex-calibrate: no colours for the self mask but the built-in defaults (give --colours or --patches)\n");
-    if (const int rc = run_mask(a, *cfg, ci, *cam, colours, frames_range, js); rc != 0) return rc;
+    if (const int rc = run_mask(a, *cfg, ci, *cam, r.colours, frames_range, r.js); rc != 0) return rc;
   }
-  if (a.json) std::cout << js.dump(2) << "\n";
+  if (a.json) std::cout << r.js.dump(2) << "\n";
   return 0;
 }
