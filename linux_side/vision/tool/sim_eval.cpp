@@ -302,6 +302,176 @@ void finish(BallScore& s, long frames, const double err_sum[2], long err_n, doub
   s.mean_pixels = frames ? pixels_sum / static_cast<double>(frames) : 0;
 }
 
+constexpr const char* kObjNames[4] = {"blue_goal", "yellow_goal", "blue_post", "yellow_post"};
+constexpr ObjectKind kObjKinds[4] = {ObjectKind::blue_goal, ObjectKind::yellow_goal, ObjectKind::blue_post, ObjectKind::yellow_post};
+constexpr const char* kBallKind[2] = {"ball_front", "ball_omni"};
+constexpr const char* kScanKind[2] = {"obstacles_front", "obstacles_omni"};
+
+// One rendered frame of both cameras, as the trackers and the scorers see it.
+struct EvalFrame {
+  sim::Simulator& sim;
+  std::vector<std::uint8_t>* buf;  // [2]: front, omni
+  int w, h;
+  std::uint64_t seed;
+  int index;
+  FrameRef ref[2];
+};
+
+// The evaluation's state over every seed: the robot's runners, the report and its sums.
+struct Evaluation {
+  const Options& opt;
+  Robot& robot;
+  Report rep;
+  double err[2][2] = {{0, 0}, {0, 0}}, nerr[2][2] = {{0, 0}, {0, 0}}, pixels[2] = {0, 0};
+  long err_n[2] = {0, 0}, nerr_n[2] = {0, 0}, false_sectors[2] = {0, 0};
+  int failures_written[5] = {0, 0, 0, 0, 0};  // ball, then goals and posts
+  std::optional<DebugWindow> window;
+  NaiveBall naive[2];
+
+  tasks::TaskRunner& runner(const char* kind) { return *robot.runners[kind]; }
+
+  // Ball: the robot's runner, then the naive detector, on the same frame. Returns whether the
+  // visible ball was missed in camera c.
+  bool score_ball_in(const EvalFrame& fr, int c) {
+    auto& r = runner(kBallKind[c]);
+    const double t0 = cpu_us();
+    const auto rr = r.run(fr.ref[c], tasks::CostModel::thread_cpu());
+    const double us = cpu_us() - t0;
+    const ObjectResult& br = r.last().object;
+    const BallTruth bt = ball_truth(fr.sim, static_cast<CameraId>(c));
+    auto& B = rep.ball[c];
+    score_ball(B, bt, br.found, br.u, br.v, us, fr.sim.truth(), &br, err[c], err_n[c]);
+    pixels[c] += br.pixels_visited;
+    B.max_pixels = std::max(B.max_pixels, static_cast<double>(br.pixels_visited));
+    B.budget_hits += rr.budget_hit ? 1 : 0;
+    if (opt.naive) {
+      float u = 0, v = 0;
+      const double n0 = cpu_us();
+      const bool nf = naive[c].detect(fr.buf[c].data(), fr.w, fr.h, u, v);
+      const double nus = cpu_us() - n0;
+      score_ball(rep.naive[c], bt, nf, u, v, nus, fr.sim.truth(), nullptr, nerr[c], nerr_n[c]);
+      const double ratio = nus / std::max(us, 1e-3);
+      B.slowest_ratio = rep.frames == 1 ? ratio : std::min(B.slowest_ratio, ratio);
+      B.slower_frames += us > nus ? 1 : 0;
+    }
+    return bt.visible && !(br.found && std::hypot(br.u - bt.u, br.v - bt.v) <= std::max(1.5, bt.r));
+  }
+
+  // Goals and posts (front), obstacles (both), lines and KGoal (omni). obj_fail: per goal/post,
+  // 0 right, 1 missed, 2 false.
+  void score_the_rest(const EvalFrame& fr, int obj_fail[4]) {
+    const auto& t = fr.sim.truth();
+    for (int k = 0; k < 4; ++k) {
+      auto& r = runner(kObjNames[k]);
+      (void)r.run(fr.ref[0], tasks::CostModel::thread_cpu());
+      obj_fail[k] = score_object(t, kObjKinds[k], r.last().object, fr.w, fr.h, rep.objects[static_cast<std::size_t>(k)]);
+    }
+    for (int c = 0; c < 2; ++c) {
+      auto& r = runner(kScanKind[c]);
+      (void)r.run(fr.ref[c], tasks::CostModel::thread_cpu());
+      const auto px = r.last().object.pixels_visited;
+      rep.obstacles[c].cost_min = std::min(rep.obstacles[c].cost_min, px);
+      rep.obstacles[c].cost_max = std::max(rep.obstacles[c].cost_max, px);
+      score_obstacles(t, static_cast<CameraId>(c), r.last().obstacles, robot.max_range[c], rep.obstacles[c], false_sectors[c]);
+    }
+    auto& lines = runner("lines_omni");
+    (void)lines.run(fr.ref[1], tasks::CostModel::thread_cpu());
+    score_lines(t, lines.last().lines, rep.lines);
+    auto& kgoal = runner("kgoal_omni");
+    (void)kgoal.run(fr.ref[1], tasks::CostModel::thread_cpu());
+    score_kgoal(t, kgoal.last().object, rep.lines);
+  }
+
+  // The annotated frame of camera c as PNG, named by tag, camera, seed and frame.
+  Result<void> write(const EvalFrame& fr, int c, const std::string& tag) {
+    const auto& ca = robot.assets->cameras[static_cast<std::size_t>(robot.cam_index[c])];
+    std::vector<DebugObject> objs{{"ball", runner(kBallKind[c]).last().object}};
+    if (c == 0)
+      for (int k = 0; k < 4; ++k) objs.push_back({kObjNames[k], runner(kObjNames[k]).last().object});
+    const auto& scan = static_cast<const ObstacleScan&>(*robot.scans[c]);
+    DebugScene sc{objs, &scan, &runner(kScanKind[c]).last().obstacles, c == 1 ? &runner("lines_omni").last().lines : nullptr,
+                  std::string(c == 0 ? "front" : "omni") + " seed " + std::to_string(fr.seed) + " #" + std::to_string(fr.index)};
+    const ImageView view{fr.buf[c].data(), fr.buf[c].size(), fr.w, fr.h, 2 * fr.w, PixelFormat::yuyv};
+    auto img = render_debug(view, *ca.table, sc);
+    if (!img) return Unexpected<Error>{img.error()};
+    char name[128];
+    std::snprintf(name, sizeof name, "/%s%s_s%llu_%05d.png", tag.c_str(), c == 0 ? "front" : "omni",
+                  static_cast<unsigned long long>(fr.seed), fr.index);
+    return write_png(*img, opt.png_dir + name);
+  }
+
+  // --show: the annotated front camera in the window.
+  void show(const EvalFrame& fr) {
+    const auto& ca = robot.assets->cameras[static_cast<std::size_t>(robot.cam_index[0])];
+    std::vector<DebugObject> objs{{"ball", runner("ball_front").last().object}};
+    const auto& scan = static_cast<const ObstacleScan&>(*robot.scans[0]);
+    DebugScene sc{objs, &scan, &runner("obstacles_front").last().obstacles, nullptr, "front #" + std::to_string(fr.index)};
+    const ImageView view{fr.buf[0].data(), fr.buf[0].size(), fr.w, fr.h, 2 * fr.w, PixelFormat::yuyv};
+    if (auto img = render_debug(view, *ca.table, sc); img) window->show(*img, 1);
+  }
+
+  // PNGs: every png_every frames, and (up to png_failures) frames with a missed or false result.
+  Result<void> write_pngs(const EvalFrame& fr, const bool missed[2], const int obj_fail[4]) {
+    const auto& t = fr.sim.truth();
+    for (int c = 0; c < 2; ++c) {
+      const bool false_ball = !t.ball().in(static_cast<CameraId>(c)).visible && runner(kBallKind[c]).last().object.found;
+      if (fr.index % std::max(1, opt.png_every) == 0) {
+        if (auto wr = write(fr, c, ""); !wr) return wr;
+      } else if ((missed[c] || false_ball) && failures_written[0] < opt.png_failures) {
+        ++failures_written[0];
+        if (auto wr = write(fr, c, missed[c] ? "miss_ball_" : "false_ball_"); !wr) return wr;
+      }
+    }
+    for (int k = 0; k < 4; ++k) {
+      if (!obj_fail[k] || failures_written[k + 1] >= opt.png_failures) continue;
+      ++failures_written[k + 1];
+      const std::string tag = std::string(obj_fail[k] == 1 ? "miss_" : "false_") + kObjNames[k] + "_";
+      if (auto wr = write(fr, 0, tag); !wr) return wr;
+    }
+    return {};
+  }
+
+  // One frame: render both cameras, run and score every tracker, write what is asked for.
+  Result<void> frame(sim::Simulator& sim, std::vector<std::uint8_t> buf[2], std::uint64_t seed, int f) {
+    const auto dt = std::chrono::duration_cast<Duration>(std::chrono::duration<double, std::milli>(opt.period_ms));
+    for (int k = 0; k < opt.steps_per_frame; ++k) sim.step(dt);
+    for (int c = 0; c < 2; ++c)
+      if (sim.render(static_cast<CameraId>(c), buf[c]) != sim::RenderError::ok) return fail(Errc::io, "render failed");
+    const auto& t = sim.truth();
+    const TimePoint stamp{t.sim_time};
+    ++rep.frames;
+    const int w = sim.width(), h = sim.height();
+    EvalFrame fr{sim, buf, w, h, seed, f, {frame_ref(buf[0], w, h, t.frame, stamp), frame_ref(buf[1], w, h, t.frame, stamp)}};
+    const bool missed[2] = {score_ball_in(fr, 0), score_ball_in(fr, 1)};
+    int obj_fail[4] = {0, 0, 0, 0};
+    score_the_rest(fr, obj_fail);
+    if (window) show(fr);
+    if (!opt.png_dir.empty())
+      if (auto wr = write_pngs(fr, missed, obj_fail); !wr) return wr;
+    return {};
+  }
+
+  // Every seed's frames.
+  Result<void> seeds(const sim::SimSpec& spec0) {
+    const long total = static_cast<long>(opt.seeds.size()) * opt.frames;
+    for (auto seed : opt.seeds) {
+      auto spec = spec0;
+      spec.seed = seed;
+      auto simr = sim::Simulator::load(spec, opt.sim_yaml, opt.width, opt.height);
+      if (!simr) return Unexpected<Error>{simr.error()};
+      std::vector<std::uint8_t> buf[2];
+      for (auto& b : buf) b.assign(simr->frame_bytes(), 0);
+      for (int f = 0; f < opt.frames; ++f) {
+        if (auto r = frame(*simr, buf, seed, f); !r) return r;
+        if (opt.progress && (rep.frames % 100 == 0 || rep.frames == total))
+          std::fprintf(stderr, "\revaluating: %ld/%ld frames", rep.frames, total);
+      }
+    }
+    if (opt.progress) std::fprintf(stderr, "\n");
+    return {};
+  }
+};
+
 }  // namespace
 
 Result<Report> run(const Options& opt) {
@@ -312,147 +482,24 @@ Result<Report> run(const Options& opt) {
   if (opt.robots >= 0) spec0->robots = opt.robots;
   auto robot = make_robot(opt, *spec0);
   if (!robot) return Unexpected<Error>{robot.error()};
-  Report rep;
+  Evaluation ev{opt, *robot, {}};
+  Report& rep = ev.rep;
   rep.width = opt.width;
   rep.height = opt.height;
   rep.warnings = robot->assets->warnings;
-  const char* obj_names[4] = {"blue_goal", "yellow_goal", "blue_post", "yellow_post"};
-  const ObjectKind obj_kinds[4] = {ObjectKind::blue_goal, ObjectKind::yellow_goal, ObjectKind::blue_post, ObjectKind::yellow_post};
-  for (auto n : obj_names) rep.objects.push_back(Report::Object{n, {}, {}, {}});
-  double err[2][2] = {{0, 0}, {0, 0}}, nerr[2][2] = {{0, 0}, {0, 0}}, pixels[2] = {0, 0};
-  long err_n[2] = {0, 0}, nerr_n[2] = {0, 0}, false_sectors[2] = {0, 0};
+  for (auto n : kObjNames) rep.objects.push_back(Report::Object{n, {}, {}, {}});
   rep.obstacles[0].cost_min = rep.obstacles[1].cost_min = ~0u;
   if (!opt.png_dir.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(opt.png_dir, ec);
     if (ec) return fail(Errc::io, "cannot create " + opt.png_dir + ": " + ec.message());
   }
-  const long total = static_cast<long>(opt.seeds.size()) * opt.frames;
-  int failures_written[5] = {0, 0, 0, 0, 0};  // ball, then goals and posts
-  std::optional<DebugWindow> window;
-  if (opt.show) window = DebugWindow::open_if_display("reflex vision (front)");
-  NaiveBall naive[2];
-  auto& run_of = robot->runners;
-  const char* ball_kind[2] = {"ball_front", "ball_omni"};
-  const char* scan_kind[2] = {"obstacles_front", "obstacles_omni"};
-  for (auto seed : opt.seeds) {
-    auto spec = *spec0;
-    spec.seed = seed;
-    auto simr = sim::Simulator::load(spec, opt.sim_yaml, opt.width, opt.height);
-    if (!simr) return Unexpected<Error>{simr.error()};
-    auto& sim = *simr;
-    const int w = sim.width(), h = sim.height();
-    std::vector<std::uint8_t> buf[2];
-    for (auto& b : buf) b.assign(sim.frame_bytes(), 0);
-    const auto dt = std::chrono::duration_cast<Duration>(std::chrono::duration<double, std::milli>(opt.period_ms));
-    for (int f = 0; f < opt.frames; ++f) {
-      for (int k = 0; k < opt.steps_per_frame; ++k) sim.step(dt);
-      for (int c = 0; c < 2; ++c)
-        if (sim.render(static_cast<CameraId>(c), buf[c]) != sim::RenderError::ok) return fail(Errc::io, "render failed");
-      const auto& t = sim.truth();
-      const TimePoint stamp{t.sim_time};
-      ++rep.frames;
-      FrameRef ref[2] = {frame_ref(buf[0], w, h, t.frame, stamp), frame_ref(buf[1], w, h, t.frame, stamp)};
-      // Ball: the robot's runner, then the naive detector, on the same frame.
-      bool missed[2] = {false, false};
-      for (int c = 0; c < 2; ++c) {
-        auto& runner = *run_of[ball_kind[c]];
-        const double t0 = cpu_us();
-        const auto rr = runner.run(ref[c], tasks::CostModel::thread_cpu());
-        const double us = cpu_us() - t0;
-        const ObjectResult& br = runner.last().object;
-        const BallTruth bt = ball_truth(sim, static_cast<CameraId>(c));
-        auto& B = rep.ball[c];
-        score_ball(B, bt, br.found, br.u, br.v, us, t, &br, err[c], err_n[c]);
-        pixels[c] += br.pixels_visited;
-        B.max_pixels = std::max(B.max_pixels, static_cast<double>(br.pixels_visited));
-        B.budget_hits += rr.budget_hit ? 1 : 0;
-        missed[c] = bt.visible && !(br.found && std::hypot(br.u - bt.u, br.v - bt.v) <= std::max(1.5, bt.r));
-        if (opt.naive) {
-          float u = 0, v = 0;
-          const double n0 = cpu_us();
-          const bool nf = naive[c].detect(buf[c].data(), w, h, u, v);
-          const double nus = cpu_us() - n0;
-          score_ball(rep.naive[c], bt, nf, u, v, nus, t, nullptr, nerr[c], nerr_n[c]);
-          const double ratio = nus / std::max(us, 1e-3);
-          B.slowest_ratio = rep.frames == 1 ? ratio : std::min(B.slowest_ratio, ratio);
-          B.slower_frames += us > nus ? 1 : 0;
-        }
-      }
-      // Goals and posts (front).
-      int obj_fail[4] = {0, 0, 0, 0};
-      for (int k = 0; k < 4; ++k) {
-        auto& runner = *run_of[obj_names[k]];
-        (void)runner.run(ref[0], tasks::CostModel::thread_cpu());
-        obj_fail[k] = score_object(t, obj_kinds[k], runner.last().object, w, h, rep.objects[static_cast<std::size_t>(k)]);
-      }
-      // Obstacles.
-      for (int c = 0; c < 2; ++c) {
-        auto& runner = *run_of[scan_kind[c]];
-        (void)runner.run(ref[c], tasks::CostModel::thread_cpu());
-        const auto px = runner.last().object.pixels_visited;
-        rep.obstacles[c].cost_min = std::min(rep.obstacles[c].cost_min, px);
-        rep.obstacles[c].cost_max = std::max(rep.obstacles[c].cost_max, px);
-        score_obstacles(t, static_cast<CameraId>(c), runner.last().obstacles, robot->max_range[c], rep.obstacles[c], false_sectors[c]);
-      }
-      // Lines and KGoal (omni).
-      auto& lines = *run_of["lines_omni"];
-      (void)lines.run(ref[1], tasks::CostModel::thread_cpu());
-      score_lines(t, lines.last().lines, rep.lines);
-      auto& kgoal = *run_of["kgoal_omni"];
-      (void)kgoal.run(ref[1], tasks::CostModel::thread_cpu());
-      score_kgoal(t, kgoal.last().object, rep.lines);
-      // PNGs: every png_every frames, and (up to png_failures) frames with a missed or false result.
-      auto write = [&](int c, const std::string& tag) -> Result<void> {
-        const auto& ca = robot->assets->cameras[static_cast<std::size_t>(robot->cam_index[c])];
-        std::vector<DebugObject> objs{{"ball", run_of[ball_kind[c]]->last().object}};
-        if (c == 0)
-          for (int k = 0; k < 4; ++k) objs.push_back({obj_names[k], run_of[obj_names[k]]->last().object});
-        const auto& scan = static_cast<const ObstacleScan&>(*robot->scans[c]);
-        DebugScene sc{objs, &scan, &run_of[scan_kind[c]]->last().obstacles, c == 1 ? &lines.last().lines : nullptr,
-                      std::string(c == 0 ? "front" : "omni") + " seed " + std::to_string(seed) + " #" + std::to_string(f)};
-        const ImageView view{buf[c].data(), buf[c].size(), w, h, 2 * w, PixelFormat::yuyv};
-        auto img = render_debug(view, *ca.table, sc);
-        if (!img) return Unexpected<Error>{img.error()};
-        char name[128];
-        std::snprintf(name, sizeof name, "/%s%s_s%llu_%05d.png", tag.c_str(), c == 0 ? "front" : "omni",
-                      static_cast<unsigned long long>(seed), f);
-        return write_png(*img, opt.png_dir + name);
-      };
-      if (window) {
-        const auto& ca = robot->assets->cameras[static_cast<std::size_t>(robot->cam_index[0])];
-        std::vector<DebugObject> objs{{"ball", run_of["ball_front"]->last().object}};
-        const auto& scan = static_cast<const ObstacleScan&>(*robot->scans[0]);
-        DebugScene sc{objs, &scan, &run_of["obstacles_front"]->last().obstacles, nullptr, "front #" + std::to_string(f)};
-        const ImageView view{buf[0].data(), buf[0].size(), w, h, 2 * w, PixelFormat::yuyv};
-        if (auto img = render_debug(view, *ca.table, sc); img) window->show(*img, 1);
-      }
-      if (!opt.png_dir.empty()) {
-        for (int c = 0; c < 2; ++c) {
-          const bool false_ball = !t.ball().in(static_cast<CameraId>(c)).visible && run_of[ball_kind[c]]->last().object.found;
-          if (f % std::max(1, opt.png_every) == 0) {
-            if (auto wr = write(c, ""); !wr) return Unexpected<Error>{wr.error()};
-          } else if ((missed[c] || false_ball) && failures_written[0] < opt.png_failures) {
-            ++failures_written[0];
-            if (auto wr = write(c, missed[c] ? "miss_ball_" : "false_ball_"); !wr) return Unexpected<Error>{wr.error()};
-          }
-        }
-        for (int k = 0; k < 4; ++k) {
-          if (!obj_fail[k] || failures_written[k + 1] >= opt.png_failures) continue;
-          ++failures_written[k + 1];
-          const std::string tag = std::string(obj_fail[k] == 1 ? "miss_" : "false_") + obj_names[k] + "_";
-          if (auto wr = write(0, tag); !wr) return Unexpected<Error>{wr.error()};
-        }
-      }
-      if (opt.progress && (rep.frames % 100 == 0 || rep.frames == total))
-        std::fprintf(stderr, "\revaluating: %ld/%ld frames", rep.frames, total);
-    }
-  }
-  if (opt.progress) std::fprintf(stderr, "\n");
+  if (opt.show) ev.window = DebugWindow::open_if_display("reflex vision (front)");
+  if (auto r = ev.seeds(*spec0); !r) return Unexpected<Error>{r.error()};
   for (int c = 0; c < 2; ++c) {
-    finish(rep.ball[c], rep.frames, err[c], err_n[c], pixels[c]);
-    finish(rep.naive[c], rep.frames, nerr[c], nerr_n[c], 0);
-    rep.obstacles[c].false_sectors_per_frame = rep.frames ? static_cast<double>(false_sectors[c]) / static_cast<double>(rep.frames) : 0;
+    finish(rep.ball[c], rep.frames, ev.err[c], ev.err_n[c], ev.pixels[c]);
+    finish(rep.naive[c], rep.frames, ev.nerr[c], ev.nerr_n[c], 0);
+    rep.obstacles[c].false_sectors_per_frame = rep.frames ? static_cast<double>(ev.false_sectors[c]) / static_cast<double>(rep.frames) : 0;
   }
   return rep;
 }
