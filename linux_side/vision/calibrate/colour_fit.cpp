@@ -254,10 +254,12 @@ void measure(const ColourConfig& cfg, const std::vector<ClassSamples>& samples, 
   }
 }
 
-Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOptions& o, const ColourConfig* base) {
-  // Merge the ball's samples into the ball class (a yellow ball: the yellow class).
-  std::vector<ClassSamples> samples;
-  std::vector<Ymp3> none;
+namespace {
+
+// The samples per class (the ball's merged into the ball class: a yellow ball, the yellow
+// class) and the "none" samples, in YMP.
+void merge_samples(const std::vector<ClassSamples>& in, const FitOptions& o, std::vector<ClassSamples>& samples,
+                   std::vector<Ymp3>& none) {
   for (const auto& s : in) {
     if (s.none) {
       for (const auto& c : s.yuv) {
@@ -274,53 +276,49 @@ Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOpti
       it->yuv.insert(it->yuv.end(), s.yuv.begin(), s.yuv.end());
     }
   }
-  FitResult r;
-  r.config.range = o.range;
-  r.config.ball_class = o.ball_class;
-  r.config.source = "<fitted>";
-  std::vector<Stats> stats;
-  for (const auto& s : samples) {
-    if (s.yuv.empty()) continue;
-    if (s.yuv.size() < 50)
-      r.warnings.push_back(std::string(to_string(s.cls)) + ": only " + std::to_string(s.yuv.size()) +
-                           " samples: paint more of it (several frames, lit and shadowed parts)");
-    stats.push_back(stats_of(s, o));
-    ClassFit f;
-    f.cls = s.cls;
-    f.samples = s.yuv.size();
-    f.fitted = true;
-    f.achromatic = stats.back().achromatic;
-    f.range = box_of(stats.back(), o);
-    if (!none.empty()) {
-      std::vector<Ymp3> pos;
-      pos.reserve(s.yuv.size());
-      for (const auto& c : s.yuv) {
-        const Ymp q = to_ymp(c.y, c.u, c.v);
-        pos.push_back(Ymp3{q.y, q.m, q.p});
-      }
-      tighten(f.range, pos, none, o.max_loss_to_none);
-      std::size_t in_box = 0;
-      for (const auto& q : none) in_box += inside(f.range, q) ? 1 : 0;
-      f.none_inside = static_cast<double>(in_box) / static_cast<double>(none.size());
+}
+
+// One class's box from its statistics, tightened against the "none" samples.
+ClassFit fit_class(const ClassSamples& s, const Stats& st, const FitOptions& o, const std::vector<Ymp3>& none) {
+  ClassFit f;
+  f.cls = s.cls;
+  f.samples = s.yuv.size();
+  f.fitted = true;
+  f.achromatic = st.achromatic;
+  f.range = box_of(st, o);
+  if (!none.empty()) {
+    std::vector<Ymp3> pos;
+    pos.reserve(s.yuv.size());
+    for (const auto& c : s.yuv) {
+      const Ymp q = to_ymp(c.y, c.u, c.v);
+      pos.push_back(Ymp3{q.y, q.m, q.p});
     }
+    tighten(f.range, pos, none, o.max_loss_to_none);
+    std::size_t in_box = 0;
+    for (const auto& q : none) in_box += inside(f.range, q) ? 1 : 0;
+    f.none_inside = static_cast<double>(in_box) / static_cast<double>(none.size());
+  }
+  return f;
+}
+
+// Classes without patches are kept from the base colours as written.
+void keep_base_classes(const ColourConfig& base, const FitOptions& o, FitResult& r) {
+  if (base.range != o.range)
+    r.warnings.push_back("base colours are in " + std::string(capture::to_string(base.range)) + " range, the fit in " +
+                         std::string(capture::to_string(o.range)) + ": its unpainted classes are kept as written");
+  for (const auto& c : base.classes) {
+    const ColourClass cls = c.cls;
+    if (std::any_of(r.classes.begin(), r.classes.end(), [cls](const ClassFit& f) { return f.cls == cls; })) continue;
+    if (cls == ColourClass::ball && o.ball_class != ColourClass::ball) continue;  // the ball is the other class now
+    ClassFit f;
+    f.cls = cls;
+    f.range = c.range;
     r.classes.push_back(f);
   }
-  if (base) {
-    if (base->range != o.range)
-      r.warnings.push_back("base colours are in " + std::string(capture::to_string(base->range)) + " range, the fit in " +
-                           std::string(capture::to_string(o.range)) + ": its unpainted classes are kept as written");
-    for (const auto& c : base->classes) {
-      const ColourClass cls = c.cls;
-      if (std::any_of(r.classes.begin(), r.classes.end(), [cls](const ClassFit& f) { return f.cls == cls; })) continue;
-      if (cls == ColourClass::ball && o.ball_class != ColourClass::ball) continue;  // the ball is the other class now
-      ClassFit f;
-      f.cls = cls;
-      f.range = c.range;
-      r.classes.push_back(f);
-    }
-  }
-  if (r.classes.empty()) return fail(Errc::invalid_argument, "no samples for any class (the patches mark nothing?)");
-  // Overlaps: split where the samples separate, else declare.
+}
+
+// Overlapping pairs: split where the samples separate, else noted (declared later).
+void resolve_overlaps(FitResult& r, const std::vector<Stats>& stats, const FitOptions& o) {
   const MpTable mp;
   for (std::size_t i = 0; i < r.classes.size(); ++i)
     for (std::size_t j = i + 1; j < r.classes.size(); ++j) {
@@ -343,8 +341,12 @@ Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOpti
       }
       r.overlaps.push_back(note);
     }
+}
+
+// The unresolved overlaps, declared in the config (that pair may overlap; every other pair is
+// still checked), measured and warned about.
+void declare_overlaps(FitResult& r, const std::vector<ClassSamples>& samples) {
   for (const auto& f : r.classes) r.config.classes.push_back(ColourClassConfig{f.cls, f.range, 0, 0});
-  // Declare what could not be split (so this pair may overlap; every other pair is still checked).
   for (auto& n : r.overlaps) {
     if (n.resolved) continue;
     for (auto& c : r.config.classes)
@@ -364,6 +366,10 @@ Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOpti
                          " overlap and their samples do not separate in Y, M or P: " + n.how +
                          " (paint cleaner patches, or check the light)");
   }
+}
+
+// Warnings about fitted classes that hold "none" colours or miss their own samples.
+void quality_warnings(FitResult& r) {
   for (const auto& f : r.classes) {
     if (!f.fitted) continue;
     const std::string n(to_string(f.cls));
@@ -380,6 +386,32 @@ Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOpti
       r.warnings.push_back(b);
     }
   }
+}
+
+}  // namespace
+
+Result<FitResult> fit_colours(const std::vector<ClassSamples>& in, const FitOptions& o, const ColourConfig* base) {
+  std::vector<ClassSamples> samples;
+  std::vector<Ymp3> none;
+  merge_samples(in, o, samples, none);
+  FitResult r;
+  r.config.range = o.range;
+  r.config.ball_class = o.ball_class;
+  r.config.source = "<fitted>";
+  std::vector<Stats> stats;
+  for (const auto& s : samples) {
+    if (s.yuv.empty()) continue;
+    if (s.yuv.size() < 50)
+      r.warnings.push_back(std::string(to_string(s.cls)) + ": only " + std::to_string(s.yuv.size()) +
+                           " samples: paint more of it (several frames, lit and shadowed parts)");
+    stats.push_back(stats_of(s, o));
+    r.classes.push_back(fit_class(s, stats.back(), o, none));
+  }
+  if (base) keep_base_classes(*base, o, r);
+  if (r.classes.empty()) return fail(Errc::invalid_argument, "no samples for any class (the patches mark nothing?)");
+  resolve_overlaps(r, stats, o);
+  declare_overlaps(r, samples);
+  quality_warnings(r);
   if (auto v = validate(r.config); !v) return Unexpected<Error>{v.error()};
   return r;
 }
