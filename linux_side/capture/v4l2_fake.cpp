@@ -45,69 +45,111 @@ void FakeV4l2::close(int fd) noexcept {
   --open_fds;
 }
 
+int FakeV4l2::querycap(v4l2_capability* c) noexcept {
+  *c = {};
+  std::strncpy(reinterpret_cast<char*>(c->driver), driver.c_str(), sizeof c->driver - 1);
+  std::strncpy(reinterpret_cast<char*>(c->card), "Fake Camera", sizeof c->card - 1);
+  c->device_caps = (capture_capable ? V4L2_CAP_VIDEO_CAPTURE : V4L2_CAP_META_CAPTURE) | V4L2_CAP_STREAMING;
+  c->capabilities = c->device_caps | V4L2_CAP_DEVICE_CAPS;
+  return 0;
+}
+
+int FakeV4l2::s_fmt(v4l2_format* f) noexcept {
+  if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return EINVAL;
+  if (busy || !bufs_.empty()) return EBUSY;
+  asked_width = f->fmt.pix.width;
+  asked_height = f->fmt.pix.height;
+  // Nearest supported size (as uvcvideo does), and the asked format only if offered.
+  const Size* best = &sizes.front();
+  auto dist = [&](const Size& s) {
+    return std::labs(static_cast<long>(s.width) - static_cast<long>(asked_width)) +
+           std::labs(static_cast<long>(s.height) - static_cast<long>(asked_height));
+  };
+  for (const auto& s : sizes)
+    if (dist(s) < dist(*best)) best = &s;
+  width_ = best->width;
+  height_ = best->height;
+  const bool offered = std::find(pixel_formats.begin(), pixel_formats.end(), f->fmt.pix.pixelformat) !=
+                       pixel_formats.end();
+  format_ = offered ? f->fmt.pix.pixelformat : pixel_formats.front();
+  f->fmt.pix.width = width_;
+  f->fmt.pix.height = height_;
+  f->fmt.pix.pixelformat = format_;
+  f->fmt.pix.field = V4L2_FIELD_NONE;
+  f->fmt.pix.bytesperline = format_ == V4L2_PIX_FMT_YUYV ? width_ * 2 : 0;
+  f->fmt.pix.sizeimage = width_ * height_ * 2;
+  return 0;
+}
+
+int FakeV4l2::s_parm(v4l2_streamparm* p) noexcept {
+  if (!has_rate_control) return ENOTTY;
+  auto& t = p->parm.capture.timeperframe;
+  double asked = t.numerator ? static_cast<double>(t.denominator) / t.numerator : max_fps;
+  const double fps = std::min(asked, max_fps);
+  fps_num_ = 1000;
+  fps_den_ = static_cast<std::uint32_t>(fps * 1000.0 + 0.5);
+  t.numerator = fps_num_;
+  t.denominator = fps_den_;
+  p->parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
+  return 0;
+}
+
+int FakeV4l2::reqbufs(v4l2_requestbuffers* rb) noexcept {
+  if (rb->memory != V4L2_MEMORY_MMAP) return EINVAL;
+  if (busy || streaming_) return EBUSY;
+  asked_buffers = rb->count;
+  const std::uint32_t n = rb->count == 0 ? 0 : std::clamp(rb->count, min_buffers, max_buffers);
+  bufs_.assign(n, std::vector<std::uint8_t>(static_cast<std::size_t>(width_) * height_ * 2));
+  rb->count = n;
+  return 0;
+}
+
+int FakeV4l2::dqbuf(v4l2_buffer* b) noexcept {
+  if (!streaming_) return EINVAL;
+  if (script_.empty()) return EAGAIN;
+  const Event e = script_.front();
+  if (e == Event::eagain || e == Event::timeout) {
+    script_.pop_front();
+    return EAGAIN;
+  }
+  if (e == Event::unplug) {
+    script_.pop_front();
+    gone_ = true;
+    present = false;
+    return ENODEV;
+  }
+  if (queued_.empty()) return EAGAIN;  // the application holds every buffer
+  script_.pop_front();
+  const std::uint32_t idx = queued_.front();
+  queued_.pop_front();
+  sequence_next += pending_skip_;
+  pending_skip_ = 0;
+  const std::uint32_t seq = sequence_next++;
+  auto& buf = bufs_[idx];
+  std::fill(buf.begin(), buf.end(), static_cast<std::uint8_t>(seq & 0xff));
+  timespec ts{};
+  clock_gettime(CLOCK_MONOTONIC, &ts);
+  *b = {};
+  b->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
+  b->memory = V4L2_MEMORY_MMAP;
+  b->index = idx;
+  b->sequence = seq;
+  b->bytesused = static_cast<std::uint32_t>(buf.size());
+  b->flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | V4L2_BUF_FLAG_DONE |
+             (e == Event::corrupt ? V4L2_BUF_FLAG_ERROR : 0u);
+  b->timestamp.tv_sec = ts.tv_sec;
+  b->timestamp.tv_usec = ts.tv_nsec / 1000;
+  return 0;
+}
+
 int FakeV4l2::ioctl(int fd, unsigned long request, void* arg) noexcept {
   if (fd != fd_) return EBADF;
   if (gone_) return ENODEV;
   switch (request) {
-    case VIDIOC_QUERYCAP: {
-      auto* c = static_cast<v4l2_capability*>(arg);
-      *c = {};
-      std::strncpy(reinterpret_cast<char*>(c->driver), driver.c_str(), sizeof c->driver - 1);
-      std::strncpy(reinterpret_cast<char*>(c->card), "Fake Camera", sizeof c->card - 1);
-      c->device_caps = (capture_capable ? V4L2_CAP_VIDEO_CAPTURE : V4L2_CAP_META_CAPTURE) | V4L2_CAP_STREAMING;
-      c->capabilities = c->device_caps | V4L2_CAP_DEVICE_CAPS;
-      return 0;
-    }
-    case VIDIOC_S_FMT: {
-      auto* f = static_cast<v4l2_format*>(arg);
-      if (f->type != V4L2_BUF_TYPE_VIDEO_CAPTURE) return EINVAL;
-      if (busy || !bufs_.empty()) return EBUSY;
-      asked_width = f->fmt.pix.width;
-      asked_height = f->fmt.pix.height;
-      // Nearest supported size (as uvcvideo does), and the asked format only if offered.
-      const Size* best = &sizes.front();
-      auto dist = [&](const Size& s) {
-        return std::labs(static_cast<long>(s.width) - static_cast<long>(asked_width)) +
-               std::labs(static_cast<long>(s.height) - static_cast<long>(asked_height));
-      };
-      for (const auto& s : sizes)
-        if (dist(s) < dist(*best)) best = &s;
-      width_ = best->width;
-      height_ = best->height;
-      const bool offered = std::find(pixel_formats.begin(), pixel_formats.end(), f->fmt.pix.pixelformat) !=
-                           pixel_formats.end();
-      format_ = offered ? f->fmt.pix.pixelformat : pixel_formats.front();
-      f->fmt.pix.width = width_;
-      f->fmt.pix.height = height_;
-      f->fmt.pix.pixelformat = format_;
-      f->fmt.pix.field = V4L2_FIELD_NONE;
-      f->fmt.pix.bytesperline = format_ == V4L2_PIX_FMT_YUYV ? width_ * 2 : 0;
-      f->fmt.pix.sizeimage = width_ * height_ * 2;
-      return 0;
-    }
-    case VIDIOC_S_PARM: {
-      if (!has_rate_control) return ENOTTY;
-      auto* p = static_cast<v4l2_streamparm*>(arg);
-      auto& t = p->parm.capture.timeperframe;
-      double asked = t.numerator ? static_cast<double>(t.denominator) / t.numerator : max_fps;
-      const double fps = std::min(asked, max_fps);
-      fps_num_ = 1000;
-      fps_den_ = static_cast<std::uint32_t>(fps * 1000.0 + 0.5);
-      t.numerator = fps_num_;
-      t.denominator = fps_den_;
-      p->parm.capture.capability = V4L2_CAP_TIMEPERFRAME;
-      return 0;
-    }
-    case VIDIOC_REQBUFS: {
-      auto* rb = static_cast<v4l2_requestbuffers*>(arg);
-      if (rb->memory != V4L2_MEMORY_MMAP) return EINVAL;
-      if (busy || streaming_) return EBUSY;
-      asked_buffers = rb->count;
-      const std::uint32_t n = rb->count == 0 ? 0 : std::clamp(rb->count, min_buffers, max_buffers);
-      bufs_.assign(n, std::vector<std::uint8_t>(static_cast<std::size_t>(width_) * height_ * 2));
-      rb->count = n;
-      return 0;
-    }
+    case VIDIOC_QUERYCAP: return querycap(static_cast<v4l2_capability*>(arg));
+    case VIDIOC_S_FMT: return s_fmt(static_cast<v4l2_format*>(arg));
+    case VIDIOC_S_PARM: return s_parm(static_cast<v4l2_streamparm*>(arg));
+    case VIDIOC_REQBUFS: return reqbufs(static_cast<v4l2_requestbuffers*>(arg));
     case VIDIOC_QUERYBUF: {
       auto* b = static_cast<v4l2_buffer*>(arg);
       if (b->index >= bufs_.size()) return EINVAL;
@@ -132,44 +174,7 @@ int FakeV4l2::ioctl(int fd, unsigned long request, void* arg) noexcept {
       queued_.clear();
       ++stream_offs;
       return 0;
-    case VIDIOC_DQBUF: {
-      auto* b = static_cast<v4l2_buffer*>(arg);
-      if (!streaming_) return EINVAL;
-      if (script_.empty()) return EAGAIN;
-      const Event e = script_.front();
-      if (e == Event::eagain || e == Event::timeout) {
-        script_.pop_front();
-        return EAGAIN;
-      }
-      if (e == Event::unplug) {
-        script_.pop_front();
-        gone_ = true;
-        present = false;
-        return ENODEV;
-      }
-      if (queued_.empty()) return EAGAIN;  // the application holds every buffer
-      script_.pop_front();
-      const std::uint32_t idx = queued_.front();
-      queued_.pop_front();
-      sequence_next += pending_skip_;
-      pending_skip_ = 0;
-      const std::uint32_t seq = sequence_next++;
-      auto& buf = bufs_[idx];
-      std::fill(buf.begin(), buf.end(), static_cast<std::uint8_t>(seq & 0xff));
-      timespec ts{};
-      clock_gettime(CLOCK_MONOTONIC, &ts);
-      *b = {};
-      b->type = V4L2_BUF_TYPE_VIDEO_CAPTURE;
-      b->memory = V4L2_MEMORY_MMAP;
-      b->index = idx;
-      b->sequence = seq;
-      b->bytesused = static_cast<std::uint32_t>(buf.size());
-      b->flags = V4L2_BUF_FLAG_TIMESTAMP_MONOTONIC | V4L2_BUF_FLAG_DONE |
-                 (e == Event::corrupt ? V4L2_BUF_FLAG_ERROR : 0u);
-      b->timestamp.tv_sec = ts.tv_sec;
-      b->timestamp.tv_usec = ts.tv_nsec / 1000;
-      return 0;
-    }
+    case VIDIOC_DQBUF: return dqbuf(static_cast<v4l2_buffer*>(arg));
     case VIDIOC_QUERYCTRL: {
       auto* q = static_cast<v4l2_queryctrl*>(arg);
       auto it = controls.find(q->id);

@@ -13,6 +13,13 @@
 
 #include "linux_side/capture/v4l2_io.hpp"
 
+// <linux/videodev2.h> stays out of this header.
+struct v4l2_capability;
+struct v4l2_format;
+struct v4l2_streamparm;
+struct v4l2_requestbuffers;
+struct v4l2_buffer;
+
 namespace reflex::capture {
 
 class FakeV4l2 final : public V4l2Io {
@@ -64,6 +71,12 @@ class FakeV4l2 final : public V4l2Io {
   void close(int fd) noexcept override;
 
  private:
+  // The larger requests, one each, answered as uvcvideo answers them.
+  int querycap(v4l2_capability* c) noexcept;
+  int s_fmt(v4l2_format* f) noexcept;
+  int s_parm(v4l2_streamparm* p) noexcept;
+  int reqbufs(v4l2_requestbuffers* rb) noexcept;
+  int dqbuf(v4l2_buffer* b) noexcept;
   int fd_ = -1;
   int next_fd_ = 100;
   bool gone_ = false;  // unplugged while this fd was open: every call on it -> ENODEV
