@@ -114,11 +114,16 @@ void World::step(Duration dt) noexcept {
 }
 
 void World::substep(double dt) noexcept {
+  step_own_robot(dt);
+  step_other_robots(dt);
+  step_ball(dt);
+}
+
+// Our robot: patrol <-> chase, looking around while it patrols; kicks the ball it reaches.
+void World::step_own_robot(double dt) noexcept {
   const double hl = field_.length / 2, hw = field_.width / 2;
   const double wall_x = hl + field_.margin, wall_y = hw + field_.margin;
   const double R = sim_.robot_radius, r = field_.ball_radius;
-
-  // --- our robot: patrol <-> chase ---
   mode_left_s_ -= dt;
   if (mode_left_s_ <= 0) {
     chasing_ = !chasing_;
@@ -158,8 +163,12 @@ void World::substep(double dt) noexcept {
     chasing_ = false;
     mode_left_s_ = uniform(3.0, 8.0);
   }
+}
 
-  // --- other robots: random waypoints, keep apart from us ---
+// Other robots: random waypoints, kept apart from us.
+void World::step_other_robots(double dt) noexcept {
+  const double hl = field_.length / 2, hw = field_.width / 2;
+  const double R = sim_.robot_radius;
   for (int i = 0; i < sim_.robots; ++i) {
     auto& o = others_[static_cast<std::size_t>(i)];
     const double ox = o.tx - o.x, oy = o.ty - o.y, od = std::hypot(ox, oy);
@@ -178,8 +187,12 @@ void World::substep(double dt) noexcept {
       o.y = robot_.y + sy / sd * (2 * R + 0.1);
     }
   }
+}
 
-  // --- ball: friction, random kicks, bounces off the carpet's edge and the robots ---
+// The ball: friction, random kicks, bounces off the carpet's edge and the robots.
+void World::step_ball(double dt) noexcept {
+  const double wall_x = field_.length / 2 + field_.margin, wall_y = field_.width / 2 + field_.margin;
+  const double R = sim_.robot_radius, r = field_.ball_radius;
   const double v = std::hypot(ball_.vx, ball_.vy);
   if (v > 1e-9) {
     const double nv = std::max(0.0, v - sim_.ball_friction * dt);

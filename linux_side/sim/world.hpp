@@ -60,6 +60,9 @@ class World {
  private:
   double uniform(double a, double b) noexcept;
   void substep(double dt) noexcept;
+  void step_own_robot(double dt) noexcept;
+  void step_other_robots(double dt) noexcept;
+  void step_ball(double dt) noexcept;
   void kick(double dir_rad) noexcept;
   void roll_ball(double dx, double dy) noexcept;
 
