@@ -430,11 +430,10 @@ class CameraRenderer {
   void colour_pass(std::uint8_t* dst, std::size_t stride, std::uint64_t frame, int blur_px) noexcept {
     for (auto& s : stats_) s = Stats{0, w_, h_, -1, -1, 0, 0};
     Noise noise{mix(seed_ ^ mix(frame)) | 1};
-    const bool noisy = fx_.noise_sigma > 0, specks = fx_.chroma_specks > 0;
     // Triangular noise: sum of two uniform bytes minus 255 (sigma ~104.5), scaled by k / 1024.
-    const int nk = static_cast<int>(std::lround(fx_.noise_sigma / 104.5 * 1024));
-    const auto speck_limit = static_cast<std::uint64_t>(fx_.chroma_specks * 16777216.0);
-    const bool full = fx_.colour_range == ColourRange::full;
+    const RowNoise rn{fx_.noise_sigma > 0, fx_.chroma_specks > 0, fx_.colour_range == ColourRange::full,
+                      static_cast<int>(std::lround(fx_.noise_sigma / 104.5 * 1024)),
+                      static_cast<std::uint64_t>(fx_.chroma_specks * 16777216.0)};
     constexpr std::int64_t kOne = std::int64_t{1} << 20, kChromaMax = kOne + kOne / 8;
     auto pixel = [&](std::size_t i, int& y, int& cu, int& cv) noexcept {
       const Pal& p = pal_[label_[i]];
@@ -464,60 +463,79 @@ class CameraRenderer {
         urow_[static_cast<std::size_t>(u / 2)] = 128 + ((ua + ub) >> 1);
         vrow_[static_cast<std::size_t>(u / 2)] = 128 + ((va + vb) >> 1);
       }
-      const std::uint8_t* lab = &label_[idx(0, v)];
-      for (int u = 0; u < w_; ++u) {
-        if (lab[u] < kLabelObject0) continue;
-        Stats& s = stats_[lab[u]];
-        ++s.count;
-        s.x0 = std::min(s.x0, u);
-        s.x1 = std::max(s.x1, u);
-        s.y0 = std::min(s.y0, v);
-        s.y1 = std::max(s.y1, v);
-        s.sx += u;
-        s.sy += v;
-      }
+      count_objects(v);
       if (blur_px > 1) {
         box_blur(yrow_.data(), w_, blur_px);
         box_blur(urow_.data(), w_ / 2, std::max(1, blur_px / 2));
         box_blur(vrow_.data(), w_ / 2, std::max(1, blur_px / 2));
       }
-      std::uint8_t* out = dst + static_cast<std::size_t>(v) * stride;
-      for (int u = 0; u < w_; u += 2) {
-        int y0 = yrow_[static_cast<std::size_t>(u)], y1 = yrow_[static_cast<std::size_t>(u + 1)];
-        int cu = urow_[static_cast<std::size_t>(u / 2)], cv = vrow_[static_cast<std::size_t>(u / 2)];
-        if (noisy || specks) {
-          const std::uint64_t r = noise.next();
-          if (noisy) {
-            auto n2 = [nk](std::uint64_t x, int sh2) {
-              return ((static_cast<int>((x >> sh2) & 0xff) + static_cast<int>((x >> (sh2 + 8)) & 0xff) - 255) * nk) >> 10;
-            };
-            y0 += n2(r, 0);
-            cu += n2(r, 16) * 3 / 4;
-            y1 += n2(r, 32);
-            cv += n2(r, 48) * 3 / 4;
-          }
-          if (specks) {
-            // Demosaicing specks: a strong chroma impulse on one pixel pair, any hue.
-            const std::uint64_t q = noise.next();
-            if ((q & 0xffffff) < speck_limit) {
-              const double a = static_cast<double>((q >> 24) & 0xffff) * (2 * kPi / 65536.0);
-              const double m = 35.0 + static_cast<double>((q >> 40) & 0x3f);
-              cu += static_cast<int>(m * std::cos(a));
-              cv += static_cast<int>(m * std::sin(a));
-            }
+      emit_row(dst + static_cast<std::size_t>(v) * stride, noise, rn);
+    }
+  }
+
+  // The pixel statistics of the objects on row v (label >= kLabelObject0).
+  void count_objects(int v) noexcept {
+    const std::uint8_t* lab = &label_[idx(0, v)];
+    for (int u = 0; u < w_; ++u) {
+      if (lab[u] < kLabelObject0) continue;
+      Stats& s = stats_[lab[u]];
+      ++s.count;
+      s.x0 = std::min(s.x0, u);
+      s.x1 = std::max(s.x1, u);
+      s.y0 = std::min(s.y0, v);
+      s.y1 = std::max(s.y1, v);
+      s.sx += u;
+      s.sy += v;
+    }
+  }
+
+  // What the sensor adds to a row: noise, chroma specks, and the output range.
+  struct RowNoise {
+    bool noisy, specks, full;
+    int nk;                    // noise scale, / 1024
+    std::uint64_t speck_limit;  // of 2^24
+  };
+
+  // One row of YUYV out of the row buffers, with the sensor's noise and specks, in the output range.
+  void emit_row(std::uint8_t* out, Noise& noise, const RowNoise& rn) noexcept {
+    const bool noisy = rn.noisy, specks = rn.specks, full = rn.full;
+    const int nk = rn.nk;
+    const std::uint64_t speck_limit = rn.speck_limit;
+    for (int u = 0; u < w_; u += 2) {
+      int y0 = yrow_[static_cast<std::size_t>(u)], y1 = yrow_[static_cast<std::size_t>(u + 1)];
+      int cu = urow_[static_cast<std::size_t>(u / 2)], cv = vrow_[static_cast<std::size_t>(u / 2)];
+      if (noisy || specks) {
+        const std::uint64_t r = noise.next();
+        if (noisy) {
+          auto n2 = [nk](std::uint64_t x, int sh2) {
+            return ((static_cast<int>((x >> sh2) & 0xff) + static_cast<int>((x >> (sh2 + 8)) & 0xff) - 255) * nk) >> 10;
+          };
+          y0 += n2(r, 0);
+          cu += n2(r, 16) * 3 / 4;
+          y1 += n2(r, 32);
+          cv += n2(r, 48) * 3 / 4;
+        }
+        if (specks) {
+          // Demosaicing specks: a strong chroma impulse on one pixel pair, any hue.
+          const std::uint64_t q = noise.next();
+          if ((q & 0xffffff) < speck_limit) {
+            const double a = static_cast<double>((q >> 24) & 0xffff) * (2 * kPi / 65536.0);
+            const double m = 35.0 + static_cast<double>((q >> 40) & 0x3f);
+            cu += static_cast<int>(m * std::cos(a));
+            cv += static_cast<int>(m * std::sin(a));
           }
         }
-        if (full) {  // studio -> full range
-          y0 = ((y0 - 16) * 255 + 109) / 219;
-          y1 = ((y1 - 16) * 255 + 109) / 219;
-          cu = 128 + ((cu - 128) * 255) / 224;
-          cv = 128 + ((cv - 128) * 255) / 224;
-        }
-        out[2 * u + 0] = to_byte(y0);
-        out[2 * u + 1] = to_byte(cu);
-        out[2 * u + 2] = to_byte(y1);
-        out[2 * u + 3] = to_byte(cv);
       }
+      if (full) {  // studio -> full range
+        y0 = ((y0 - 16) * 255 + 109) / 219;
+        y1 = ((y1 - 16) * 255 + 109) / 219;
+        cu = 128 + ((cu - 128) * 255) / 224;
+        cv = 128 + ((cv - 128) * 255) / 224;
+      }
+      out[2 * u + 0] = to_byte(y0);
+      out[2 * u + 1] = to_byte(cu);
+      out[2 * u + 2] = to_byte(y1);
+      out[2 * u + 3] = to_byte(cv);
     }
   }
 
