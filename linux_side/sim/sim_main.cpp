@@ -89,45 +89,80 @@ void add_patches(const Simulator& sim, CameraId cam, int index, vision::calibrat
     ps.patches.push_back(p);
   }
 }
-}  // namespace
-
-int main(int argc, char** argv) {
-  CLI::App app{"reflex-sim: write synthetic front/omni frames as PNG and their ground truth as JSON"};
+// The command line.
+struct Args {
   std::string config = "config/sim.yaml", out = "sim-out";
   int frames = 10, every = 10, width = 320, height = 240;
   double period_ms = 50;
   long long seed = -1;
   bool json = false, no_png = false;
   std::string patches, patches_camera = "front";
-  app.add_option("-c,--config", config, "simulation config (names the field and camera files)")->capture_default_str();
-  app.add_option("-n,--frames", frames, "frames to write per camera")->capture_default_str()->check(CLI::Range(1, 100000));
-  app.add_option("--every", every, "world steps between written frames")->capture_default_str()->check(CLI::Range(1, 100000));
-  app.add_option("--period-ms", period_ms, "simulated time per step")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
-  app.add_option("-W,--width", width, "image width (even, <= 1280)")->capture_default_str();
-  app.add_option("-H,--height", height, "image height (<= 960)")->capture_default_str();
-  app.add_option("--seed", seed, "override the config's seed");
-  app.add_option("-o,--out", out, "output folder")->capture_default_str();
-  app.add_flag("--no-png", no_png, "truth only");
-  app.add_option("--patches", patches, "write calibration patches of the rendered frames (reflex-calibrate --patches)");
-  app.add_option("--patches-camera", patches_camera, "camera of the patches: front | omni")->capture_default_str();
-  app.add_flag("--json", json, "print the summary as JSON");
+};
+
+void add_options(CLI::App& app, Args& a) {
+  app.add_option("-c,--config", a.config, "simulation config (names the field and camera files)")->capture_default_str();
+  app.add_option("-n,--frames", a.frames, "frames to write per camera")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--every", a.every, "world steps between written frames")->capture_default_str()->check(CLI::Range(1, 100000));
+  app.add_option("--period-ms", a.period_ms, "simulated time per step")->capture_default_str()->check(CLI::Range(1.0, 1000.0));
+  app.add_option("-W,--width", a.width, "image width (even, <= 1280)")->capture_default_str();
+  app.add_option("-H,--height", a.height, "image height (<= 960)")->capture_default_str();
+  app.add_option("--seed", a.seed, "override the config's seed");
+  app.add_option("-o,--out", a.out, "output folder")->capture_default_str();
+  app.add_flag("--no-png", a.no_png, "truth only");
+  app.add_option("--patches", a.patches, "write calibration patches of the rendered frames (reflex-calibrate --patches)");
+  app.add_option("--patches-camera", a.patches_camera, "camera of the patches: front | omni")->capture_default_str();
+  app.add_flag("--json", a.json, "print the summary as JSON");
+}
+
+// What the run saw, for the summary.
+struct Summary {
+  int ball_front = 0, ball_omni = 0;
+  double ms_front = 0, ms_omni = 0;
+  std::string truth_path;
+};
+
+void print_summary(const Args& a, const Simulator& sim, const SimSpec& spec, const Summary& r) {
+  if (a.json) {
+    nlohmann::json s{{"frames", a.frames},           {"width", sim.width()},        {"height", sim.height()},
+                     {"seed", spec.seed},         {"out", a.out},                   {"truth", r.truth_path},
+                     {"ball_visible_front", r.ball_front}, {"ball_visible_omni", r.ball_omni},
+                     {"render_ms_front", r.ms_front}, {"render_ms_omni", r.ms_omni}};
+    std::cout << s.dump(2) << "\n";
+    return;
+  }
+  std::printf("reflex-sim  %dx%d  seed %llu  %d frames every %d steps of %.0f ms\n", sim.width(), sim.height(),
+              static_cast<unsigned long long>(spec.seed), a.frames, a.every, a.period_ms);
+  std::printf("  %-28s %s\n", "output", a.out.c_str());
+  std::printf("  %-28s %s\n", "ground truth", r.truth_path.c_str());
+  std::printf("  %-28s %d / %d\n", "ball visible (front)", r.ball_front, a.frames);
+  std::printf("  %-28s %d / %d\n", "ball visible (omni)", r.ball_omni, a.frames);
+  std::printf("  %-28s %.2f ms\n", "mean render (front)", r.ms_front);
+  std::printf("  %-28s %.2f ms\n", "mean render (omni)", r.ms_omni);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"reflex-sim: write synthetic front/omni frames as PNG and their ground truth as JSON"};
+  Args a;
+  add_options(app, a);
   CLI11_PARSE(app, argc, argv);
 
-  auto spec = load_sim(config);
+  auto spec = load_sim(a.config);
   if (!spec) {
     std::fprintf(stderr, "reflex-sim: %s\n", spec.error().message.c_str());
     return 1;
   }
-  if (seed >= 0) spec->seed = static_cast<std::uint64_t>(seed);
-  auto sim = Simulator::load(*spec, config, width, height);
+  if (a.seed >= 0) spec->seed = static_cast<std::uint64_t>(a.seed);
+  auto sim = Simulator::load(*spec, a.config, a.width, a.height);
   if (!sim) {
     std::fprintf(stderr, "reflex-sim: %s\n", sim.error().message.c_str());
     return 1;
   }
   std::error_code ec;
-  std::filesystem::create_directories(out, ec);
+  std::filesystem::create_directories(a.out, ec);
   if (ec) {
-    std::fprintf(stderr, "reflex-sim: cannot create %s: %s\n", out.c_str(), ec.message().c_str());
+    std::fprintf(stderr, "reflex-sim: cannot create %s: %s\n", a.out.c_str(), ec.message().c_str());
     return 1;
   }
 
@@ -139,9 +174,9 @@ int main(int argc, char** argv) {
   int ball_front = 0, ball_omni = 0;
   double render_s[2] = {0, 0};
   long renders = 0;
-  const auto dt = std::chrono::duration_cast<Duration>(std::chrono::duration<double, std::milli>(period_ms));
-  for (int f = 0; f < frames; ++f) {
-    for (int k = 0; k < every; ++k) sim->step(dt);
+  const auto dt = std::chrono::duration_cast<Duration>(std::chrono::duration<double, std::milli>(a.period_ms));
+  for (int f = 0; f < a.frames; ++f) {
+    for (int k = 0; k < a.every; ++k) sim->step(dt);
     for (CameraId cam : {CameraId::front, CameraId::omni}) {
       const auto t0 = std::chrono::steady_clock::now();
       if (auto e = sim->render(cam, buf); e != RenderError::ok) {
@@ -150,13 +185,13 @@ int main(int argc, char** argv) {
       }
       render_s[static_cast<int>(cam)] += std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
       // The robot's synthetic source renders its frame n after n steps: this is frame (f + 1) * every.
-      if (!patches.empty() && patches_camera == to_string(cam)) add_patches(*sim, cam, (f + 1) * every, ps);
-      if (!no_png) {
+      if (!a.patches.empty() && a.patches_camera == to_string(cam)) add_patches(*sim, cam, (f + 1) * a.every, ps);
+      if (!a.no_png) {
         const cv::Mat bgr = capture::yuyv_to_bgr(buf.data(), sim->width(), sim->height(),
                                                  static_cast<std::size_t>(sim->width()) * 2, spec->effects.colour_range);
         char name[64];
         std::snprintf(name, sizeof name, "%s_%04d.png", to_string(cam), f);
-        cv::imwrite((std::filesystem::path(out) / name).string(), bgr);
+        cv::imwrite((std::filesystem::path(a.out) / name).string(), bgr);
       }
     }
     ++renders;
@@ -164,35 +199,20 @@ int main(int argc, char** argv) {
     ball_front += t.ball().in(CameraId::front).visible ? 1 : 0;
     ball_omni += t.ball().in(CameraId::omni).visible ? 1 : 0;
     truth.push_back(to_json(t));
-    if (!json && (f % 10 == 9 || f + 1 == frames)) std::fprintf(stderr, "\rframes %d/%d", f + 1, frames);
+    if (!a.json && (f % 10 == 9 || f + 1 == a.frames)) std::fprintf(stderr, "\rframes %d/%d", f + 1, a.frames);
   }
-  if (!json) std::fprintf(stderr, "\n");
-  if (!patches.empty()) {
-    if (auto r = vision::calibrate::save_patches(ps, patches); !r) {
+  if (!a.json) std::fprintf(stderr, "\n");
+  if (!a.patches.empty()) {
+    if (auto r = vision::calibrate::save_patches(ps, a.patches); !r) {
       std::fprintf(stderr, "reflex-sim: %s\n", r.error().message.c_str());
       return 1;
     }
   }
-  const auto truth_path = (std::filesystem::path(out) / "truth.json").string();
+  const auto truth_path = (std::filesystem::path(a.out) / "truth.json").string();
   std::ofstream(truth_path) << truth.dump(1) << "\n";
 
-  const double ms_front = 1e3 * render_s[0] / static_cast<double>(renders);
-  const double ms_omni = 1e3 * render_s[1] / static_cast<double>(renders);
-  if (json) {
-    nlohmann::json s{{"frames", frames},           {"width", sim->width()},        {"height", sim->height()},
-                     {"seed", spec->seed},         {"out", out},                   {"truth", truth_path},
-                     {"ball_visible_front", ball_front}, {"ball_visible_omni", ball_omni},
-                     {"render_ms_front", ms_front}, {"render_ms_omni", ms_omni}};
-    std::cout << s.dump(2) << "\n";
-  } else {
-    std::printf("reflex-sim  %dx%d  seed %llu  %d frames every %d steps of %.0f ms\n", sim->width(), sim->height(),
-                static_cast<unsigned long long>(spec->seed), frames, every, period_ms);
-    std::printf("  %-28s %s\n", "output", out.c_str());
-    std::printf("  %-28s %s\n", "ground truth", truth_path.c_str());
-    std::printf("  %-28s %d / %d\n", "ball visible (front)", ball_front, frames);
-    std::printf("  %-28s %d / %d\n", "ball visible (omni)", ball_omni, frames);
-    std::printf("  %-28s %.2f ms\n", "mean render (front)", ms_front);
-    std::printf("  %-28s %.2f ms\n", "mean render (omni)", ms_omni);
-  }
+  Summary sum{ball_front, ball_omni, 1e3 * render_s[0] / static_cast<double>(renders),
+              1e3 * render_s[1] / static_cast<double>(renders), truth_path};
+  print_summary(a, *sim, *spec, sum);
   return 0;
 }
