@@ -238,6 +238,101 @@ std::optional<GroundPoint> CameraModel::image_to_ground(ImagePoint p) const {
 
 // ---- calibration files ----------------------------------------------------------------------
 
+namespace {
+
+// camera_type (perspective | omni) and camera_name.
+Result<void> read_kind(const cv::FileStorage& fs, const std::string& path, CameraSpec& spec) {
+  const cv::FileNode type = fs["camera_type"];
+  std::string t = "perspective";
+  if (!type.empty()) {
+    if (!type.isString()) return fail(Errc::parse, where(path, "camera_type") + "not a string (perspective|omni)");
+    t = static_cast<std::string>(type);
+  }
+  if (t == "perspective") {
+    spec.kind = CameraKind::perspective;
+  } else if (t == "omni") {
+    spec.kind = CameraKind::omni;
+  } else {
+    return fail(Errc::parse, where(path, "camera_type") + "'" + t + "' is not perspective or omni");
+  }
+  const cv::FileNode cname = fs["camera_name"];
+  spec.name = cname.isString() ? static_cast<std::string>(cname) : std::filesystem::path(path).stem().string();
+  return {};
+}
+
+// camera_matrix and distortion_coefficients.
+Result<void> read_intrinsics(const cv::FileStorage& fs, const std::string& path, CameraSpec& spec) {
+  const cv::FileNode km = fs["camera_matrix"];
+  if (km.empty()) return fail(Errc::parse, where(path, "camera_matrix") + "missing (a 3x3 !!opencv-matrix)");
+  cv::Mat K;
+  km >> K;
+  if (K.rows != 3 || K.cols != 3) return fail(Errc::parse, where(path, "camera_matrix") + "not a 3x3 matrix");
+  K.convertTo(K, CV_64F);
+  spec.intrinsics.fx = K.at<double>(0, 0);
+  spec.intrinsics.fy = K.at<double>(1, 1);
+  spec.intrinsics.cx = K.at<double>(0, 2);
+  spec.intrinsics.cy = K.at<double>(1, 2);
+
+  const cv::FileNode dm = fs["distortion_coefficients"];
+  if (dm.empty()) return fail(Errc::parse, where(path, "distortion_coefficients") + "missing (a 1xN or Nx1 !!opencv-matrix)");
+  cv::Mat D;
+  dm >> D;
+  if (D.empty() || (D.rows != 1 && D.cols != 1))
+    return fail(Errc::parse, where(path, "distortion_coefficients") + "not a 1xN or Nx1 matrix");
+  D.convertTo(D, CV_64F);
+  D = D.reshape(1, 1);
+  spec.intrinsics.distortion.assign(D.ptr<double>(0), D.ptr<double>(0) + D.cols);
+  bool all_zero = true;
+  for (double d : spec.intrinsics.distortion) all_zero = all_zero && d == 0.0;
+  if (all_zero) spec.intrinsics.distortion.clear();
+  return {};
+}
+
+// pose (required for a perspective camera).
+Result<void> read_pose(const cv::FileStorage& fs, const std::string& path, CameraSpec& spec) {
+  const cv::FileNode pose = fs["pose"];
+  if (spec.kind == CameraKind::perspective && pose.empty())
+    return fail(Errc::parse, where(path, "pose") + "missing (a map with height_m, tilt_deg[, yaw_deg, forward_m, left_m])");
+  if (!pose.empty()) {
+    if (!pose.isMap()) return fail(Errc::parse, where(path, "pose") + "not a map");
+    auto num = [&](const char* key, double& out, bool required) -> Result<void> {
+      const cv::FileNode node = pose[key];
+      if (node.empty()) {
+        if (required) return fail(Errc::parse, where(path, std::string("pose.") + key) + "missing");
+        return {};
+      }
+      if (!node.isReal() && !node.isInt()) return fail(Errc::parse, where(path, std::string("pose.") + key) + "not a number");
+      out = static_cast<double>(node);
+      return {};
+    };
+    const bool persp = spec.kind == CameraKind::perspective;
+    if (auto r = num("height_m", spec.pose.height_m, true); !r) return Unexpected<Error>{r.error()};
+    if (auto r = num("tilt_deg", spec.pose.tilt_deg, persp); !r) return Unexpected<Error>{r.error()};
+    if (auto r = num("yaw_deg", spec.pose.yaw_deg, false); !r) return Unexpected<Error>{r.error()};
+    if (auto r = num("forward_m", spec.pose.forward_m, false); !r) return Unexpected<Error>{r.error()};
+    if (auto r = num("left_m", spec.pose.left_m, false); !r) return Unexpected<Error>{r.error()};
+  }
+  return {};
+}
+
+// An omni camera's radial_map.
+Result<void> read_radial(const cv::FileStorage& fs, const std::string& path, CameraSpec& spec) {
+  if (spec.kind == CameraKind::omni) {
+    const cv::FileNode rm = fs["radial_map"];
+    if (rm.empty() || !rm.isMap())
+      return fail(Errc::parse, where(path, "radial_map") + "missing (a map with radius_px, distance_m, forward_angle_deg)");
+    const cv::FileNode rp = rm["radius_px"], dd = rm["distance_m"], fa = rm["forward_angle_deg"];
+    if (rp.empty() || !rp.isSeq()) return fail(Errc::parse, where(path, "radial_map.radius_px") + "missing or not a sequence");
+    if (dd.empty() || !dd.isSeq()) return fail(Errc::parse, where(path, "radial_map.distance_m") + "missing or not a sequence");
+    rp >> spec.radial.radius_px;
+    dd >> spec.radial.distance_m;
+    if (!fa.empty()) spec.radial.forward_angle_deg = static_cast<double>(fa);
+  }
+  return {};
+}
+
+}  // namespace
+
 Result<CameraModel> CameraModel::load(const std::string& path) {
   if (!std::filesystem::exists(path))
     return fail(Errc::not_found, path + ": no such calibration file (an OpenCV FileStorage YAML, see config/cameras/)");
@@ -255,79 +350,8 @@ Result<CameraModel> CameraModel::load(const std::string& path) {
     if (auto r = need_int("image_width", spec.width); !r) return Unexpected<Error>{r.error()};
     if (auto r = need_int("image_height", spec.height); !r) return Unexpected<Error>{r.error()};
 
-    const cv::FileNode type = fs["camera_type"];
-    std::string t = "perspective";
-    if (!type.empty()) {
-      if (!type.isString()) return fail(Errc::parse, where(path, "camera_type") + "not a string (perspective|omni)");
-      t = static_cast<std::string>(type);
-    }
-    if (t == "perspective") {
-      spec.kind = CameraKind::perspective;
-    } else if (t == "omni") {
-      spec.kind = CameraKind::omni;
-    } else {
-      return fail(Errc::parse, where(path, "camera_type") + "'" + t + "' is not perspective or omni");
-    }
-    const cv::FileNode cname = fs["camera_name"];
-    spec.name = cname.isString() ? static_cast<std::string>(cname) : std::filesystem::path(path).stem().string();
-
-    const cv::FileNode km = fs["camera_matrix"];
-    if (km.empty()) return fail(Errc::parse, where(path, "camera_matrix") + "missing (a 3x3 !!opencv-matrix)");
-    cv::Mat K;
-    km >> K;
-    if (K.rows != 3 || K.cols != 3) return fail(Errc::parse, where(path, "camera_matrix") + "not a 3x3 matrix");
-    K.convertTo(K, CV_64F);
-    spec.intrinsics.fx = K.at<double>(0, 0);
-    spec.intrinsics.fy = K.at<double>(1, 1);
-    spec.intrinsics.cx = K.at<double>(0, 2);
-    spec.intrinsics.cy = K.at<double>(1, 2);
-
-    const cv::FileNode dm = fs["distortion_coefficients"];
-    if (dm.empty()) return fail(Errc::parse, where(path, "distortion_coefficients") + "missing (a 1xN or Nx1 !!opencv-matrix)");
-    cv::Mat D;
-    dm >> D;
-    if (D.empty() || (D.rows != 1 && D.cols != 1))
-      return fail(Errc::parse, where(path, "distortion_coefficients") + "not a 1xN or Nx1 matrix");
-    D.convertTo(D, CV_64F);
-    D = D.reshape(1, 1);
-    spec.intrinsics.distortion.assign(D.ptr<double>(0), D.ptr<double>(0) + D.cols);
-    bool all_zero = true;
-    for (double d : spec.intrinsics.distortion) all_zero = all_zero && d == 0.0;
-    if (all_zero) spec.intrinsics.distortion.clear();
-
-    const cv::FileNode pose = fs["pose"];
-    if (spec.kind == CameraKind::perspective && pose.empty())
-      return fail(Errc::parse, where(path, "pose") + "missing (a map with height_m, tilt_deg[, yaw_deg, forward_m, left_m])");
-    if (!pose.empty()) {
-      if (!pose.isMap()) return fail(Errc::parse, where(path, "pose") + "not a map");
-      auto num = [&](const char* key, double& out, bool required) -> Result<void> {
-        const cv::FileNode node = pose[key];
-        if (node.empty()) {
-          if (required) return fail(Errc::parse, where(path, std::string("pose.") + key) + "missing");
-          return {};
-        }
-        if (!node.isReal() && !node.isInt()) return fail(Errc::parse, where(path, std::string("pose.") + key) + "not a number");
-        out = static_cast<double>(node);
-        return {};
-      };
-      const bool persp = spec.kind == CameraKind::perspective;
-      if (auto r = num("height_m", spec.pose.height_m, true); !r) return Unexpected<Error>{r.error()};
-      if (auto r = num("tilt_deg", spec.pose.tilt_deg, persp); !r) return Unexpected<Error>{r.error()};
-      if (auto r = num("yaw_deg", spec.pose.yaw_deg, false); !r) return Unexpected<Error>{r.error()};
-      if (auto r = num("forward_m", spec.pose.forward_m, false); !r) return Unexpected<Error>{r.error()};
-      if (auto r = num("left_m", spec.pose.left_m, false); !r) return Unexpected<Error>{r.error()};
-    }
-    if (spec.kind == CameraKind::omni) {
-      const cv::FileNode rm = fs["radial_map"];
-      if (rm.empty() || !rm.isMap())
-        return fail(Errc::parse, where(path, "radial_map") + "missing (a map with radius_px, distance_m, forward_angle_deg)");
-      const cv::FileNode rp = rm["radius_px"], dd = rm["distance_m"], fa = rm["forward_angle_deg"];
-      if (rp.empty() || !rp.isSeq()) return fail(Errc::parse, where(path, "radial_map.radius_px") + "missing or not a sequence");
-      if (dd.empty() || !dd.isSeq()) return fail(Errc::parse, where(path, "radial_map.distance_m") + "missing or not a sequence");
-      rp >> spec.radial.radius_px;
-      dd >> spec.radial.distance_m;
-      if (!fa.empty()) spec.radial.forward_angle_deg = static_cast<double>(fa);
-    }
+    for (auto* read : {read_kind, read_intrinsics, read_pose, read_radial})
+      if (auto r = read(fs, path, spec); !r) return Unexpected<Error>{r.error()};
   } catch (const cv::Exception& e) {
     return fail(Errc::parse, path + ": malformed OpenCV FileStorage file: " + e.msg);
   }
