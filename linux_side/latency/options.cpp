@@ -62,10 +62,10 @@ bool looks_numeric(const std::string& s) {
 }
 }  // namespace
 
-Result<Options> parse_options(const std::vector<std::string>& args_in) {
-  Options o;
-  for (std::size_t i = 0; i < args_in.size(); ++i) o.cmdline += (i ? " " : "") + args_in[i];
-  // Normalise cyclictest's optional-argument options into --name=value forms.
+namespace {
+
+// cyclictest's optional-argument options (-t [N], -a [CPUSET], -S, --load) as --name=value forms.
+std::vector<std::string> normalise(const std::vector<std::string>& args_in) {
   std::vector<std::string> args;
   for (std::size_t i = 1; i < args_in.size(); ++i) {
     const std::string& a = args_in[i];
@@ -87,6 +87,46 @@ Result<Options> parse_options(const std::vector<std::string>& args_in) {
       args.push_back(a);
     }
   }
+  return args;
+}
+
+// The values that need more than CLI11's checks: duration, thread count, CPU sets, load kinds.
+Result<void> finish_options(Options& o, int threads, const std::string& duration, const std::string& affinity,
+                            const std::string& load_cpus) {
+  if (!duration.empty()) {
+    auto d = parse_duration(duration);
+    if (!d) return Unexpected<Error>{d.error()};
+    o.duration = *d;
+  }
+  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
+  o.threads = threads < 0 ? static_cast<int>(ncpu) : threads;
+  if (o.threads < 1) return fail(Errc::invalid_argument, "-t " + std::to_string(threads) + ": need at least one thread");
+  if (!affinity.empty()) {
+    o.affinity = true;
+    if (affinity != "each") {
+      auto c = parse_cpuset(affinity);
+      if (!c) return Unexpected<Error>{Error{c.error().code, "-a: " + c.error().message}};
+      o.cpus = *c;
+    }
+  }
+  if (!load_cpus.empty()) {
+    auto c = parse_cpuset(load_cpus);
+    if (!c) return Unexpected<Error>{Error{c.error().code, "--load-cpus: " + c.error().message}};
+    o.load_cpus = *c;
+  }
+  if (!o.load.empty() && o.load != "cpu" && o.load != "vm" && o.load != "cpu,vm" && o.load != "vm,cpu")
+    return fail(Errc::invalid_argument, "--load=" + o.load + ": expected cpu, vm or cpu,vm");
+  for (int c : o.cpus)
+    if (c >= ncpu) return fail(Errc::invalid_argument, "-a: CPU " + std::to_string(c) + " does not exist (" + std::to_string(ncpu) + " online)");
+  return {};
+}
+
+}  // namespace
+
+Result<Options> parse_options(const std::vector<std::string>& args_in) {
+  Options o;
+  for (std::size_t i = 0; i < args_in.size(); ++i) o.cmdline += (i ? " " : "") + args_in[i];
+  const std::vector<std::string> args = normalise(args_in);
   CLI::App app{"reflex-latency: cyclictest-compatible wake-up latency harness on reflex's RT layer"};
   app.set_help_flag("--help", "print this help");
   int threads = 1;
@@ -127,31 +167,7 @@ Result<Options> parse_options(const std::vector<std::string>& args_in) {
           what = std::string("option ") + unsupported + " of cyclictest is not supported by reflex-latency (supported: -p -i -d -l -D -t -a -m -h -q -S --json)";
     return fail(Errc::invalid_argument, what);
   }
-  if (!duration.empty()) {
-    auto d = parse_duration(duration);
-    if (!d) return Unexpected<Error>{d.error()};
-    o.duration = *d;
-  }
-  const long ncpu = sysconf(_SC_NPROCESSORS_ONLN);
-  o.threads = threads < 0 ? static_cast<int>(ncpu) : threads;
-  if (o.threads < 1) return fail(Errc::invalid_argument, "-t " + std::to_string(threads) + ": need at least one thread");
-  if (!affinity.empty()) {
-    o.affinity = true;
-    if (affinity != "each") {
-      auto c = parse_cpuset(affinity);
-      if (!c) return Unexpected<Error>{Error{c.error().code, "-a: " + c.error().message}};
-      o.cpus = *c;
-    }
-  }
-  if (!load_cpus.empty()) {
-    auto c = parse_cpuset(load_cpus);
-    if (!c) return Unexpected<Error>{Error{c.error().code, "--load-cpus: " + c.error().message}};
-    o.load_cpus = *c;
-  }
-  if (!o.load.empty() && o.load != "cpu" && o.load != "vm" && o.load != "cpu,vm" && o.load != "vm,cpu")
-    return fail(Errc::invalid_argument, "--load=" + o.load + ": expected cpu, vm or cpu,vm");
-  for (int c : o.cpus)
-    if (c >= ncpu) return fail(Errc::invalid_argument, "-a: CPU " + std::to_string(c) + " does not exist (" + std::to_string(ncpu) + " online)");
+  if (auto r = finish_options(o, threads, duration, affinity, load_cpus); !r) return Unexpected<Error>{r.error()};
   return o;
 }
 
