@@ -24,6 +24,39 @@ std::string loadavg_line(const char* policy) {
   std::getline(f, s);
   return std::string("policy: ") + policy + ": loadavg: " + s;
 }
+// --load: the stressor on the CPUs not measured (or --load-cpus).
+Result<Load> start_load(const Options& o) {
+  std::vector<int> used;
+  if (o.affinity) {
+    if (o.cpus.empty())
+      for (int i = 0; i < o.threads; ++i) used.push_back(i);
+    else
+      used = o.cpus;
+  }
+  const auto cpus = o.load_cpus.empty() ? other_cpus(used) : o.load_cpus;
+  return Load::start(o.load, cpus, o.load_tool);
+}
+
+// --json and --plot files; 1 if one could not be written.
+int write_files(const Options& o, const RunResult& res, const std::string& load_desc) {
+  int rc = 0;
+  if (!o.json_file.empty()) {
+    std::ofstream f(o.json_file);
+    f << to_json(o, res, load_desc, 0).dump(2) << "\n";
+    if (!f) {
+      std::fprintf(stderr, "reflex-latency: --json %s: cannot write\n", o.json_file.c_str());
+      rc = 1;
+    }
+  }
+  if (!o.plot_file.empty()) {
+    if (auto p = write_plot(o, res, o.plot_file, load_desc); !p) {
+      std::fprintf(stderr, "reflex-latency: %s\n", p.error().message.c_str());
+      rc = 1;
+    }
+  }
+  return rc;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -41,15 +74,7 @@ int main(int argc, char** argv) {
 
   std::optional<Load> load;
   if (!opts->load.empty()) {
-    std::vector<int> used;
-    if (opts->affinity) {
-      if (opts->cpus.empty())
-        for (int i = 0; i < opts->threads; ++i) used.push_back(i);
-      else
-        used = opts->cpus;
-    }
-    const auto cpus = opts->load_cpus.empty() ? other_cpus(used) : opts->load_cpus;
-    auto l = Load::start(opts->load, cpus, opts->load_tool);
+    auto l = start_load(*opts);
     if (!l) {
       std::fprintf(stderr, "reflex-latency: %s\n", l.error().message.c_str());
       return 1;
@@ -94,20 +119,5 @@ int main(int argc, char** argv) {
   }
   std::fputs(format_extras(*opts, *res, load_desc).c_str(), stdout);
   std::fflush(stdout);
-  int rc = 0;
-  if (!opts->json_file.empty()) {
-    std::ofstream f(opts->json_file);
-    f << to_json(*opts, *res, load_desc, 0).dump(2) << "\n";
-    if (!f) {
-      std::fprintf(stderr, "reflex-latency: --json %s: cannot write\n", opts->json_file.c_str());
-      rc = 1;
-    }
-  }
-  if (!opts->plot_file.empty()) {
-    if (auto p = write_plot(*opts, *res, opts->plot_file, load_desc); !p) {
-      std::fprintf(stderr, "reflex-latency: %s\n", p.error().message.c_str());
-      rc = 1;
-    }
-  }
-  return rc;
+  return write_files(*opts, *res, load_desc);
 }
