@@ -27,6 +27,8 @@ const RingDirs& ring_dirs() noexcept {
   return d;
 }
 constexpr int kMaxPoints = 4 * 56;
+// What the fine look takes for the carpet around and under a ball: the field and its lines.
+constexpr ClassMask kGrass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
 constexpr int kStandRows = 24, kStripPairs = 8;
 constexpr int kStandReads = kStandRows * 4 * kStripPairs;  // per row: the strip and its two halves, two rows each
 
@@ -229,58 +231,102 @@ TrackError BallDetector::track(const ImageView& frame, const FrameInfo& info, co
   return find(frame, info, in, out.object, out.state);
 }
 
-bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Candidate& out, std::uint32_t& reads,
-                           bool& over) noexcept {
-  // Where the ball was a moment ago, weaker evidence will do (a far ball is a few pixels and
-  // loses half of them to a logo, a highlight or motion blur now and then).
-  BallParams p = params_;
-  if (tracked) {
-    p.min_fill *= 0.6f;
-    p.max_inner_field *= 1.5f;
-    p.min_aspect *= 0.6f;
+// One fine look's state: its window of samples, the blob in it, its silhouette points and the
+// circle fitted to them.
+struct BallDetector::Look {
+  float cx = 0, cy = 0, re = 0, scale = 0;    // the component's centre, the expected radius there, the size scale
+  int wx0 = 0, wx1 = 0, wy0 = 0, wy1 = 0;     // the window (pixels)
+  int s = 1, nx = 0, ny = 0;                  // its sampling step and size (samples)
+  int count = 0, bi0 = 0, bi1 = 0, bj0 = 0, bj1 = 0;  // the blob: its samples and extent (in samples)
+  float px[kMaxPoints], py[kMaxPoints];       // silhouette points
+  std::int8_t side[kMaxPoints];  // -1 a row's left end, +1 its right end, 0 a column's top / bottom
+  int np = 0;
+  float u = 0, v = 0, r = 0, rms = 0, blur = 0;  // the fitted circle and the motion-blur length
+  bool fitted = false;
+  float q = 0, round = 0;  // size against the expected one, roundness
+  float ms[256];           // the modulus of its pixels (chroma depth)
+  int m_n = 0;
+
+  // The pixel column / row of sample column i / row j.
+  float X(int i) const noexcept { return static_cast<float>(wx0 + i * s); }
+  float Y(int j) const noexcept { return static_cast<float>(wy0 + j * s); }
+  // The blob's width and height (pixels).
+  float bw() const noexcept { return static_cast<float>(bi1 - bi0 + 1) * static_cast<float>(s); }
+  float bh() const noexcept { return static_cast<float>(bj1 - bj0 + 1) * static_cast<float>(s); }
+  // Whether a circle is of a ball's size and near the blob.
+  bool plausible(float cu, float cv, float cr) const noexcept {
+    return cr > 0.3f * scale && cr < 3.f * scale && cu > X(bi0) - cr && cu < X(bi1) + cr && cv > Y(bj0) - cr && cv < Y(bj1) + cr;
   }
-  const float cx = 0.5f * static_cast<float>(c.x0 + c.x1), cy = 0.5f * static_cast<float>(c.y0 + c.y1);
+  void add(float x, float y, int sd) noexcept {
+    if (np < kMaxPoints) px[np] = x, py[np] = y, side[np] = static_cast<std::int8_t>(sd), ++np;
+  }
+};
+
+namespace {
+// The rms distance of points from a circle.
+float residual(const float* xs, const float* ys, int n, float cu, float cv, float cr) noexcept {
+  double e = 0;
+  for (int k = 0; k < n; ++k) {
+    const double d = len(xs[k] - cu, ys[k] - cv) - cr;
+    e += d * d;
+  }
+  return static_cast<float>(std::sqrt(e / std::max(1, n)));
+}
+}  // namespace
+
+bool BallDetector::open_window(const Comp& c, Look& L, std::uint32_t reads, bool& over) const noexcept {
+  L.cx = 0.5f * static_cast<float>(c.x0 + c.x1), L.cy = 0.5f * static_cast<float>(c.y0 + c.y1);
   const float rc = 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1);
-  float re = ground_ ? table_radius(cx, cy) : 0.f;
-  if (ground_ && re <= 0) return false;
-  const float scale = std::max(re, rc);
+  L.re = ground_ ? table_radius(L.cx, L.cy) : 0.f;
+  if (ground_ && L.re <= 0) return false;
+  L.scale = std::max(L.re, rc);
   // The fine window: the component and a margin, sampled at about a fifth of the radius.
-  const float half = 1.6f * scale + 2.f;
-  const int wx0 = std::max(0, static_cast<int>(std::floor(cx - half))), wx1 = std::min(w_ - 1, static_cast<int>(std::ceil(cx + half)));
-  const int wy0 = std::max(0, static_cast<int>(std::floor(cy - half))), wy1 = std::min(h_ - 1, static_cast<int>(std::ceil(cy + half)));
-  int s = std::max(1, static_cast<int>((re > 0 ? re : rc) / 5.f));
-  while ((wx1 - wx0) / s + 1 > kFine || (wy1 - wy0) / s + 1 > kFine) ++s;
-  const int nx = (wx1 - wx0) / s + 1, ny = (wy1 - wy0) / s + 1;
+  const float half = 1.6f * L.scale + 2.f;
+  L.wx0 = std::max(0, static_cast<int>(std::floor(L.cx - half))), L.wx1 = std::min(w_ - 1, static_cast<int>(std::ceil(L.cx + half)));
+  L.wy0 = std::max(0, static_cast<int>(std::floor(L.cy - half))), L.wy1 = std::min(h_ - 1, static_cast<int>(std::ceil(L.cy + half)));
+  int s = std::max(1, static_cast<int>((L.re > 0 ? L.re : rc) / 5.f));
+  while ((L.wx1 - L.wx0) / s + 1 > kFine || (L.wy1 - L.wy0) / s + 1 > kFine) ++s;
+  L.s = s;
+  L.nx = (L.wx1 - L.wx0) / s + 1, L.ny = (L.wy1 - L.wy0) / s + 1;
   // Its worst cost: the samples, the ring and every silhouette point's walk.
-  if (reads + static_cast<std::uint32_t>(nx * ny + kRing + 2 * (nx + ny) * s + kStandReads + 256) > budget_) {
+  if (reads + static_cast<std::uint32_t>(L.nx * L.ny + kRing + 2 * (L.nx + L.ny) * s + kStandReads + 256) > budget_) {
     over = true;
     return false;
   }
+  return true;
+}
+
+int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t& reads) noexcept {
   std::uint8_t* fine = fine_.data();
-  const ClassMask grass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
+  const int nx = L.nx, ny = L.ny, s = L.s;
   int seed = -1;
   float best_d = 1e30f;
   for (int j = 0; j < ny; ++j) {
-    const int y = wy0 + j * s;
+    const int y = L.wy0 + j * s;
     for (int i = 0; i < nx; ++i) {
-      const int x = wx0 + i * s;
+      const int x = L.wx0 + i * s;
       std::uint8_t code = kOther;
       if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) {
         code = kMasked;
       } else {
         const ClassMask m = cls(f, x, y);
-        code = (m & want_) ? kBallPx : (m & bit(ColourClass::field)) ? kFieldPx : (m & grass) ? kLinePx : kOther;
+        code = (m & want_) ? kBallPx : (m & bit(ColourClass::field)) ? kFieldPx : (m & kGrass) ? kLinePx : kOther;
       }
       fine[j * nx + i] = code;
       if (code == kBallPx) {
-        const float d = (static_cast<float>(x) - cx) * (static_cast<float>(x) - cx) + (static_cast<float>(y) - cy) * (static_cast<float>(y) - cy);
+        const float d = (static_cast<float>(x) - L.cx) * (static_cast<float>(x) - L.cx) +
+                        (static_cast<float>(y) - L.cy) * (static_cast<float>(y) - L.cy);
         if (d < best_d) best_d = d, seed = j * nx + i;
       }
     }
   }
   reads += static_cast<std::uint32_t>(nx * ny);
-  if (seed < 0) return false;
-  // The blob: 8-connected ball samples from the seed.
+  return seed;
+}
+
+void BallDetector::grow_blob(Look& L, int seed) noexcept {
+  std::uint8_t* fine = fine_.data();
+  const int nx = L.nx, ny = L.ny;
   int head = 0, tail = 0, count = 0;
   int bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
   queue_[static_cast<std::size_t>(tail++)] = seed;
@@ -309,19 +355,15 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
         queue_[static_cast<std::size_t>(tail++)] = b * nx + a;
       }
   }
-  const bool leak = (bi0 == 0 && wx0 > 0) || (bi1 == nx - 1 && wx1 < w_ - 1) || (bj0 == 0 && wy0 > 0) || (bj1 == ny - 1 && wy1 < h_ - 1);
-  const float fs = static_cast<float>(s), hs = 0.5f * fs;
-  auto X = [&](int i) { return static_cast<float>(wx0 + i * s); };
-  auto Y = [&](int j) { return static_cast<float>(wy0 + j * s); };
+  L.count = count, L.bi0 = bi0, L.bi1 = bi1, L.bj0 = bj0, L.bj1 = bj1;
+}
+
+void BallDetector::silhouette(const ImageView& f, Look& L, std::uint32_t& reads) const noexcept {
   // Silhouette points: row ends, column tops, and column bottoms that meet the carpet (a bottom
   // against something dark is the shadow's edge, not the ball's). Not at the window / image edge
   // or next to our own robot (an occlusion edge).
-  float px[kMaxPoints], py[kMaxPoints];
-  std::int8_t side[kMaxPoints];  // -1 a row's left end, +1 its right end, 0 a column's top / bottom
-  int np = 0;
-  auto add = [&](float x, float y, int sd) {
-    if (np < kMaxPoints) px[np] = x, py[np] = y, side[np] = static_cast<std::int8_t>(sd), ++np;
-  };
+  const std::uint8_t* fine = fine_.data();
+  const int nx = L.nx, ny = L.ny, s = L.s, wx0 = L.wx0, wy0 = L.wy0;
   // Each silhouette point is refined at full resolution: from the outermost ball sample, walk
   // outwards pixel by pixel (at most one fine step) to the last ball pixel.
   auto is_ball = [&](int x, int y) {
@@ -346,9 +388,9 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
     }
     return static_cast<float>(y + dir * s) + 0.5f * static_cast<float>(dir);
   };
-  for (int j = bj0; j <= bj1; ++j) {
+  for (int j = L.bj0; j <= L.bj1; ++j) {
     int l = -1, r = -1;
-    for (int i = bi0; i <= bi1; ++i)
+    for (int i = L.bi0; i <= L.bi1; ++i)
       if (fine[j * nx + i] == kBlob) {
         if (l < 0) l = i;
         r = i;
@@ -356,13 +398,13 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
     if (l < 0) continue;
     const int y = wy0 + j * s;
     if (l > 0 && !masked(fine[j * nx + l - 1]))
-      if (const float e = edge_x(wx0 + l * s, y, -1); e >= 0) add(e, static_cast<float>(y), -1);
+      if (const float e = edge_x(wx0 + l * s, y, -1); e >= 0) L.add(e, static_cast<float>(y), -1);
     if (r < nx - 1 && !masked(fine[j * nx + r + 1]) && r != l)
-      if (const float e = edge_x(wx0 + r * s, y, 1); e >= 0) add(e, static_cast<float>(y), 1);
+      if (const float e = edge_x(wx0 + r * s, y, 1); e >= 0) L.add(e, static_cast<float>(y), 1);
   }
-  for (int i = bi0; i <= bi1; ++i) {
+  for (int i = L.bi0; i <= L.bi1; ++i) {
     int t = -1, b = -1;
-    for (int j = bj0; j <= bj1; ++j)
+    for (int j = L.bj0; j <= L.bj1; ++j)
       if (fine[j * nx + i] == kBlob) {
         if (t < 0) t = j;
         b = j;
@@ -370,117 +412,118 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
     if (t < 0) continue;
     const int x = wx0 + i * s;
     if (t > 0 && !masked(fine[(t - 1) * nx + i]))
-      if (const float e = edge_y(x, wy0 + t * s, -1); e >= 0) add(static_cast<float>(x), e, 0);
+      if (const float e = edge_y(x, wy0 + t * s, -1); e >= 0) L.add(static_cast<float>(x), e, 0);
     if (b < ny - 1 && b != t && (fine[(b + 1) * nx + i] == kFieldPx || fine[(b + 1) * nx + i] == kLinePx))
-      if (const float e = edge_y(x, wy0 + b * s, 1); e >= 0) add(static_cast<float>(x), e, 0);
+      if (const float e = edge_y(x, wy0 + b * s, 1); e >= 0) L.add(static_cast<float>(x), e, 0);
   }
-  const float bw = static_cast<float>(bi1 - bi0 + 1) * fs, bh = static_cast<float>(bj1 - bj0 + 1) * fs;
-  float u = 0, v = 0, r = 0, rms = 0, blur = 0;
-  bool fitted = false;
-  auto residual = [](const float* xs, const float* ys, int n, float cu, float cv, float cr) {
-    double e = 0;
-    for (int k = 0; k < n; ++k) {
-      const double d = len(xs[k] - cu, ys[k] - cv) - cr;
-      e += d * d;
-    }
-    return static_cast<float>(std::sqrt(e / std::max(1, n)));
-  };
-  auto plausible = [&](float cu, float cv, float cr) {
-    return cr > 0.3f * scale && cr < 3.f * scale && cu > X(bi0) - cr && cu < X(bi1) + cr && cv > Y(bj0) - cr && cv < Y(bj1) + cr;
-  };
+}
+
+void BallDetector::fit_ball(Look& L) noexcept {
   float qx[kMaxPoints], qy[kMaxPoints];
-  if (np >= 6 && fit_circle(px, py, np, u, v, r)) {
-    rms = residual(px, py, np, u, v, r);
+  const int np = L.np;
+  const float* px = L.px;
+  const float* py = L.py;
+  if (np >= 6 && fit_circle(px, py, np, L.u, L.v, L.r)) {
+    L.rms = residual(px, py, np, L.u, L.v, L.r);
     // One refit without the outliers (a seam or a logo on the rim, an occluder's edge).
-    if (rms > 0.06f * r) {
+    if (L.rms > 0.06f * L.r) {
       int m = 0;
       for (int k = 0; k < np; ++k)
-        if (std::abs(len(px[k] - u, py[k] - v) - r) <= 2 * rms) qx[m] = px[k], qy[m] = py[k], ++m;
+        if (std::abs(len(px[k] - L.u, py[k] - L.v) - L.r) <= 2 * L.rms) qx[m] = px[k], qy[m] = py[k], ++m;
       float u2, v2, r2;
-      if (m >= 6 && m < np && fit_circle(qx, qy, m, u2, v2, r2)) u = u2, v = v2, r = r2, rms = residual(qx, qy, m, u, v, r);
+      if (m >= 6 && m < np && fit_circle(qx, qy, m, u2, v2, r2))
+        L.u = u2, L.v = v2, L.r = r2, L.rms = residual(qx, qy, m, L.u, L.v, L.r);
     }
-    fitted = plausible(u, v, r);
+    L.fitted = L.plausible(L.u, L.v, L.r);
   }
   // Motion blur (the robot turning during the exposure) smears the ball sideways into a stadium:
   // the rows' left ends lie on one circle, their right ends on the same circle L further right.
   // A few L are tried on the row ends; one is kept only if it fits much better than L = 0.
-  {
-    auto side_fit = [&](float L, float& cu, float& cv, float& cr) {
-      int m = 0;
-      for (int k = 0; k < np; ++k)
-        if (side[k]) qx[m] = px[k] - static_cast<float>(side[k]) * 0.5f * L, qy[m] = py[k], ++m;
-      if (m < 6 || !fit_circle(qx, qy, m, cu, cv, cr)) return 1e9f;
-      return residual(qx, qy, m, cu, cv, cr);
-    };
-    float cu, cv, cr;
-    const float base = side_fit(0.f, cu, cv, cr);
-    float best = base;
-    const float step_l = std::max(1.f, scale / 4);
-    for (int k = 1; k <= 8; ++k) {
-      const float L = step_l * static_cast<float>(k);
-      if (L > 0.6f * bw) break;
-      const float e = side_fit(L, cu, cv, cr);
-      if (e < 0.7f * best && e < 0.7f * base && plausible(cu, cv, cr)) {
-        best = e;
-        u = cu, v = cv, r = cr, rms = e, blur = L;
-        fitted = true;
-      }
+  auto side_fit = [&](float len_l, float& cu, float& cv, float& cr) {
+    int m = 0;
+    for (int k = 0; k < np; ++k)
+      if (L.side[k]) qx[m] = px[k] - static_cast<float>(L.side[k]) * 0.5f * len_l, qy[m] = py[k], ++m;
+    if (m < 6 || !fit_circle(qx, qy, m, cu, cv, cr)) return 1e9f;
+    return residual(qx, qy, m, cu, cv, cr);
+  };
+  float cu, cv, cr;
+  const float base = side_fit(0.f, cu, cv, cr);
+  float best = base;
+  const float step_l = std::max(1.f, L.scale / 4);
+  for (int k = 1; k <= 8; ++k) {
+    const float len_l = step_l * static_cast<float>(k);
+    if (len_l > 0.6f * L.bw()) break;
+    const float e = side_fit(len_l, cu, cv, cr);
+    if (e < 0.7f * best && e < 0.7f * base && L.plausible(cu, cv, cr)) {
+      best = e;
+      L.u = cu, L.v = cv, L.r = cr, L.rms = e, L.blur = len_l;
+      L.fitted = true;
     }
   }
+}
+
+bool BallDetector::shape_ok(Look& L, const BallParams& p) const noexcept {
+  const float bw = L.bw(), bh = L.bh(), hs = 0.5f * static_cast<float>(L.s);
   // Round, or its lit upper half: not a flat streak (a disc lying on the floor far away, a line's
   // rim, a motion-blurred sliver of colour).
   // A ball a few pixels across shows its lit cap as a row or two as wide as the ball: its height is
   // known to a pixel only.
-  const bool tiny = ground_ && re < p.tiny_radius_px;
-  if ((tiny ? bh + 1.f : bh) < p.min_aspect * (bw - blur)) return false;
+  const bool tiny = ground_ && L.re < p.tiny_radius_px;
+  if ((tiny ? bh + 1.f : bh) < p.min_aspect * (bw - L.blur)) return false;
   // One pixel pair on one row: a chroma speck's footprint (one chroma sample).
-  if (bh < 1.5f && (static_cast<int>(X(bi1)) >> 1) == (static_cast<int>(X(bi0)) >> 1)) return false;
-  if (!fitted) {
+  if (bh < 1.5f && (static_cast<int>(L.X(L.bi1)) >> 1) == (static_cast<int>(L.X(L.bi0)) >> 1)) return false;
+  if (!L.fitted) {
     // Too few silhouette points (a tiny ball): its box, the lit top and the full width.
-    r = 0.5f * bw;
-    u = 0.5f * (X(bi0) + X(bi1));
-    v = Y(bj0) - hs + r;
-    rms = 0.f;
+    L.r = 0.5f * bw;
+    L.u = 0.5f * (L.X(L.bi0) + L.X(L.bi1));
+    L.v = L.Y(L.bj0) - hs + L.r;
+    L.rms = 0.f;
     // A one-row speck (a chroma speck is one pixel pair), unless a tiny ball's cap.
-    if (bh < 1.5f && !(tiny && bw >= 1.5f * re)) return false;
+    if (bh < 1.5f && !(tiny && bw >= 1.5f * L.re)) return false;
   }
   if (ground_) {
     // At the fitted centre (the component's is the lit part's).
-    const bool inside = u >= 0 && v >= 0 && u < static_cast<float>(w_) && v < static_cast<float>(h_);
-    const float re2 = inside ? table_radius(u, v) : 0.f;
-    if (re2 > 0) re = re2;
+    const bool inside = L.u >= 0 && L.v >= 0 && L.u < static_cast<float>(w_) && L.v < static_cast<float>(h_);
+    const float re2 = inside ? table_radius(L.u, L.v) : 0.f;
+    if (re2 > 0) L.re = re2;
   } else {
-    re = r;
+    L.re = L.r;
   }
+  const float r = L.r, re = L.re;
   // The rim loses its colour (darker, blended with the carpet by chroma subsampling): about
   // 0.6 px of radius whatever the size, which matters for small balls only.
-  const float q = (r + 0.6f) / re;
-  if (ground_ && (q < p.min_size_ratio || q > p.max_size_ratio)) return false;
+  L.q = (r + 0.6f) / re;
+  if (ground_ && (L.q < p.min_size_ratio || L.q > p.max_size_ratio)) return false;
   const float free_lo = std::max(p.min_radius_px, p.free_min_radius * static_cast<float>(h_));
   if (!ground_ && (r < 0.8f * free_lo || r > p.free_max_radius * static_cast<float>(h_))) return false;
   // Enough of it: its ball-coloured area against the disc a ball has here (a chroma speck, or a
   // highlight's rim, is a few pixels where a ball would have dozens).
+  const float fs = static_cast<float>(L.s);
   const float re_in = std::max(0.5f, re - 0.6f);  // less the rim
-  const float area_ratio = static_cast<float>(count) * fs * fs / (kPi * re_in * re_in);
+  const float area_ratio = static_cast<float>(L.count) * fs * fs / (kPi * re_in * re_in);
   if (ground_ && area_ratio < p.min_area_ratio) return false;
-  const float round = std::max(0.f, rms - 0.6f) / r;  // points are exact to about a pixel
-  if (round > p.max_roundness) return false;
+  L.round = std::max(0.f, L.rms - 0.6f) / r;  // points are exact to about a pixel
+  return L.round <= p.max_roundness;
+}
+
+void BallDetector::disc_fill(const ImageView& f, Look& L, float& fill, float& inner) const noexcept {
   // Fill of the lit half and carpet inside the disc, on the fine samples.
+  const std::uint8_t* fine = fine_.data();
+  const float u = L.u, v = L.v, r = L.r;
   int top_n = 0, top_ball = 0, all_n = 0, all_ball = 0, in_n = 0, in_field = 0;
-  float ms[256];  // the modulus of its pixels (chroma depth)
-  int m_n = 0;
+  L.m_n = 0;
   // Carpet inside the disc (not white: a highlight), less the rim, whose pixel pairs blend ball and
   // carpet chroma.
   const float r_in = std::max(0.f, 0.8f * r - 0.6f);
-  for (int j = 0; j < ny; ++j)
-    for (int i = 0; i < nx; ++i) {
-      const std::uint8_t code = fine[j * nx + i];
+  for (int j = 0; j < L.ny; ++j)
+    for (int i = 0; i < L.nx; ++i) {
+      const std::uint8_t code = fine[j * L.nx + i];
       if (masked(code)) continue;
-      const float dx = X(i) - u, dy = Y(j) - v, d2 = dx * dx + dy * dy;
+      const float dx = L.X(i) - u, dy = L.Y(j) - v, d2 = dx * dx + dy * dy;
       const bool ball = code == kBallPx || code == kBlob;
-      if (code == kBlob && m_n < 256) {
-        const std::uint8_t* pq = f.row(wy0 + j * s) + (static_cast<unsigned>(wx0 + i * s) >> 1) * 4;
-        ms[m_n++] = table_->modulus(pq[1], pq[3]);
+      if (code == kBlob && L.m_n < 256) {
+        const std::uint8_t* pq = f.row(L.wy0 + j * L.s) + (static_cast<unsigned>(L.wx0 + i * L.s) >> 1) * 4;
+        L.ms[L.m_n++] = table_->modulus(pq[1], pq[3]);
       }
       if (d2 <= 0.81f * r * r) {
         ++all_n, all_ball += ball;
@@ -492,21 +535,20 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   // out of view or the light comes from the camera's side (omni).
   const float fill_top = top_n >= 6 ? static_cast<float>(top_ball) / static_cast<float>(top_n) : 0.f;
   const float fill_all = all_n ? static_cast<float>(all_ball) / static_cast<float>(all_n) : 0.f;
-  const float fill = std::max(fill_top, fill_all);
-  const float inner = in_n ? static_cast<float>(in_field) / static_cast<float>(in_n) : 0.f;
-  if (fill < p.min_fill || inner > p.max_inner_field) return false;
+  fill = std::max(fill_top, fill_all);
+  inner = in_n ? static_cast<float>(in_field) / static_cast<float>(in_n) : 0.f;
+}
+
+void BallDetector::ring_look(const ImageView& f, const Look& L, ClassMask context, Ring& ring, std::uint32_t& reads) const noexcept {
   // The ring around it: much ball colour means part of something larger; carpet helps. Its
   // bottom quarter (the ball's own shadow) does not count for the carpet.
-  // What a ball lies among: carpet and lines; robots and goals next to it are fine too (a ball
-  // being dribbled, in a goal), the hall floor beyond the carpet is not.
-  const ClassMask context = static_cast<ClassMask>((grass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow)) & ~want_);
   int ring_n = 0, ring_ball = 0, ring_up = 0, ring_field = 0, ring_ctx = 0;
-  const float rr = 1.35f * r + 1.5f;
+  const float rr = 1.35f * L.r + 1.5f;
   const RingDirs& dirs = ring_dirs();
   for (int k = 0; k < kRing; ++k) {
     const float sa = dirs.s[k], ca = dirs.c[k];
-    const float ra = rr + 0.5f * blur * std::abs(sa);  // beyond the smear, sideways
-    const int x = static_cast<int>(std::floor(u + ra * sa + 0.5f)), y = static_cast<int>(std::floor(v - rr * ca + 0.5f));
+    const float ra = rr + 0.5f * L.blur * std::abs(sa);  // beyond the smear, sideways
+    const int x = static_cast<int>(std::floor(L.u + ra * sa + 0.5f)), y = static_cast<int>(std::floor(L.v - rr * ca + 0.5f));
     if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
     if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) continue;
     const ClassMask m = cls(f, x, y);
@@ -514,43 +556,78 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
     ring_ball += (m & want_) != 0;
     ring_ctx += (m & context) != 0;
     const bool bottom = ca < -0.7071f;
-    if (!bottom) ++ring_up, ring_field += (m & grass) != 0;
+    if (!bottom) ++ring_up, ring_field += (m & kGrass) != 0;
   }
   reads += kRing;
-  const float ring_b = ring_n ? static_cast<float>(ring_ball) / static_cast<float>(ring_n) : 0.f;
-  const float ring_f = ring_up ? static_cast<float>(ring_field) / static_cast<float>(ring_up) : 0.f;
-  if (ring_b > p.max_ring_ball) return false;
-  // A ball only a few pixels across has no shape to judge: it must lie where a ball lies.
-  const float ring_c = ring_n ? static_cast<float>(ring_ctx) / static_cast<float>(ring_n) : 0.f;
-  // Where it stands: a ball lies on the carpet.
-  if (ground_ && !stands_on_floor(f, u, v + std::max(r, re), std::max(r, re), context, p.stand_gap_m, reads)) return false;
+  ring.ball = ring_n ? static_cast<float>(ring_ball) / static_cast<float>(ring_n) : 0.f;
+  ring.field = ring_up ? static_cast<float>(ring_field) / static_cast<float>(ring_up) : 0.f;
+  ring.context = ring_n ? static_cast<float>(ring_ctx) / static_cast<float>(ring_n) : 0.f;
+}
+
+float BallDetector::colour_score(Look& L, float min_colour_depth) const noexcept {
   // Colour strength: where in the class's chroma range its pixels sit. A ball's colour is deep
   // (even shaded); blobs of colour noise on a floor of a nearby hue sit at the range's rim. Judged
   // on its deeper half (a small or motion-blurred ball's rim blends with the carpet), except in a
   // noisy frame, where the deeper half of a noise blob is deep by the noise alone.
-  float s_colour = 1.f;
-  if (const YmpRange* br = table_->region(table_->ball_class()); br && m_n > 0 && br->m_max > br->m_min) {
-    const int half_n = blocks_ ? 0 : m_n / 2;
-    std::nth_element(ms, ms + half_n, ms + m_n);
-    double m_sum = 0;
-    for (int k = half_n; k < m_n; ++k) m_sum += ms[k];
-    const float m_mean = static_cast<float>(m_sum / (m_n - half_n));
-    const float depth = (m_mean - static_cast<float>(br->m_min)) / static_cast<float>(br->m_max - br->m_min);
-    s_colour = clamp01((depth - p.min_colour_depth) / 0.2f);
+  const YmpRange* br = table_->region(table_->ball_class());
+  if (!(br && L.m_n > 0 && br->m_max > br->m_min)) return 1.f;
+  const int m_n = L.m_n, half_n = blocks_ ? 0 : m_n / 2;
+  std::nth_element(L.ms, L.ms + half_n, L.ms + m_n);
+  double m_sum = 0;
+  for (int k = half_n; k < m_n; ++k) m_sum += L.ms[k];
+  const float m_mean = static_cast<float>(m_sum / (m_n - half_n));
+  const float depth = (m_mean - static_cast<float>(br->m_min)) / static_cast<float>(br->m_max - br->m_min);
+  return clamp01((depth - min_colour_depth) / 0.2f);
+}
+
+bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Candidate& out, std::uint32_t& reads,
+                           bool& over) noexcept {
+  // Where the ball was a moment ago, weaker evidence will do (a far ball is a few pixels and
+  // loses half of them to a logo, a highlight or motion blur now and then).
+  BallParams p = params_;
+  if (tracked) {
+    p.min_fill *= 0.6f;
+    p.max_inner_field *= 1.5f;
+    p.min_aspect *= 0.6f;
   }
-  const float lq = std::log(q);
+  Look L;
+  if (!open_window(c, L, reads, over)) return false;
+  const int seed = sample_window(f, L, reads);
+  if (seed < 0) return false;
+  // The blob: 8-connected ball samples from the seed.
+  grow_blob(L, seed);
+  const bool leak = (L.bi0 == 0 && L.wx0 > 0) || (L.bi1 == L.nx - 1 && L.wx1 < w_ - 1) || (L.bj0 == 0 && L.wy0 > 0) ||
+                    (L.bj1 == L.ny - 1 && L.wy1 < h_ - 1);
+  silhouette(f, L, reads);
+  fit_ball(L);
+  if (!shape_ok(L, p)) return false;
+  float fill, inner;
+  disc_fill(f, L, fill, inner);
+  if (fill < p.min_fill || inner > p.max_inner_field) return false;
+  // What a ball lies among: carpet and lines; robots and goals next to it are fine too (a ball
+  // being dribbled, in a goal), the hall floor beyond the carpet is not.
+  const ClassMask context = static_cast<ClassMask>((kGrass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow)) & ~want_);
+  Ring ring;
+  ring_look(f, L, context, ring, reads);
+  if (ring.ball > p.max_ring_ball) return false;
+  // Where it stands: a ball lies on the carpet.
+  const float re = L.re, r = L.r;
+  if (ground_ && !stands_on_floor(f, L.u, L.v + std::max(r, re), std::max(r, re), context, p.stand_gap_m, reads)) return false;
+  const float s_colour = colour_score(L, p.min_colour_depth);
+  const float lq = std::log(L.q);
   const float sigma = 0.22f + 0.6f / re;  // a 2 px ball's size is known to a pixel, not to 25 %
   const float s_size = ground_ ? std::exp(-lq * lq / (2 * sigma * sigma)) : 1.f;
-  const float s_round = std::exp(-(round / 0.15f) * (round / 0.15f));
+  const float s_round = std::exp(-(L.round / 0.15f) * (L.round / 0.15f));
   const float s_fill = clamp01((fill - 0.3f) / 0.4f);
   const float s_in = 1.f - clamp01(inner / 0.4f);
-  const float s_ring = clamp01(1.f - (ring_b - 0.15f) / 0.4f) * (0.55f + 0.45f * clamp01((ring_f + 0.5f * ring_c) / 0.35f));
+  // (A ball only a few pixels across has no shape to judge: it must lie where a ball lies.)
+  const float s_ring = clamp01(1.f - (ring.ball - 0.15f) / 0.4f) * (0.55f + 0.45f * clamp01((ring.field + 0.5f * ring.context) / 0.35f));
   out.score = s_size * s_round * s_fill * s_in * s_ring * s_colour * (leak ? 0.5f : 1.f);
-  out.u = u;
-  out.v = v;
+  out.u = L.u;
+  out.v = L.v;
   out.r = r;
   out.expected = re;
-  out.area = static_cast<std::uint32_t>(count) * static_cast<std::uint32_t>(s * s);
+  out.area = static_cast<std::uint32_t>(L.count) * static_cast<std::uint32_t>(L.s * L.s);
   return true;
 }
 

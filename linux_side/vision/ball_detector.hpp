@@ -154,6 +154,32 @@ class BallDetector final : public Tracker {
   // The fine look at one component; false if it is no ball (or, with `over`, if its window would
   // pass the pixel budget).
   bool analyse(const ImageView& f, const Comp& c, bool tracked, Candidate& out, std::uint32_t& reads, bool& over) noexcept;
+  // The steps of analyse(), on one look's state (see the .cpp).
+  struct Look;
+  // The shares of ball colour, of carpet (upper three quarters) and of a ball's context on the ring around it.
+  struct Ring {
+    float ball = 0, field = 0, context = 0;
+  };
+  // [rt-safe] Places the fine window around component c; false if no ball can be there, or (with
+  // `over`) if its worst cost would pass the pixel budget.
+  bool open_window(const Comp& c, Look& L, std::uint32_t reads, bool& over) const noexcept;
+  // [rt-safe] Classifies the window's samples into fine_; returns the ball sample nearest the centre, -1 if none.
+  int sample_window(const ImageView& f, const Look& L, std::uint32_t& reads) noexcept;
+  // [rt-safe] Grows the blob of ball samples from `seed` and records its size and extent.
+  void grow_blob(Look& L, int seed) noexcept;
+  // [rt-safe] Collects the blob's silhouette points, refined at full resolution.
+  void silhouette(const ImageView& f, Look& L, std::uint32_t& reads) const noexcept;
+  // [rt-safe] Fits a circle to the silhouette (with one outlier-free refit) and tries motion-blur lengths.
+  static void fit_ball(Look& L) noexcept;
+  // [rt-safe] The shape and size checks; settles the circle and the expected radius at its centre.
+  bool shape_ok(Look& L, const BallParams& p) const noexcept;
+  // [rt-safe] The ball fill of the disc (the lit half or all of it) and the carpet inside it;
+  // records the blob's chroma depths.
+  void disc_fill(const ImageView& f, Look& L, float& fill, float& inner) const noexcept;
+  // [rt-safe] Samples the ring around the fitted circle.
+  void ring_look(const ImageView& f, const Look& L, ClassMask context, Ring& ring, std::uint32_t& reads) const noexcept;
+  // [rt-safe] The colour-depth score (0..1) of the blob's pixels.
+  float colour_score(Look& L, float min_colour_depth) const noexcept;
 
   BallParams params_;
   int w_, h_;
