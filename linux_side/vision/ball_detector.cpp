@@ -88,6 +88,77 @@ struct BallDetector::Candidate {
 BallDetector::BallDetector(const BallParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
     : params_(p), w_(w), h_(h), table_(&t), ground_(g), want_(bit(t.ball_class())) {}
 
+void BallDetector::fill_expected() {
+  const BallParams& p = params_;
+  const int w = w_, h = h_;
+  const GroundModel* ground = ground_;
+  expected_.assign(static_cast<std::size_t>(cells_x_) * static_cast<std::size_t>(cells_y_), 0.f);
+  const float free_r = std::max(p.min_radius_px, p.free_min_radius * static_cast<float>(h));
+  for (int cy = 0; cy < cells_y_; ++cy)
+    for (int cx = 0; cx < cells_x_; ++cx) {
+      const float u = static_cast<float>(std::min(w - 1, cx * kCell + kCell / 2));
+      const float v = static_cast<float>(std::min(h - 1, cy * kCell + kCell / 2));
+      float e = ground ? ground->sphere_radius_px(u, v, p.radius_m) : free_r;
+      // Beyond max_distance_m no ball is searched for: the same range at every resolution.
+      GroundPos g;
+      const float gh = ground && ground->kind() == geometry::CameraKind::perspective ? p.radius_m : 0.f;
+      if (ground && p.max_distance_m > 0 && (!ground->to_ground(u, v, gh, g) || std::hypot(g.x, g.y) > p.max_distance_m)) e = 0.f;
+      expected_[static_cast<std::size_t>(cy * cells_x_ + cx)] = e;
+    }
+}
+
+void BallDetector::lay_rows() {
+  const BallParams& p = params_;
+  const int w = w_, h = h_;
+  // Grid rows: spacing from the smallest searchable expected radius along each cell row.
+  budget_ = static_cast<std::uint32_t>(p.max_pixels_fraction * static_cast<float>(w) * static_cast<float>(h));
+  for (float scale = 1.f;; scale *= 1.25f) {
+    rows_.clear();
+    std::uint64_t cost = 0;
+    for (int y = 0; y < h;) {
+      const int cy = y / kCell;
+      float rmin = 1e9f;
+      int x0 = -1, x1 = -1;
+      for (int cx = 0; cx < cells_x_; ++cx) {
+        const float e = expected_[static_cast<std::size_t>(cy * cells_x_ + cx)];
+        if (e < p.min_radius_px) continue;
+        rmin = std::min(rmin, e);
+        if (x0 < 0) x0 = cx * kCell;
+        x1 = std::min(w - 1, cx * kCell + kCell - 1);
+      }
+      if (x0 < 0) {
+        y = (cy + 1) * kCell;
+        continue;
+      }
+      // Along a row the samples are pixel pairs (YUYV: one chroma sample per pair), so no closer
+      // than two pixels; a ball of min_radius_px still covers a whole pair of its lit cap.
+      const int ystep = std::max(1, static_cast<int>(p.grid_step * rmin * scale)), step = std::max(2, ystep);
+      const int first = x0 + std::min(step / 2, x1 - x0);
+      bool masked = false;
+      if (!mask_.empty())
+        for (int x = first; x <= x1 && !masked; ++x) masked = mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] != 0;
+      rows_.push_back(Row{y, step, first, x1, masked});
+      cost += static_cast<std::uint64_t>((x1 - first) / step + 1);
+      y += ystep;
+    }
+    grid_cost_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(cost, 0xffffffffu));
+    if (cost <= static_cast<std::uint64_t>(budget_) * 6 / 10 || scale > 64) break;
+  }
+}
+
+void BallDetector::place_noise_points() {
+  const int w = w_;
+  // Noise sample points: a 24 x 16 lattice over the searched rows (where the carpet is).
+  if (!rows_.empty()) {
+    const int y0 = rows_.front().y, y1 = rows_.back().y;
+    for (int j = 0; j < 16; ++j)
+      for (int i = 0; i < 24; ++i) {
+        const int y = y0 + (y1 - y0) * j / 15, x = ((w - 2) * i / 23) & ~1;
+        noise_pts_.push_back(static_cast<std::uint32_t>(y * w + x));
+      }
+  }
+}
+
 Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, int w, int h, const ColourTable& table,
                                                            const GroundModel* ground, std::span<const std::uint8_t> self_mask) {
   const std::string who = "tracker " + p.kind + ": ";
@@ -108,62 +179,9 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
   d->mask_.assign(self_mask.begin(), self_mask.end());
   d->cells_x_ = (w + kCell - 1) / kCell;
   d->cells_y_ = (h + kCell - 1) / kCell;
-  d->expected_.assign(static_cast<std::size_t>(d->cells_x_) * static_cast<std::size_t>(d->cells_y_), 0.f);
-  const float free_r = std::max(p.min_radius_px, p.free_min_radius * static_cast<float>(h));
-  for (int cy = 0; cy < d->cells_y_; ++cy)
-    for (int cx = 0; cx < d->cells_x_; ++cx) {
-      const float u = static_cast<float>(std::min(w - 1, cx * kCell + kCell / 2));
-      const float v = static_cast<float>(std::min(h - 1, cy * kCell + kCell / 2));
-      float e = ground ? ground->sphere_radius_px(u, v, p.radius_m) : free_r;
-      // Beyond max_distance_m no ball is searched for: the same range at every resolution.
-      GroundPos g;
-      const float gh = ground && ground->kind() == geometry::CameraKind::perspective ? p.radius_m : 0.f;
-      if (ground && p.max_distance_m > 0 && (!ground->to_ground(u, v, gh, g) || std::hypot(g.x, g.y) > p.max_distance_m)) e = 0.f;
-      d->expected_[static_cast<std::size_t>(cy * d->cells_x_ + cx)] = e;
-    }
-  // Grid rows: spacing from the smallest searchable expected radius along each cell row.
-  d->budget_ = static_cast<std::uint32_t>(p.max_pixels_fraction * static_cast<float>(w) * static_cast<float>(h));
-  for (float scale = 1.f;; scale *= 1.25f) {
-    d->rows_.clear();
-    std::uint64_t cost = 0;
-    for (int y = 0; y < h;) {
-      const int cy = y / kCell;
-      float rmin = 1e9f;
-      int x0 = -1, x1 = -1;
-      for (int cx = 0; cx < d->cells_x_; ++cx) {
-        const float e = d->expected_[static_cast<std::size_t>(cy * d->cells_x_ + cx)];
-        if (e < p.min_radius_px) continue;
-        rmin = std::min(rmin, e);
-        if (x0 < 0) x0 = cx * kCell;
-        x1 = std::min(w - 1, cx * kCell + kCell - 1);
-      }
-      if (x0 < 0) {
-        y = (cy + 1) * kCell;
-        continue;
-      }
-      // Along a row the samples are pixel pairs (YUYV: one chroma sample per pair), so no closer
-      // than two pixels; a ball of min_radius_px still covers a whole pair of its lit cap.
-      const int ystep = std::max(1, static_cast<int>(p.grid_step * rmin * scale)), step = std::max(2, ystep);
-      const int first = x0 + std::min(step / 2, x1 - x0);
-      bool masked = false;
-      if (!d->mask_.empty())
-        for (int x = first; x <= x1 && !masked; ++x) masked = d->mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)] != 0;
-      d->rows_.push_back(Row{y, step, first, x1, masked});
-      cost += static_cast<std::uint64_t>((x1 - first) / step + 1);
-      y += ystep;
-    }
-    d->grid_cost_ = static_cast<std::uint32_t>(std::min<std::uint64_t>(cost, 0xffffffffu));
-    if (cost <= static_cast<std::uint64_t>(d->budget_) * 6 / 10 || scale > 64) break;
-  }
-  // Noise sample points: a 24 x 16 lattice over the searched rows (where the carpet is).
-  if (!d->rows_.empty()) {
-    const int y0 = d->rows_.front().y, y1 = d->rows_.back().y;
-    for (int j = 0; j < 16; ++j)
-      for (int i = 0; i < 24; ++i) {
-        const int y = y0 + (y1 - y0) * j / 15, x = ((w - 2) * i / 23) & ~1;
-        d->noise_pts_.push_back(static_cast<std::uint32_t>(y * w + x));
-      }
-  }
+  d->fill_expected();
+  d->lay_rows();
+  d->place_noise_points();
   const std::size_t max_runs = d->grid_cost_ / 2 + d->rows_.size() + 1;
   d->runs_.resize(max_runs);
   d->comps_.resize(max_runs);
@@ -746,19 +764,9 @@ void BallDetector::join_rows(std::size_t k, std::size_t kp, int nruns) noexcept 
   }
 }
 
-TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
-                              TrackerState& next) noexcept {
-  res = ObjectResult{};
-  res.frame = info;
-  next = in;
-  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
-  std::uint32_t reads = 0;
-  // 0. How noisy is this frame? Noisy frames are classified in 2x2 blocks.
-  noise_ = measure_noise(f, reads);
-  blocks_ = noise_ >= params_.denoise_sigma;
+int BallDetector::grid_components(const ImageView& f, std::uint32_t& reads, bool& overflow) noexcept {
   // 1. The grid: runs of ball-coloured samples per row, joined to overlapping runs of the row above.
   int nruns = 0;
-  bool overflow = false;
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& g = rows_[k];
     row_first_[k] = nruns;
@@ -785,9 +793,12 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
     c.y0 = std::min(c.y0, g.y - half), c.y1 = std::max(c.y1, g.y + half);
     if (c.last_row != r.row) ++c.rows, c.last_row = r.row;
   }
+  return nruns;
+}
+
+int BallDetector::plausible_components(int nruns, const TrackerState& in, std::uint32_t& rejected) noexcept {
   // 3. Plausible sizes only, best first.
   int n = 0;
-  std::uint32_t rejected = 0;
   for (int i = 0; i < nruns; ++i) {
     Comp& c = comps_[static_cast<std::size_t>(i)];
     if (runs_[static_cast<std::size_t>(i)].parent != i || c.samples == 0) continue;
@@ -820,11 +831,13 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
     if (in.known && std::hypot(cx - in.u, cy - in.v) < 3 * rc) c.pre += 0.2f;
     order_[static_cast<std::size_t>(n++)] = i;
   }
-  const int k_max = select_candidates(n);
+  return n;
+}
+
+bool BallDetector::fine_looks(const ImageView& f, const TrackerState& in, int k_max, Candidate& best, std::uint32_t& reads,
+                              std::uint32_t& rejected, bool& over) noexcept {
   // 4. Fine looks within the pixel budget.
-  Candidate best;
   bool found = false;
-  bool over = false;
   for (int k = 0; k < k_max && !over; ++k) {
     const Comp& c = comps_[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
     Candidate cand;
@@ -850,16 +863,10 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
       ++rejected;
     }
   }
-  if (n > k_max) res.flags = static_cast<std::uint16_t>(res.flags | kBallCandidatesCut);
-  if (overflow || over) res.flags = static_cast<std::uint16_t>(res.flags | kBallBudgetHit);
-  res.pixels_visited = reads;
-  res.regions_rejected = rejected;
-  next.last_sequence = info.sequence;
-  if (!found) {
-    ++next.misses;
-    if (next.misses >= params_.forget_after) next.known = false;
-    return TrackError::ok;
-  }
+  return found;
+}
+
+void BallDetector::publish(const Candidate& best, ObjectResult& res, TrackerState& next) const noexcept {
   res.found = true;
   res.u = best.u;
   res.v = best.v;
@@ -882,6 +889,37 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
   next.u = res.u;
   next.v = res.v;
   next.misses = 0;
+}
+
+TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
+                              TrackerState& next) noexcept {
+  res = ObjectResult{};
+  res.frame = info;
+  next = in;
+  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
+  std::uint32_t reads = 0;
+  // 0. How noisy is this frame? Noisy frames are classified in 2x2 blocks.
+  noise_ = measure_noise(f, reads);
+  blocks_ = noise_ >= params_.denoise_sigma;
+  bool overflow = false;
+  const int nruns = grid_components(f, reads, overflow);
+  std::uint32_t rejected = 0;
+  const int n = plausible_components(nruns, in, rejected);
+  const int k_max = select_candidates(n);
+  Candidate best;
+  bool over = false;
+  const bool found = fine_looks(f, in, k_max, best, reads, rejected, over);
+  if (n > k_max) res.flags = static_cast<std::uint16_t>(res.flags | kBallCandidatesCut);
+  if (overflow || over) res.flags = static_cast<std::uint16_t>(res.flags | kBallBudgetHit);
+  res.pixels_visited = reads;
+  res.regions_rejected = rejected;
+  next.last_sequence = info.sequence;
+  if (!found) {
+    ++next.misses;
+    if (next.misses >= params_.forget_after) next.known = false;
+    return TrackError::ok;
+  }
+  publish(best, res, next);
   return TrackError::ok;
 }
 

@@ -123,6 +123,13 @@ class BallDetector final : public Tracker {
     bool tiny = false;  // expected radius below tiny_radius_px
   };
   struct Candidate;
+  // [init-only] The expected-size table: the ball's radius at each cell centre, 0 beyond the range.
+  void fill_expected();
+  // [init-only] The grid rows, spaced from the smallest expected radius along each, widened until
+  // the grid costs at most 60 % of the pixel budget.
+  void lay_rows();
+  // [init-only] The noise estimate's sample points over the searched rows.
+  void place_noise_points();
   int find_root(int i) noexcept;
   // [rt-safe] Joins the runs of grid row k (the last ones, up to nruns) to overlapping runs of row kp.
   void join_rows(std::size_t k, std::size_t kp, int nruns) noexcept;
@@ -130,6 +137,16 @@ class BallDetector final : public Tracker {
   // noisy frame) from runs_[nruns]; returns the new count. Sets `overflow` if runs_ is full.
   template <bool kBlocks>
   int scan_row(const ImageView& f, std::size_t k, int nruns, bool& overflow) noexcept;
+  // [rt-safe] Scans the grid rows into runs of ball colour and joins them into components (comps_
+  // at each root run); returns the number of runs. Sets `overflow` if runs_ is full.
+  int grid_components(const ImageView& f, std::uint32_t& reads, bool& overflow) noexcept;
+  // [rt-safe] Lists in order_ the components of a plausible size, with their pre-scores; returns how many.
+  int plausible_components(int nruns, const TrackerState& in, std::uint32_t& rejected) noexcept;
+  // [rt-safe] Looks closely at the first k_max of order_ within the pixel budget; false if none is a ball.
+  bool fine_looks(const ImageView& f, const TrackerState& in, int k_max, Candidate& best, std::uint32_t& reads,
+                  std::uint32_t& rejected, bool& over) noexcept;
+  // [rt-safe] Writes the found ball into the result and the tracker state.
+  void publish(const Candidate& best, ObjectResult& res, TrackerState& next) const noexcept;
   // [rt-safe] Orders order_[0, n) so that the candidates to look at come first; returns how many.
   int select_candidates(int n) noexcept;
   // [rt-safe] The class of the mean colour of pixels x0..x1 (at most kStripPairs pixel pairs of
