@@ -211,16 +211,8 @@ TrackError RegionTracker::track(const ImageView& frame, const FrameInfo& info, c
   return find(frame, info, in, out.object, out.state);
 }
 
-TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
-                               TrackerState& next) noexcept {
-  res = ObjectResult{};
-  res.frame = info;
-  next = in;
-  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
-  if (++epoch_ == 0) {  // wrapped: clear once every 65535 calls
-    std::fill(visited_.begin(), visited_.end(), std::uint16_t{0});
-    epoch_ = 1;
-  }
+bool RegionTracker::spiral(const ImageView& f, const TrackerState& in, Region& best, float& conf, std::uint32_t& reads,
+                           std::uint32_t& rejected) noexcept {
   const int s = params_.candidate_step;
   const int gw = (w_ + s - 1) / s, gh = (h_ + s - 1) / s;
   float su = static_cast<float>(w_) * 0.5f, sv = static_cast<float>(h_) * 0.5f;
@@ -229,11 +221,8 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
   const int cgy = std::clamp(static_cast<int>(sv) / s, 0, gh - 1);
   const int rmax = std::max(std::max(cgx, gw - 1 - cgx), std::max(cgy, gh - 1 - cgy));
   const ClassMask want = bit(params_.target);
-  std::uint32_t reads = 0, rejected = 0;
   const std::uint16_t ep = epoch_;
-  Region best;
   bool found = false;
-  float conf = 0;
 
   // A candidate pixel of the object's colour: grow its region unless already visited; true when
   // the region is valid. (The rare path; the scans below only test colours.)
@@ -290,15 +279,10 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
       }
     }
   }
+  return found;
+}
 
-  res.pixels_visited = reads;
-  res.regions_rejected = rejected;
-  if (!found) {
-    ++next.misses;
-    if (next.misses >= params_.forget_after) next.known = false;
-    next.last_sequence = info.sequence;
-    return TrackError::ok;
-  }
+void RegionTracker::publish(const Region& best, float conf, ObjectResult& res, TrackerState& next) const noexcept {
   res.found = true;
   res.area = best.area;
   res.u = static_cast<float>(static_cast<double>(best.sx) / best.area);
@@ -325,6 +309,31 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
   next.u = res.u;
   next.v = res.v;
   next.misses = 0;
+}
+
+TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
+                               TrackerState& next) noexcept {
+  res = ObjectResult{};
+  res.frame = info;
+  next = in;
+  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
+  if (++epoch_ == 0) {  // wrapped: clear once every 65535 calls
+    std::fill(visited_.begin(), visited_.end(), std::uint16_t{0});
+    epoch_ = 1;
+  }
+  std::uint32_t reads = 0, rejected = 0;
+  Region best;
+  float conf = 0;
+  const bool found = spiral(f, in, best, conf, reads, rejected);
+  res.pixels_visited = reads;
+  res.regions_rejected = rejected;
+  if (!found) {
+    ++next.misses;
+    if (next.misses >= params_.forget_after) next.known = false;
+    next.last_sequence = info.sequence;
+    return TrackError::ok;
+  }
+  publish(best, conf, res, next);
   next.last_sequence = info.sequence;
   return TrackError::ok;
 }

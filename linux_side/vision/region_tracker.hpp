@@ -74,6 +74,12 @@ class RegionTracker final : public Tracker {
   struct Region;
   bool grow(const ImageView& f, int x0, int y0, Region& r) noexcept;
   bool validate(const Region& r, float& confidence) const noexcept;
+  // [rt-safe] Searches the candidate grid in square rings outwards from the last position (or the
+  // centre) for the first valid region; false if there is none.
+  bool spiral(const ImageView& f, const TrackerState& in, Region& best, float& conf, std::uint32_t& reads,
+              std::uint32_t& rejected) noexcept;
+  // [rt-safe] Writes the found region into the result and the tracker state.
+  void publish(const Region& best, float conf, ObjectResult& res, TrackerState& next) const noexcept;
 
   RegionParams params_;
   int w_, h_;
