@@ -46,6 +46,18 @@ class LineTracker final : public Tracker {
     std::uint16_t x, y;
     float gx, gy;  // ground (m) or image/100 coordinates
   };
+  // [rt-safe] Appends the line points found along ray r (and whether goal colour lies beyond them).
+  void scan_ray(const ImageView& f, int r, LineSet& ls, std::uint32_t& reads) noexcept;
+  // [rt-safe] Fills acc_ with the Hough votes of the points not yet on a line.
+  void vote(const LineSet& ls, float rbin) noexcept;
+  // [rt-safe] Whether the points of line li (direction c, s; offset rho) bend like an arc.
+  bool bent(const LineSet& ls, int li, float c, float s, float rho) const noexcept;
+  // [rt-safe] Groups the points into straight lines (and marks arcs); returns how many lines.
+  int find_lines(LineSet& ls) noexcept;
+  // [rt-safe] Frees the arcs' points, calls the leftovers curved if there are many; returns how many are on no line.
+  int settle_rest(LineSet& ls) const noexcept;
+  // [rt-safe] Picks the goal line (KGoal) among the lines into out.object and out.state.
+  void select_kgoal(const LineSet& ls, TrackOutput& out) const noexcept;
   LineParams params_;
   int w_, h_;
   const ColourTable* table_;
