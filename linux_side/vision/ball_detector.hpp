@@ -123,6 +123,13 @@ class BallDetector final : public Tracker {
     bool tiny = false;  // expected radius below tiny_radius_px
   };
   struct Candidate;
+  // [init-only] The expected-size table: the ball's radius at each cell centre, 0 beyond the range.
+  void fill_expected();
+  // [init-only] The grid rows, spaced from the smallest expected radius along each, widened until
+  // the grid costs at most 60 % of the pixel budget.
+  void lay_rows();
+  // [init-only] The noise estimate's sample points over the searched rows.
+  void place_noise_points();
   int find_root(int i) noexcept;
   // [rt-safe] Joins the runs of grid row k (the last ones, up to nruns) to overlapping runs of row kp.
   void join_rows(std::size_t k, std::size_t kp, int nruns) noexcept;
@@ -130,6 +137,16 @@ class BallDetector final : public Tracker {
   // noisy frame) from runs_[nruns]; returns the new count. Sets `overflow` if runs_ is full.
   template <bool kBlocks>
   int scan_row(const ImageView& f, std::size_t k, int nruns, bool& overflow) noexcept;
+  // [rt-safe] Scans the grid rows into runs of ball colour and joins them into components (comps_
+  // at each root run); returns the number of runs. Sets `overflow` if runs_ is full.
+  int grid_components(const ImageView& f, std::uint32_t& reads, bool& overflow) noexcept;
+  // [rt-safe] Lists in order_ the components of a plausible size, with their pre-scores; returns how many.
+  int plausible_components(int nruns, const TrackerState& in, std::uint32_t& rejected) noexcept;
+  // [rt-safe] Looks closely at the first k_max of order_ within the pixel budget; false if none is a ball.
+  bool fine_looks(const ImageView& f, const TrackerState& in, int k_max, Candidate& best, std::uint32_t& reads,
+                  std::uint32_t& rejected, bool& over) noexcept;
+  // [rt-safe] Writes the found ball into the result and the tracker state.
+  void publish(const Candidate& best, ObjectResult& res, TrackerState& next) const noexcept;
   // [rt-safe] Orders order_[0, n) so that the candidates to look at come first; returns how many.
   int select_candidates(int n) noexcept;
   // [rt-safe] The class of the mean colour of pixels x0..x1 (at most kStripPairs pixel pairs of
@@ -154,6 +171,32 @@ class BallDetector final : public Tracker {
   // The fine look at one component; false if it is no ball (or, with `over`, if its window would
   // pass the pixel budget).
   bool analyse(const ImageView& f, const Comp& c, bool tracked, Candidate& out, std::uint32_t& reads, bool& over) noexcept;
+  // The steps of analyse(), on one look's state (see the .cpp).
+  struct Look;
+  // The shares of ball colour, of carpet (upper three quarters) and of a ball's context on the ring around it.
+  struct Ring {
+    float ball = 0, field = 0, context = 0;
+  };
+  // [rt-safe] Places the fine window around component c; false if no ball can be there, or (with
+  // `over`) if its worst cost would pass the pixel budget.
+  bool open_window(const Comp& c, Look& L, std::uint32_t reads, bool& over) const noexcept;
+  // [rt-safe] Classifies the window's samples into fine_; returns the ball sample nearest the centre, -1 if none.
+  int sample_window(const ImageView& f, const Look& L, std::uint32_t& reads) noexcept;
+  // [rt-safe] Grows the blob of ball samples from `seed` and records its size and extent.
+  void grow_blob(Look& L, int seed) noexcept;
+  // [rt-safe] Collects the blob's silhouette points, refined at full resolution.
+  void silhouette(const ImageView& f, Look& L, std::uint32_t& reads) const noexcept;
+  // [rt-safe] Fits a circle to the silhouette (with one outlier-free refit) and tries motion-blur lengths.
+  static void fit_ball(Look& L) noexcept;
+  // [rt-safe] The shape and size checks; settles the circle and the expected radius at its centre.
+  bool shape_ok(Look& L, const BallParams& p) const noexcept;
+  // [rt-safe] The ball fill of the disc (the lit half or all of it) and the carpet inside it;
+  // records the blob's chroma depths.
+  void disc_fill(const ImageView& f, Look& L, float& fill, float& inner) const noexcept;
+  // [rt-safe] Samples the ring around the fitted circle.
+  void ring_look(const ImageView& f, const Look& L, ClassMask context, Ring& ring, std::uint32_t& reads) const noexcept;
+  // [rt-safe] The colour-depth score (0..1) of the blob's pixels.
+  float colour_score(Look& L, float min_colour_depth) const noexcept;
 
   BallParams params_;
   int w_, h_;
