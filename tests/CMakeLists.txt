@@ -17,3 +17,10 @@ add_custom_target(concurrency-tests)
 if(_conc)
   add_dependencies(concurrency-tests ${_conc})
 endif()
+# The rule every function follows (under ~80 lines), read on the whole source tree.
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_FOUND AND NOT REFLEX_SANITIZE)
+  add_test(NAME style_function_length COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/style/function_length.py
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(style_function_length PROPERTIES LABELS unit TIMEOUT 60)
+endif()
