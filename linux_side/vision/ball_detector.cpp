@@ -879,16 +879,9 @@ void BallDetector::publish(const Candidate& best, ObjectResult& res, TrackerStat
   if (ground_) {
     GroundPos g;
     const float h = ground_->kind() == geometry::CameraKind::perspective ? params_.radius_m : 0.f;
-    if (ground_->to_ground(best.u, best.v, h, g)) {
-      res.on_ground = true;
-      res.ground = g;
-      res.distance_m = std::sqrt(g.x * g.x + g.y * g.y);
-    }
+    if (ground_->to_ground(best.u, best.v, h, g)) place_on_ground(res, g);
   }
-  next.known = true;
-  next.u = res.u;
-  next.v = res.v;
-  next.misses = 0;
+  remember_found(res, next);
 }
 
 TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,

@@ -30,6 +30,19 @@ TrackError check_frame(const ImageView& f, int width, int height) noexcept {
   }
 }
 
+void place_on_ground(ObjectResult& res, const GroundPos& g) noexcept {
+  res.on_ground = true;
+  res.ground = g;
+  res.distance_m = std::sqrt(g.x * g.x + g.y * g.y);
+}
+
+void remember_found(const ObjectResult& res, TrackerState& next) noexcept {
+  next.known = true;
+  next.u = res.u;
+  next.v = res.v;
+  next.misses = 0;
+}
+
 bool region_params_for(std::string_view kind, RegionParams& p) {
   const ClassMask grass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
   p = RegionParams{};
@@ -299,16 +312,9 @@ void RegionTracker::publish(const Region& best, float conf, ObjectResult& res, T
       ok = geo_->to_ground(res.u, res.v, params_.anchor_height_m, g);
     else
       ok = geo_->to_ground(static_cast<float>(best.x0 + best.x1) * 0.5f, static_cast<float>(best.y1) + 0.5f, 0.f, g);
-    if (ok) {
-      res.on_ground = true;
-      res.ground = g;
-      res.distance_m = std::sqrt(g.x * g.x + g.y * g.y);
-    }
+    if (ok) place_on_ground(res, g);
   }
-  next.known = true;
-  next.u = res.u;
-  next.v = res.v;
-  next.misses = 0;
+  remember_found(res, next);
 }
 
 TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,

@@ -90,5 +90,9 @@ class Tracker {
 
 /// [rt-safe] Map an ImageView::check() outcome to a TrackError.
 TrackError check_frame(const ImageView& f, int width, int height) noexcept;
+/// [rt-safe] A found object's position on the floor (robot frame) and its distance.
+void place_on_ground(ObjectResult& res, const GroundPos& g) noexcept;
+/// [rt-safe] The next search starts where this object was found.
+void remember_found(const ObjectResult& res, TrackerState& next) noexcept;
 
 }  // namespace reflex::vision
