@@ -146,6 +146,29 @@ void BallDetector::lay_rows() {
   }
 }
 
+void BallDetector::make_shade_table() {
+  // A shadow scales the carpet's brightness and chroma down together and keeps its hue; a strip
+  // that straddles a line's edge is a blend of carpet and white, brighter and paler, same hue.
+  // So: the field's hue (a little wider: the mean of a noisy strip), brightness from 40 % of its
+  // lower end up to the line's upper end, chroma from 40 % of its lower end. The hall floor (grey,
+  // beige) and what lies on it have other hues.
+  const YmpRange* field = table_->region(ColourClass::field);
+  if (!field) return;
+  const YmpRange* line = table_->region(ColourClass::line);
+  YmpRange r = *field;
+  r.y_min = 0.4 * field->y_min;
+  r.y_max = std::max(field->y_max, line ? line->y_max : 255.0);
+  r.m_min = 0.4 * field->m_min;
+  constexpr double kHueMargin = 12;
+  const double hue_width = field->p_to >= field->p_from ? field->p_to - field->p_from : field->p_to + 360 - field->p_from;
+  if (hue_width + 2 * kHueMargin < 360) {
+    r.p_from = std::fmod(field->p_from - kHueMargin + 360, 360);
+    r.p_to = std::fmod(field->p_to + kHueMargin, 360);
+  }
+  shade_.set_ranges(table_->calibrated_range(), table_->frame_range());
+  shade_.add(ColourClass::field, r);
+}
+
 void BallDetector::place_noise_points() {
   const int w = w_;
   // Noise sample points: a 24 x 16 lattice over the searched rows (where the carpet is).
@@ -179,6 +202,7 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
   d->mask_.assign(self_mask.begin(), self_mask.end());
   d->cells_x_ = (w + kCell - 1) / kCell;
   d->cells_y_ = (h + kCell - 1) / kCell;
+  d->make_shade_table();
   d->fill_expected();
   d->lay_rows();
   d->place_noise_points();
@@ -509,15 +533,17 @@ bool BallDetector::shape_ok(Look& L, const BallParams& p) const noexcept {
   }
   const float r = L.r, re = L.re;
   // The rim loses its colour (darker, blended with the carpet by chroma subsampling): about
-  // 0.6 px of radius whatever the size, which matters for small balls only.
-  L.q = (r + 0.6f) / re;
+  // 0.6 px of radius whatever the size, which matters for small balls only; twice that in a frame
+  // classified in 2x2 blocks (each block also averages the rim with the carpet beside it).
+  const float rim = blocks_ ? 1.2f : 0.6f;
+  L.q = (r + rim) / re;
   if (ground_ && (L.q < p.min_size_ratio || L.q > p.max_size_ratio)) return false;
   const float free_lo = std::max(p.min_radius_px, p.free_min_radius * static_cast<float>(h_));
   if (!ground_ && (r < 0.8f * free_lo || r > p.free_max_radius * static_cast<float>(h_))) return false;
   // Enough of it: its ball-coloured area against the disc a ball has here (a chroma speck, or a
   // highlight's rim, is a few pixels where a ball would have dozens).
   const float fs = static_cast<float>(L.s);
-  const float re_in = std::max(0.5f, re - 0.6f);  // less the rim
+  const float re_in = std::max(0.5f, re - rim);  // less the rim
   const float area_ratio = static_cast<float>(L.count) * fs * fs / (kPi * re_in * re_in);
   if (ground_ && area_ratio < p.min_area_ratio) return false;
   L.round = std::max(0.f, L.rms - 0.6f) / r;  // points are exact to about a pixel
@@ -574,7 +600,9 @@ void BallDetector::ring_look(const ImageView& f, const Look& L, ClassMask contex
     ring_ball += (m & want_) != 0;
     ring_ctx += (m & context) != 0;
     const bool bottom = ca < -0.7071f;
-    if (!bottom) ++ring_up, ring_field += (m & kGrass) != 0;
+    // (Carpet in shadow, or a noisy frame's carpet pixels scattered past the field class's bounds,
+    // still has the carpet's hue: shade_.)
+    if (!bottom) ++ring_up, ring_field += (m & kGrass) != 0 || cls_in(shade_, f, x, y) != 0;
   }
   reads += kRing;
   ring.ball = ring_n ? static_cast<float>(ring_ball) / static_cast<float>(ring_n) : 0.f;
@@ -627,13 +655,14 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   const ClassMask context = static_cast<ClassMask>((kGrass | bit(ColourClass::obstacle) | bit(ColourClass::blue) | bit(ColourClass::yellow)) & ~want_);
   Ring ring;
   ring_look(f, L, context, ring, reads);
-  if (ring.ball > p.max_ring_ball) return false;
+  if (ring.ball > p.max_ring_ball || ring.field < p.min_ring_floor) return false;
   // Where it stands: a ball lies on the carpet.
   const float re = L.re, r = L.r;
   if (ground_ && !stands_on_floor(f, L.u, L.v + std::max(r, re), std::max(r, re), context, p.stand_gap_m, reads)) return false;
   const float s_colour = colour_score(L, p.min_colour_depth);
   const float lq = std::log(L.q);
-  const float sigma = 0.22f + 0.6f / re;  // a 2 px ball's size is known to a pixel, not to 25 %
+  // A 2 px ball's size is known to a pixel (to a block in a noisy frame), not to 25 %.
+  const float sigma = 0.22f + (blocks_ ? 1.2f : 0.6f) / re;
   const float s_size = ground_ ? std::exp(-lq * lq / (2 * sigma * sigma)) : 1.f;
   const float s_round = std::exp(-(L.round / 0.15f) * (L.round / 0.15f));
   const float s_fill = clamp01((fill - 0.3f) / 0.4f);
@@ -649,7 +678,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   return true;
 }
 
-ClassMask BallDetector::strip_class(const ImageView& f, int x0, int x1, int y, std::uint32_t& reads) const noexcept {
+ClassMask BallDetector::strip_class(const ImageView& f, int x0, int x1, int y, bool shade, std::uint32_t& reads) const noexcept {
   const int p0 = std::max(0, x0) >> 1, p1 = std::min(w_ - 1, x1) >> 1;
   const int stride = std::max(1, (p1 - p0 + kStripPairs) / kStripPairs);
   unsigned sy = 0, su = 0, sv = 0, n = 0;
@@ -661,8 +690,9 @@ ClassMask BallDetector::strip_class(const ImageView& f, int x0, int x1, int y, s
     }
   }
   reads += 2 * n;
-  return table_->classify(static_cast<std::uint8_t>((sy + n) / (2 * n)), static_cast<std::uint8_t>((su + n / 2) / n),
-                          static_cast<std::uint8_t>((sv + n / 2) / n));
+  const auto my = static_cast<std::uint8_t>((sy + n) / (2 * n)), mu = static_cast<std::uint8_t>((su + n / 2) / n),
+             mv = static_cast<std::uint8_t>((sv + n / 2) / n);
+  return static_cast<ClassMask>(table_->classify(my, mu, mv) | (shade ? shade_.classify(my, mu, mv) : 0));
 }
 
 bool BallDetector::stands_on_floor(const ImageView& f, float u, float foot_v, float rb, ClassMask context, float gap_m,
@@ -689,8 +719,8 @@ bool BallDetector::stands_on_floor(const ImageView& f, float u, float foot_v, fl
     if (y - y_first > min_rows && ground_->to_ground(static_cast<float>(xc), static_cast<float>(y), 0.f, g) &&
         std::abs(d0 - len(g.x, g.y)) > gap_m)
       return false;
-    if ((strip_class(f, x0, x1, y, reads) & context) || (strip_class(f, x0, xc, y, reads) & context) ||
-        (strip_class(f, xc, x1, y, reads) & context))
+    if ((strip_class(f, x0, x1, y, true, reads) & context) || (strip_class(f, x0, xc, y, false, reads) & context) ||
+        (strip_class(f, xc, x1, y, false, reads) & context))
       return true;
   }
   return false;

@@ -42,6 +42,8 @@ struct BallParams {
   float min_fill = 0.45f;       // ball-coloured share of the lit (upper) half disc
   float max_inner_field = 0.3f; // field-coloured share inside the disc (a ring is no ball)
   float max_ring_ball = 0.5f;   // ball-coloured share of the ring around it (part of something larger)
+  float min_ring_floor = 0.05f; // carpet (or line) share of the ring's upper three quarters: below this
+                                // none of it is, so it lies on the hall floor or on a robot (a speck)
   float stand_gap_m = 0.4f;     // a ball lies on the carpet: carpet (or a line, a robot, a goal) within
                                 // this floor distance below its foot (past its own shadow, which
                                 // reaches about 1.2 radii beyond it; hall-floor clutter stands 0.5 m
@@ -128,6 +130,8 @@ class BallDetector final : public Tracker {
   // [init-only] The grid rows, spaced from the smallest expected radius along each, widened until
   // the grid costs at most 60 % of the pixel budget.
   void lay_rows();
+  // [init-only] Fills shade_ from the field (and line) classes of table_.
+  void make_shade_table();
   // [init-only] The noise estimate's sample points over the searched rows.
   void place_noise_points();
   int find_root(int i) noexcept;
@@ -150,8 +154,9 @@ class BallDetector final : public Tracker {
   // [rt-safe] Orders order_[0, n) so that the candidates to look at come first; returns how many.
   int select_candidates(int n) noexcept;
   // [rt-safe] The class of the mean colour of pixels x0..x1 (at most kStripPairs pixel pairs of
-  // them) on rows y and y + 1.
-  ClassMask strip_class(const ImageView& f, int x0, int x1, int y, std::uint32_t& reads) const noexcept;
+  // them) on rows y and y + 1; with `shade`, field also where that mean is shaded carpet (shade_:
+  // on whole strips only, the halves' fewer pixels leave noise that reaches its wider bounds).
+  ClassMask strip_class(const ImageView& f, int x0, int x1, int y, bool shade, std::uint32_t& reads) const noexcept;
   // [rt-safe] Whether a ball whose foot is at (u, foot_v) lies on the carpet (see the .cpp).
   bool stands_on_floor(const ImageView& f, float u, float foot_v, float rb, ClassMask context, float gap_m,
                        std::uint32_t& reads) const noexcept;
@@ -161,12 +166,14 @@ class BallDetector final : public Tracker {
   // [rt-safe] The class of pixel (x, y): in a noisy frame, of its 2x2 block (its pixel pair on rows y
   // and y + 1, luma and chroma averaged first): sensor noise drops by about half, and a ball two
   // pixels across still fills a block.
-  ClassMask cls(const ImageView& f, int x, int y) const noexcept {
+  ClassMask cls(const ImageView& f, int x, int y) const noexcept { return cls_in(*table_, f, x, y); }
+  // [rt-safe] The same in table t (table_ or shade_).
+  ClassMask cls_in(const ColourTable& t, const ImageView& f, int x, int y) const noexcept {
     const std::uint8_t* a = f.row(y) + (static_cast<unsigned>(x) >> 1) * 4;
-    if (!blocks_) return table_->at(f.row(y), x);
+    if (!blocks_) return t.at(f.row(y), x);
     const std::uint8_t* b = f.row(y + 1 < h_ ? y + 1 : y) + (static_cast<unsigned>(x) >> 1) * 4;
-    return table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2),
-                            static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1), static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+    return t.classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2),
+                      static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1), static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
   }
   // The fine look at one component; false if it is no ball (or, with `over`, if its window would
   // pass the pixel budget).
@@ -203,6 +210,9 @@ class BallDetector final : public Tracker {
   const ColourTable* table_;
   const GroundModel* ground_;
   ClassMask want_ = 0;
+  // Carpet in shadow or blended with a line: the field class's hue with its lower brightness and
+  // chroma bounds relaxed (see make_shade_table()); "field" is its only class.
+  ColourTable shade_;
   static constexpr int kCell = 8;  // expected-size table cell (px)
   int cells_x_ = 0, cells_y_ = 0;
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there

@@ -91,6 +91,7 @@ Result<void> read_ball(const std::string& file, const cv::FileNode& s, BallParam
       {"min_size_ratio", &BallParams::min_size_ratio, 0.05f, 1.f}, {"max_size_ratio", &BallParams::max_size_ratio, 1.f, 10.f},
       {"max_roundness", &BallParams::max_roundness, 0.f, 1.f},    {"min_fill", &BallParams::min_fill, 0.f, 1.f},
       {"max_inner_field", &BallParams::max_inner_field, 0.f, 1.f}, {"max_ring_ball", &BallParams::max_ring_ball, 0.f, 1.f},
+      {"min_ring_floor", &BallParams::min_ring_floor, 0.f, 1.f},
       {"stand_gap_m", &BallParams::stand_gap_m, 0.f, 5.f},        {"min_aspect", &BallParams::min_aspect, 0.f, 1.f},
       {"min_area_ratio", &BallParams::min_area_ratio, 0.f, 1.f},  {"min_colour_depth", &BallParams::min_colour_depth, 0.f, 1.f},
       {"tiny_radius_px", &BallParams::tiny_radius_px, 0.f, 50.f}, {"tiny_min_score", &BallParams::tiny_min_score, 0.f, 1.f},
