@@ -33,6 +33,13 @@ constexpr int kStandRows = 24, kStripPairs = 8;
 constexpr int kStandReads = kStandRows * 4 * kStripPairs;  // per row: the strip and its two halves, two rows each
 
 float clamp01(float v) noexcept { return std::clamp(v, 0.f, 1.f); }
+// Asks for the cache lines of bytes [p, p + n) ahead of their use: a frame arrives cold (written by
+// the camera's DMA), and a grid row is too short for the hardware prefetcher to get going, so its
+// misses would otherwise be paid one after the other.
+void prefetch(const std::uint8_t* p, std::size_t n) noexcept {
+  for (std::size_t k = 0; k < n; k += 64) __builtin_prefetch(p + k);
+  if (n) __builtin_prefetch(p + n - 1);
+}
 bool masked(std::uint8_t code) noexcept { return code == kMasked || code == kMaskedSeen; }
 // The length of (x, y): std::hypot guards against overflow at many times the cost, and the fits
 // call this for every silhouette point of every trial.
@@ -170,15 +177,17 @@ void BallDetector::make_shade_table() {
 }
 
 void BallDetector::place_noise_points() {
-  const int w = w_;
-  // Noise sample points: a 24 x 16 lattice over the searched rows (where the carpet is).
-  if (!rows_.empty()) {
-    const int y0 = rows_.front().y, y1 = rows_.back().y;
-    for (int j = 0; j < 16; ++j)
-      for (int i = 0; i < 24; ++i) {
-        const int y = y0 + (y1 - y0) * j / 15, x = ((w - 2) * i / 23) & ~1;
-        noise_pts_.push_back(static_cast<std::uint32_t>(y * w + x));
-      }
+  // Noise sample points: 24 on each of 16 grid rows spread over the searched rows (where the carpet
+  // is), at grid samples: the search reads those cache lines next, so the estimate costs few
+  // memory reads of its own.
+  const std::size_t n = rows_.size();
+  if (n == 0) return;
+  for (std::size_t j = 0; j < 16; ++j) {
+    const Row& g = rows_[j * (n - 1) / 15];
+    for (int i = 0; i < 24; ++i) {
+      const int x = (g.x0 + (g.x1 - g.x0) * i / 23 / g.step * g.step) & ~1;
+      noise_pts_.push_back(NoisePoint{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(g.y)});
+    }
   }
 }
 
@@ -243,9 +252,9 @@ float BallDetector::measure_noise(const ImageView& f, std::uint32_t& reads) cons
   std::array<std::uint16_t, 64> hist{};
   int n = 0;
   const ClassMask field = bit(ColourClass::field);
-  for (const std::uint32_t p : noise_pts_) {
-    const int x = static_cast<int>(p % static_cast<std::uint32_t>(w_)), y = static_cast<int>(p / static_cast<std::uint32_t>(w_));
-    const std::uint8_t* q = f.row(y) + (static_cast<unsigned>(x) >> 1) * 4;
+  for (const NoisePoint p : noise_pts_) __builtin_prefetch(f.row(p.y) + (static_cast<unsigned>(p.x) >> 1) * 4);
+  for (const NoisePoint p : noise_pts_) {
+    const std::uint8_t* q = f.row(p.y) + (static_cast<unsigned>(p.x) >> 1) * 4;
     ++reads;
     if (!(table_->classify(q[0], q[1], q[3]) & field)) continue;
     ++hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
@@ -797,8 +806,17 @@ void BallDetector::join_rows(std::size_t k, std::size_t kp, int nruns) noexcept 
 int BallDetector::grid_components(const ImageView& f, std::uint32_t& reads, bool& overflow) noexcept {
   // 1. The grid: runs of ball-coloured samples per row, joined to overlapping runs of the row above.
   int nruns = 0;
+  auto ahead = [&](std::size_t k) {  // the pixel pairs row k will read (and those below, in blocks)
+    if (k >= rows_.size()) return;
+    const Row& g = rows_[k];
+    const std::size_t off = (static_cast<std::size_t>(g.x0) >> 1) * 4, n = ((static_cast<std::size_t>(g.x1) >> 1) * 4 + 4) - off;
+    prefetch(f.row(g.y) + off, n);
+    if (blocks_ && g.y + 1 < h_) prefetch(f.row(g.y + 1) + off, n);
+  };
+  ahead(0);
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& g = rows_[k];
+    ahead(k + 1);
     row_first_[k] = nruns;
     nruns = blocks_ ? scan_row<true>(f, k, nruns, overflow) : scan_row<false>(f, k, nruns, overflow);
     reads += static_cast<std::uint32_t>((g.x1 - g.x0) / g.step + 1);

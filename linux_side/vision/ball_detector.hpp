@@ -218,7 +218,10 @@ class BallDetector final : public Tracker {
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;
   std::vector<std::uint8_t> mask_;  // self mask (may be empty)
-  std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (y * w + x)
+  struct NoisePoint {
+    std::uint16_t x, y;
+  };
+  std::vector<NoisePoint> noise_pts_;  // pixel-pair sample points for the noise estimate
   bool blocks_ = false;                   // this frame is classified in 2x2 blocks
   float noise_ = 0;
   std::uint32_t grid_cost_ = 0, budget_ = 0;
