@@ -31,7 +31,9 @@ pose:
 # relative to this file) and the obstacle scan's geometry (centre as fractions of width, height;
 # radii as fractions of the height; angles from image up, clockwise; an obstacle is at least min_run
 # long along a ray and min_width wide across it, both fractions of the height, and is whatever is
-# not free: not field, line or ball).
+# not free: not within free_margin [Y, M, P degrees] of the field, line or ball regions; pixels within
+# mask_margin of the self mask are not scanned; with geometry, an obstacle's foot is within
+# max_distance_m).
 colour_range: studio
 colours: front.colours.yaml
 self_mask: front.mask.png
@@ -41,11 +43,13 @@ obstacle_scan:
    angles_deg: [ -80., 80. ]
    rays: 48
    sectors: 12
-   min_run: 0.0125
+   min_run: 0.025
    min_width: 0.0125
    max_distance_m: 3.0
    obstacle: not_free
    free_classes: [ field, line, ball ]
+   free_margin: [ 24, 12, 20 ]
+   mask_margin: 0.005
    obstacle_classes: [ obstacle ]
 # The ball detector's tunables (linux_side/vision/ball_detector.hpp BallParams; omitted keys keep
 # their defaults). Sizes are relative to the size a ball has at each image position (from this

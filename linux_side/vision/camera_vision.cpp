@@ -50,12 +50,20 @@ Result<void> read_scan(const std::string& file, const cv::FileNode& s, ScanParam
       if (name == "centre") p.centre_u = a, p.centre_v = b;
       if (name == "radius") p.r_min = a, p.r_max = b;
       if (name == "angles_deg") p.angle_from_deg = a, p.angle_to_deg = b;
+    } else if (name == "free_margin") {
+      std::vector<double> v;
+      if (node.isSeq())
+        for (const auto& e : node) v.push_back(e.isReal() || e.isInt() ? static_cast<double>(e) : -1.0);
+      if (v.size() != 3 || v[0] < 0 || v[1] < 0 || v[2] < 0 || v[2] >= 90)
+        return bad(file, k + name, "expected [y, m, p_deg]: three numbers >= 0 (the phase margin < 90 degrees)");
+      p.free_margin_y = static_cast<float>(v[0]), p.free_margin_m = static_cast<float>(v[1]), p.free_margin_p_deg = static_cast<float>(v[2]);
     } else if (name == "rays" || name == "sectors") {
       if (!node.isInt()) return bad(file, k + name, "expected an integer");
       (name == "rays" ? p.rays : p.sectors) = static_cast<int>(node);
-    } else if (name == "min_run" || name == "min_width" || name == "max_distance_m") {
+    } else if (name == "min_run" || name == "min_width" || name == "max_distance_m" || name == "mask_margin") {
       if (!node.isReal() && !node.isInt()) return bad(file, k + name, "expected a number");
-      (name == "min_run" ? p.min_run : name == "min_width" ? p.min_width : p.max_distance_m) = static_cast<float>(static_cast<double>(node));
+      (name == "min_run" ? p.min_run : name == "min_width" ? p.min_width : name == "mask_margin" ? p.mask_margin : p.max_distance_m) =
+          static_cast<float>(static_cast<double>(node));
     } else if (name == "obstacle") {
       const std::string v = node.isString() ? static_cast<std::string>(node) : std::string();
       if (v == "not_free") {
@@ -71,7 +79,7 @@ Result<void> read_scan(const std::string& file, const cv::FileNode& s, ScanParam
       (name == "free_classes" ? p.free_classes : p.obstacle_classes) = *m;
     } else {
       return bad(file, k + name, "unknown key (expected centre, radius, angles_deg, rays, sectors, min_run, min_width, max_distance_m, "
-                                 "obstacle, free_classes, obstacle_classes)");
+                                 "mask_margin, obstacle, free_classes, free_margin, obstacle_classes)");
     }
   }
   return {};

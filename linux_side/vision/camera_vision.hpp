@@ -28,11 +28,13 @@ namespace reflex::vision {
 ///     angles_deg: [-180, 180]                 # 0 = image up, clockwise
 ///     rays: 64
 ///     sectors: 16
-///     min_run: 0.0125                         # fraction of the image height (along the ray)
+///     min_run: 0.025                          # fraction of the image height (along the ray)
 ///     min_width: 0.0125                       # fraction of the image height (across it)
-///     max_distance_m: 0                       # with geometry; 0 = no limit
+///     max_distance_m: 0                       # with geometry, of an obstacle's foot; 0 = no limit
 ///     obstacle: not_free                      # not_free | classes
 ///     free_classes: [field, line, ball]
+///     free_margin: [24, 12, 20]               # not_free: Y, M, P (degrees) beyond a free region still free
+///     mask_margin: 0.005                      # fraction of the height around the self mask not scanned
 ///     obstacle_classes: [obstacle]
 ///   ball_search:                              # the ball detector's tunables (BallParams), any subset:
 ///     max_distance_m: 12                      #   metres on the floor (0 = no limit)

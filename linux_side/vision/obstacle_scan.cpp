@@ -50,62 +50,112 @@ Result<std::unique_ptr<ObstacleScan>> ObstacleScan::create(const ScanParams& p, 
     return fail(Errc::invalid_argument, who + "need angle_from < angle_to, span <= 360");
   if (!(p.min_run >= 0 && p.min_run < 0.5f)) return fail(Errc::invalid_argument, who + "min_run must be a fraction of the height in [0, 0.5)");
   if (!(p.max_distance_m >= 0)) return fail(Errc::invalid_argument, who + "max_distance_m must be >= 0");
+  if (!(p.mask_margin >= 0 && p.mask_margin < 0.1f)) return fail(Errc::invalid_argument, who + "mask_margin must be a fraction of the height in [0, 0.1)");
   if (!mask.empty() && mask.size() != static_cast<std::size_t>(w) * static_cast<std::size_t>(h))
     return fail(Errc::size_mismatch, who + "self mask has " + std::to_string(mask.size()) + " pixels, frames " + std::to_string(w * h));
+  if (!(p.free_margin_y >= 0 && p.free_margin_m >= 0 && p.free_margin_p_deg >= 0 && p.free_margin_p_deg < 90))
+    return fail(Errc::invalid_argument, who + "free_margin must be >= 0 (and the phase margin < 90 degrees)");
   std::unique_ptr<ObstacleScan> s(new ObstacleScan(p, w, h, table));
   s->min_run_px_ = std::max(2, static_cast<int>(std::lround(p.min_run * static_cast<float>(h))));
-  ClassMask free = p.free_classes;
-  if (free & bit(ColourClass::ball)) free = static_cast<ClassMask>(free | bit(table.ball_class()));
-  for (int m = 0; m < 256; ++m)
-    s->obstacle_[static_cast<std::size_t>(m)] =
-        p.rule == ScanParams::Rule::classes ? (m & p.obstacle_classes) != 0 : (m & free) == 0;
-  const double cx = static_cast<double>(p.centre_u) * (w - 1), cy = static_cast<double>(p.centre_v) * (h - 1);
+  if (p.rule == ScanParams::Rule::classes) {
+    for (int m = 0; m < 256; ++m) s->obstacle_[static_cast<std::size_t>(m)] = (m & p.obstacle_classes) != 0;
+  } else {
+    s->build_free_table(table);
+  }
   const double r0 = static_cast<double>(p.r_min) * h, r1 = static_cast<double>(p.r_max) * h;
   const int len = static_cast<int>(std::floor(r1 - r0)) + 1;
   const int width_px = p.min_width > 0 ? std::max(1, static_cast<int>(std::lround(p.min_width * static_cast<float>(h)))) : 0;
   s->bound_ = static_cast<std::uint32_t>(p.rays * len * (width_px > 0 ? 2 : 1));
   s->metric_ = geo != nullptr;
-  const double span = p.angle_to_deg - p.angle_from_deg;
-  for (int r = 0; r < p.rays; ++r) {
-    s->ray_start_.push_back(static_cast<std::uint32_t>(s->pts_.size()));
-    // Ray angles at the centres of equal slices (a full circle does not repeat its end).
-    const double a_deg = p.angle_from_deg + span * (r + 0.5) / p.rays;
-    const double a = a_deg * 3.14159265358979323846 / 180.0;
-    const double dx = std::sin(a), dy = -std::cos(a);
-    int lx = -1, ly = -1;
-    bool gap = false;
-    for (int k = 0; k < len; ++k) {
-      const double rr = r0 + k;
-      const int x = static_cast<int>(std::lround(cx + dx * rr)), y = static_cast<int>(std::lround(cy + dy * rr));
-      if (x < 0 || x >= w || y < 0 || y >= h) continue;
-      if (x == lx && y == ly) continue;
-      lx = x;
-      ly = y;
-      if (!mask.empty() && mask[static_cast<std::size_t>(y) * static_cast<std::size_t>(w) + static_cast<std::size_t>(x)]) {
-        gap = true;  // our own robot: never an obstacle, and no run continues across it
-        continue;
-      }
-      // The width partner: width_px to the ray's left (across it), if in the image and not us.
-      int wx = static_cast<int>(std::lround(cx + dx * rr - dy * width_px)), wy = static_cast<int>(std::lround(cy + dy * rr + dx * width_px));
-      if (width_px == 0 || wx < 0 || wx >= w || wy < 0 || wy >= h ||
-          (!mask.empty() && mask[static_cast<std::size_t>(wy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(wx)]))
-        wx = x, wy = y;
-      Point pt{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::uint16_t>(wx), static_cast<std::uint16_t>(wy),
-               static_cast<std::uint8_t>(gap ? 1 : 0), static_cast<float>(rr), static_cast<float>(a)};
-      if (geo) {
-        GroundPos g;
-        if (!geo->to_ground(static_cast<float>(x), static_cast<float>(y), 0.f, g)) continue;  // not floor: not scanned
-        pt.dist = std::sqrt(g.x * g.x + g.y * g.y);
-        pt.bearing = std::atan2(g.y, g.x);
-        if (p.max_distance_m > 0 && pt.dist > p.max_distance_m) break;  // rays run outwards
-      }
-      gap = false;
-      s->pts_.push_back(pt);
-    }
-  }
+  const RayGeometry g{static_cast<double>(p.centre_u) * (w - 1), static_cast<double>(p.centre_v) * (h - 1), r0, len, width_px,
+                      p.mask_margin > 0 ? std::max(1, static_cast<int>(std::lround(p.mask_margin * static_cast<float>(h)))) : 0};
+  for (int r = 0; r < p.rays; ++r) s->build_ray(r, g, geo, mask);
   s->ray_start_.push_back(static_cast<std::uint32_t>(s->pts_.size()));
   s->reads_ = static_cast<std::uint32_t>(s->pts_.size() * (width_px > 0 ? 2 : 1));
   return s;
+}
+
+// Our own robot within `margin` pixels of (x, y) (the mask's rim blends body and carpet).
+static bool masked(std::span<const std::uint8_t> mask, int w, int h, int x, int y, int margin) {
+  if (mask.empty()) return false;
+  for (int yy = std::max(0, y - margin); yy <= std::min(h - 1, y + margin); ++yy)
+    for (int xx = std::max(0, x - margin); xx <= std::min(w - 1, x + margin); ++xx)
+      if (mask[static_cast<std::size_t>(yy) * static_cast<std::size_t>(w) + static_cast<std::size_t>(xx)]) return true;
+  return false;
+}
+
+// Ray r's points, near to far: in the image, not masked, on the floor (with geometry). Beyond
+// max_distance_m the ray goes on for one run's length, so an obstacle whose foot is just inside
+// the range is as long as any other; no run starts there.
+void ObstacleScan::build_ray(int r, const RayGeometry& g, const GroundModel* geo, std::span<const std::uint8_t> mask) {
+  const ScanParams& p = params_;
+  ray_start_.push_back(static_cast<std::uint32_t>(pts_.size()));
+  // Ray angles at the centres of equal slices (a full circle does not repeat its end).
+  const double a_deg = p.angle_from_deg + (p.angle_to_deg - p.angle_from_deg) * (r + 0.5) / p.rays;
+  const double a = a_deg * 3.14159265358979323846 / 180.0;
+  const double dx = std::sin(a), dy = -std::cos(a);
+  int lx = -1, ly = -1, beyond = 0;
+  bool gap = false;
+  for (int k = 0; k < g.len && beyond < min_run_px_; ++k) {
+    const double rr = g.r0 + k;
+    const int x = static_cast<int>(std::lround(g.cx + dx * rr)), y = static_cast<int>(std::lround(g.cy + dy * rr));
+    if (x < 0 || x >= w_ || y < 0 || y >= h_ || (x == lx && y == ly)) continue;
+    lx = x;
+    ly = y;
+    if (masked(mask, w_, h_, x, y, g.mask_margin)) {
+      gap = true;  // our own robot: never an obstacle, and no run continues across it
+      continue;
+    }
+    // The width partner: width_px to the ray's left (across it), if in the image and not us.
+    int wx = static_cast<int>(std::lround(g.cx + dx * rr - dy * g.width_px)), wy = static_cast<int>(std::lround(g.cy + dy * rr + dx * g.width_px));
+    if (g.width_px == 0 || wx < 0 || wx >= w_ || wy < 0 || wy >= h_ || masked(mask, w_, h_, wx, wy, g.mask_margin)) wx = x, wy = y;
+    Point pt{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(y), static_cast<std::uint16_t>(wx), static_cast<std::uint16_t>(wy),
+             static_cast<std::uint8_t>(gap ? 1 : 0), 0, static_cast<float>(rr), static_cast<float>(a)};
+    if (geo) {
+      GroundPos gp;
+      if (!geo->to_ground(static_cast<float>(x), static_cast<float>(y), 0.f, gp)) continue;  // not floor: not scanned
+      pt.dist = std::sqrt(gp.x * gp.x + gp.y * gp.y);
+      pt.bearing = std::atan2(gp.y, gp.x);
+      if (p.max_distance_m > 0 && pt.dist > p.max_distance_m) pt.beyond = 1, ++beyond;
+    }
+    gap = false;
+    pts_.push_back(pt);
+  }
+}
+
+// The free classes' regions, each widened by the margin, in a table of their own: a point is an
+// obstacle when its mean colour is in none of them. The table's class slots only say "free": a
+// grey class (calibrated modulus from within half the margin of 0: the white lines) also gets
+// every phase up to the margin (a second slot), because the phase of a nearly grey colour is
+// noise — a white line under a colour cast the calibration did not see is still a line.
+void ObstacleScan::build_free_table(const ColourTable& t) {
+  ClassMask free = params_.free_classes;
+  if (free & bit(ColourClass::ball)) free = static_cast<ClassMask>((free & ~bit(ColourClass::ball)) | bit(t.ball_class()));
+  free_.set_ranges(t.calibration_range(), t.frame_range());
+  int slot = 0;
+  for (int c = 0; c < kColourClassCount && slot < kColourClassCount; ++c) {
+    const YmpRange* r = (free & bit(static_cast<ColourClass>(c))) ? t.region(static_cast<ColourClass>(c)) : nullptr;
+    if (!r) continue;
+    YmpRange g = *r;
+    g.y_min -= params_.free_margin_y, g.y_max += params_.free_margin_y;
+    // Never below half the calibrated modulus: a grey robot under chroma noise is not the carpet.
+    g.m_min = std::max(g.m_min / 2, g.m_min - params_.free_margin_m), g.m_max += params_.free_margin_m;
+    const double span = g.p_from <= g.p_to ? g.p_to - g.p_from : g.p_to + 360 - g.p_from;
+    if (span + 2 * params_.free_margin_p_deg < 360) {
+      g.p_from = std::fmod(g.p_from - params_.free_margin_p_deg + 360, 360.0);
+      g.p_to = std::fmod(g.p_to + params_.free_margin_p_deg, 360.0);
+    } else {
+      g.p_from = 0, g.p_to = 360;
+    }
+    free_.add(static_cast<ColourClass>(slot++), g);
+    if (r->m_min <= params_.free_margin_m / 2 && slot < kColourClassCount) {  // a grey class (the lines)
+      YmpRange grey = g;
+      grey.m_min = 0, grey.m_max = params_.free_margin_m, grey.p_from = 0, grey.p_to = 360;
+      free_.add(static_cast<ColourClass>(slot++), grey);
+    }
+  }
+  for (int m = 0; m < 256; ++m) obstacle_[static_cast<std::size_t>(m)] = m == 0;
+  table_ = &free_;
 }
 
 TrackError ObstacleScan::track(const ImageView& frame, const FrameInfo& info, const TrackerState& in, TrackOutput& out) noexcept {
@@ -143,10 +193,17 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
       // costs the same two reads, whatever the scene.
       const std::uint8_t* pair = f.row(p->y) + (static_cast<std::size_t>(p->x) >> 1) * 4;
       const std::uint8_t* wpair = f.row(p->wy) + (static_cast<std::size_t>(p->wx) >> 1) * 4;
-      const bool ob = obstacle_[table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3])] != 0 &&
+      const auto my = static_cast<std::uint8_t>((pair[0] + pair[2] + wpair[0] + wpair[2] + 2) >> 2);
+      const auto mu = static_cast<std::uint8_t>((pair[1] + wpair[1] + 1) >> 1);
+      const auto mv = static_cast<std::uint8_t>((pair[3] + wpair[3] + 1) >> 1);
+      // The mean decides (sensor noise moves single pixels out of the carpet, not the mean of
+      // six samples), and both pixels must agree: a point on a line and its partner on the carpet,
+      // or on the blended rim of a line running along the ray, have a mean that is neither.
+      const bool ob = obstacle_[table_->classify(my, mu, mv)] != 0 &&
+                      obstacle_[table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3])] != 0 &&
                       obstacle_[table_->y(wpair[(p->wx & 1) * 2]) & table_->uv(wpair[1], wpair[3])] != 0;
       if (p->gap) run = 0;
-      run = ob ? run + 1 : 0;
+      run = ob && (run > 0 || !p->beyond) ? run + 1 : 0;
       if (run == 1) run_start = p;
       if (run == need && !hit) hit = run_start;
     }

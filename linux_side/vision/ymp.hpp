@@ -88,6 +88,7 @@ class ColourTable {
     return std::sqrt(du * du + dv * dv);
   }
   ColourRange frame_range() const noexcept { return frames_; }
+  ColourRange calibration_range() const noexcept { return calibrated_; }
 
   /// [rt-safe] The class mask of one YUV triple.
   ClassMask classify(std::uint8_t y, std::uint8_t u, std::uint8_t v) const noexcept {

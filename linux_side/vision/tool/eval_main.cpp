@@ -47,7 +47,7 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "reflex-vision-eval: %s\n", rows.error().message.c_str());
       return 1;
     }
-    std::cout << (json ? eval::sweep_json(*rows) + "\n" : eval::sweep_table(*rows));
+    std::cout << (json ? eval::sweep_json(*rows) + "\n" : eval::sweep_table(*rows) + "\n" + eval::sweep_obstacle_table(*rows));
     return 0;
   }
   auto r = eval::run(o);

@@ -103,8 +103,8 @@ void score_ball(BallScore& s, const BallTruth& bt, bool found, float u, float v,
   }
 }
 
-// Obstacle scan vs the truth: hits near robots, goals and posts are true; frames with nothing in
-// range must have no hit at all.
+// Obstacle scan vs the truth: hits near robots, goals and posts (or behind a robot that hides the
+// floor there) are true; frames with nothing in range must have no hit at all.
 void score_obstacles(const sim::FrameTruth& t, CameraId cam, const ObstacleScanResult& res, float max_range,
                      Report::Obstacles& o, long& false_sectors) {
   auto near_object = [&](double x, double y) {
@@ -118,6 +118,14 @@ void score_obstacles(const sim::FrameTruth& t, CameraId cam, const ObstacleScanR
         case ObjectKind::yellow_post: if (d <= 0.35) return true; break;
         case ObjectKind::ball: break;
       }
+    }
+    // A ray that passes beside a robot's foot meets its body higher up, which the floor model
+    // places behind the robot: the floor beyond is hidden, so the hit is on that robot.
+    const double hd = std::hypot(x, y);
+    for (const auto& ob : t.all()) {
+      if (ob.kind != ObjectKind::robot || ob.nearest_m > hd) continue;
+      const double along = std::clamp((ob.x_m * x + ob.y_m * y) / std::max(hd * hd, 1e-9), 0.0, 1.0);
+      if (std::hypot(ob.x_m - along * x, ob.y_m - along * y) <= ob.radius_m + 0.05) return true;
     }
     return false;
   };
@@ -275,7 +283,8 @@ Result<Robot> make_robot(const Options& opt, const sim::SimSpec& spec) {
     r.scans[c] = std::move(*t);
     const auto& sc = static_cast<const ObstacleScan&>(*r.scans[c]);
     for (int ray = 0; ray < sc.rays(); ++ray)
-      for (auto* p = sc.ray_begin(ray); p != sc.ray_end(ray); ++p) r.max_range[c] = std::max(r.max_range[c], p->dist);
+      for (auto* p = sc.ray_begin(ray); p != sc.ray_end(ray); ++p)
+        if (!p->beyond) r.max_range[c] = std::max(r.max_range[c], p->dist);  // where a hit can start
   }
   return r;
 }
@@ -324,7 +333,8 @@ struct Evaluation {
   Report rep;
   double err[2][2] = {{0, 0}, {0, 0}}, nerr[2][2] = {{0, 0}, {0, 0}}, pixels[2] = {0, 0};
   long err_n[2] = {0, 0}, nerr_n[2] = {0, 0}, false_sectors[2] = {0, 0};
-  int failures_written[5] = {0, 0, 0, 0, 0};  // ball, then goals and posts
+  int failures_written[7] = {0, 0, 0, 0, 0, 0, 0};  // ball, goals and posts, obstacles front and omni
+  bool false_obstacle[2] = {false, false};         // this frame: a sector hit on nothing
   std::optional<DebugWindow> window;
   NaiveBall naive[2];
 
@@ -372,7 +382,9 @@ struct Evaluation {
       const auto px = r.last().object.pixels_visited;
       rep.obstacles[c].cost_min = std::min(rep.obstacles[c].cost_min, px);
       rep.obstacles[c].cost_max = std::max(rep.obstacles[c].cost_max, px);
+      const long before = false_sectors[c];
       score_obstacles(t, static_cast<CameraId>(c), r.last().obstacles, robot.max_range[c], rep.obstacles[c], false_sectors[c]);
+      false_obstacle[c] = false_sectors[c] != before;
     }
     auto& lines = runner("lines_omni");
     (void)lines.run(fr.ref[1], tasks::CostModel::thread_cpu());
@@ -427,6 +439,11 @@ struct Evaluation {
       ++failures_written[k + 1];
       const std::string tag = std::string(obj_fail[k] == 1 ? "miss_" : "false_") + kObjNames[k] + "_";
       if (auto wr = write(fr, 0, tag); !wr) return wr;
+    }
+    for (int c = 0; c < 2; ++c) {
+      if (!false_obstacle[c] || failures_written[5 + c] >= opt.png_failures) continue;
+      ++failures_written[5 + c];
+      if (auto wr = write(fr, c, "false_obstacle_"); !wr) return wr;
     }
     return {};
   }
@@ -725,6 +742,28 @@ std::string sweep_table(const std::vector<SweepRow>& rows) {
   if (timed) {
     std::snprintf(b, sizeof b, "slowest frame vs naive (CPU time, naive/reflex): front %.1fx, omni %.1fx; reflex slower on %ld + %ld of %ld frames\n",
                   slowest[0], slowest[1], slower[0], slower[1], frames);
+    s += b;
+  }
+  return s;
+}
+
+std::string sweep_obstacle_table(const std::vector<SweepRow>& rows) {
+  std::string s =
+      "obstacle scans (self mask on): robots detected / sector hits on an object / frames with\n"
+      "nothing in range and no hit (%; '-': no such case in the row)\n"
+      "                               size     front               | omni\n";
+  auto pct = [](const Rate& r) {
+    char c[16];
+    if (r.n == 0) return std::string("    -");
+    std::snprintf(c, sizeof c, "%5.1f", 100 * r.rate());
+    return std::string(c);
+  };
+  char b[256];
+  for (const auto& r : rows) {
+    const auto& O = r.report.obstacles;
+    std::snprintf(b, sizeof b, "  %-28.28s %4dx%-4d %s %s %s   | %s %s %s\n", r.name.c_str(), r.width, r.height,
+                  pct(O[0].robots_detected).c_str(), pct(O[0].hits_true).c_str(), pct(O[0].frames_clear).c_str(),
+                  pct(O[1].robots_detected).c_str(), pct(O[1].hits_true).c_str(), pct(O[1].frames_clear).c_str());
     s += b;
   }
   return s;

@@ -113,6 +113,8 @@ std::vector<std::pair<std::string, sim::EffectsSpec>> sweep_configs(const sim::E
 /// [non-rt] Run every configuration at every size (base options for seeds, frames, files).
 Result<std::vector<SweepRow>> run_sweep(const Options& base, const std::vector<std::pair<int, int>>& sizes);
 std::string sweep_table(const std::vector<SweepRow>& rows);
+/// The obstacle scans' rows of the sweep (robots detected, hits on objects, clear frames).
+std::string sweep_obstacle_table(const std::vector<SweepRow>& rows);
 std::string sweep_json(const std::vector<SweepRow>& rows);
 
 }  // namespace reflex::vision::eval

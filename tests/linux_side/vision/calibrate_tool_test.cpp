@@ -79,7 +79,7 @@ TEST(CalibrateTool, SelfMaskTakesTheRobotsOwnBodyOutOfTheObstacleScan) {
   EXPECT_TRUE(fs::exists(d / "mask.png"));
   EXPECT_GT(m["coverage"].get<double>(), 0.0);
   EXPECT_LT(m["coverage"].get<double>(), 0.5) << "a mask that hides half the image hides the field";
-  // Sectors hit per frame with the mask well under without it (9.8 -> 1.8 on this field, which
+  // Sectors hit per frame with the mask well under without it (7.8 -> 1.1 on this field, which
   // has robots in view: the hits left are those robots).
   EXPECT_LT(m["sectors_hit_per_frame_with"].get<double>() * 2, m["sectors_hit_per_frame_without"].get<double>()) << m.dump();
 }

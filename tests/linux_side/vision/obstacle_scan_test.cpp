@@ -1,6 +1,7 @@
 // Obstacle scans: constant cost whatever the scene, nearest obstacle per sector, frame checks.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -131,4 +132,61 @@ TEST(ObstacleScan, BadFramesAndParameters) {
   p.sectors = 40;
   p.rays = 80;
   EXPECT_FALSE(ObstacleScan::create(p, 320, 240, default_table(), nullptr));
+}
+
+// The carpet in a soft shadow (darker, paler: outside the calibrated field box, inside the scan's
+// free margin) under sensor noise is free; a black robot in it is still an obstacle. Without the
+// margin the shadow is one.
+TEST(ObstacleScan, ShadowedNoisyCarpetIsFreeARobotIsNot) {
+  Scene sc(320, 240, kField);
+  disc(sc, 159.5, 119.5, 70, Yuv{25, 119, 112});  // M 18, the carpet's phase; Y below the field's 30
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0, 8);
+  auto clamp8 = [](double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); };
+  for (auto& p : sc.px) p = Yuv{clamp8(p.y + n(rng)), clamp8(p.u + 0.75 * n(rng)), clamp8(p.v + 0.75 * n(rng))};
+  ObstacleScanResult out;
+  ObjectResult sum;
+  auto s = make("obstacles_omni", 320, 240, -1);
+  ASSERT_EQ(s->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_FALSE(sum.found) << "hit at " << sum.distance_m << " px";
+  ScanParams p;
+  ASSERT_TRUE(scan_params_for("obstacles_omni", p));
+  p.free_margin_y = p.free_margin_m = p.free_margin_p_deg = 0;
+  auto strict = ObstacleScan::create(p, 320, 240, default_table(), nullptr);
+  ASSERT_TRUE(strict);
+  ASSERT_EQ((*strict)->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_TRUE(sum.found);
+  disc(sc, 159.5 + 50, 119.5, 9, kBlack);
+  ASSERT_EQ(s->scan(sc.view(), {}, out, sum), TrackError::ok);
+  ASSERT_TRUE(sum.found);
+  EXPECT_NEAR(sum.distance_m, 41, 4);
+}
+
+// The self mask's rim (body and carpet blended, two pixels) is not scanned: mask_margin.
+TEST(ObstacleScan, SelfMaskRimIsNotAnObstacle) {
+  Scene sc(320, 240, kField);
+  disc(sc, 159.5, 119.5, 32, kBlack);  // our body and a two-pixel dark rim around the mask
+  std::vector<std::uint8_t> mask(320 * 240, 0);
+  for (int y = 0; y < 240; ++y)
+    for (int x = 0; x < 320; ++x) mask[std::size_t(y * 320 + x)] = std::hypot(x - 159.5, y - 119.5) <= 30 ? 255 : 0;
+  ScanParams p;
+  ASSERT_TRUE(scan_params_for("obstacles_omni", p));
+  p.min_run = 0;  // two pixels make a hit
+  p.r_min = 0;
+  ObstacleScanResult out;
+  ObjectResult sum;
+  auto with = ObstacleScan::create(p, 320, 240, default_table(), nullptr, mask);
+  ASSERT_TRUE(with) << with.error().message;
+  ASSERT_EQ((*with)->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_FALSE(sum.found);
+  p.mask_margin = 0;
+  auto without = ObstacleScan::create(p, 320, 240, default_table(), nullptr, mask);
+  ASSERT_TRUE(without);
+  ASSERT_EQ((*without)->scan(sc.view(), {}, out, sum), TrackError::ok);
+  EXPECT_TRUE(sum.found);
+  p.mask_margin = 0.5f;
+  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, default_table(), nullptr, mask));
+  p.mask_margin = 0;
+  p.free_margin_p_deg = 120;
+  EXPECT_FALSE(ObstacleScan::create(p, 320, 240, default_table(), nullptr, mask));
 }

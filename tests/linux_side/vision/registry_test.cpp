@@ -61,5 +61,13 @@ TEST(TrackerRegistry, BallSearchFromTheCameraFile) {
   auto range = load_camera_vision(write("range.yaml", "ball_search:\n   min_score: 3\n"), 320, 240);
   ASSERT_FALSE(range);
   EXPECT_NE(range.error().message.find("ball_search.min_score"), std::string::npos) << range.error().message;
+  auto margin = load_camera_vision(write("margin.yaml", "obstacle_scan:\n   free_margin: [ 20, 10 ]\n"), 320, 240);
+  ASSERT_FALSE(margin);
+  EXPECT_NE(margin.error().message.find("margin.yaml: obstacle_scan.free_margin: expected [y, m, p_deg]"), std::string::npos)
+      << margin.error().message;
+  auto good_margin = load_camera_vision(write("gm.yaml", "obstacle_scan:\n   free_margin: [ 20, 10, 15 ]\n   mask_margin: 0.01\n"), 320, 240);
+  ASSERT_TRUE(good_margin) << good_margin.error().message;
+  EXPECT_FLOAT_EQ(good_margin->scan.free_margin_m, 10.f);
+  EXPECT_FLOAT_EQ(good_margin->scan.mask_margin, 0.01f);
   std::filesystem::remove_all(dir);
 }

@@ -16,9 +16,10 @@
 //  - goals and posts: never reported when absent (100%), centre inside the truth's box >= 93%;
 //    found when clearly visible is printed, floors only (blue goal 95.7%, yellow goal 83%, blue
 //    post 56%, yellow post 19%: open work).
-//  - obstacles: robots in range detected >= 88% (94.0% front, 92.2% omni), distance within
-//    0.15 m + 10% >= 95%; scan cost constant. Share of sector hits that are on a robot, goal or
-//    post is printed (53% front, 13% omni: shadows and floor clutter still hit — open work).
+//  - obstacles: robots in range detected >= 95% (98.4% front, 99.3% omni), distance within
+//    0.15 m + 10% >= 95% (98.1%, 100%); sector hits on a robot, goal or post (or behind a robot)
+//    >= 90% (95.9%, 98.1%); frames with nothing in range and no hit >= 97% (98.4%, 99.6%); scan
+//    cost constant.
 //  - lines: >= 97% of line points within 0.1 m of a true line (98.8%).
 #include <gtest/gtest.h>
 
@@ -87,8 +88,12 @@ TEST(Truth, ObstacleSectors) {
     const auto& o = r.obstacles[c];
     SCOPED_TRACE(c == 0 ? "front" : "omni");
     EXPECT_GE(o.robots_detected.n, 20);
-    EXPECT_GE(o.robots_detected.rate(), 0.88);
+    EXPECT_GE(o.robots_detected.rate(), 0.95);
     EXPECT_GE(o.distance_ok.rate(), 0.95);
+    EXPECT_GE(o.hits_true.n, 200);
+    EXPECT_GE(o.hits_true.rate(), 0.90);
+    EXPECT_GE(o.frames_clear.n, 200);
+    EXPECT_GE(o.frames_clear.rate(), 0.97);
     EXPECT_EQ(o.cost_min, o.cost_max);  // the same pixel count on every frame
   }
 }
