@@ -185,7 +185,7 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
     const Point* b = ray_begin(r);
     const Point* e = ray_end(r);
     const Point* hit = nullptr;
-    int run = 0;
+    int run = 0, missed = 0;
     const Point* run_start = nullptr;
     // Read the whole line even after a hit: constant cost, no scene-dependent branch out.
     for (const Point* p = b; p != e; ++p) {
@@ -203,8 +203,12 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
                       obstacle_[table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3])] != 0 &&
                       obstacle_[table_->y(wpair[(p->wx & 1) * 2]) & table_->uv(wpair[1], wpair[3])] != 0;
       if (p->gap) run = 0;
-      run = ob && (run > 0 || !p->beyond) ? run + 1 : 0;
-      if (run == 1) run_start = p;
+      if (ob && (run > 0 || !p->beyond)) {
+        if (run++ == 0) run_start = p;
+        missed = 0;
+      } else if (run > 0 && ++missed > 1) {
+        run = 0;  // a run bridges one point that noise took out of a robot, not two
+      }
       if (run == need && !hit) hit = run_start;
     }
     if (!hit) continue;
