@@ -2,6 +2,7 @@
 #include "linux_side/vision/region_tracker.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstring>
 
@@ -43,6 +44,25 @@ void remember_found(const ObjectResult& res, TrackerState& next) noexcept {
   next.misses = 0;
 }
 
+float estimate_noise(const ImageView& f, const ColourTable& table, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
+  std::array<std::uint16_t, 64> hist{};  // allocation-free median
+  int n = 0;
+  const ClassMask field = bit(ColourClass::field);
+  const auto w = static_cast<std::uint32_t>(f.width);
+  for (const std::uint32_t p : points) {
+    const std::uint8_t* q = f.row(static_cast<int>(p / w)) + ((p % w) >> 1) * 4;
+    ++reads;
+    if (!(table.classify(q[0], q[1], q[3]) & field)) continue;
+    ++hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
+    ++n;
+  }
+  if (n < 16) return 0.f;
+  int acc = 0;
+  for (int d = 0; d < 64; ++d)
+    if ((acc += hist[static_cast<std::size_t>(d)]) * 2 >= n) return (static_cast<float>(d) + 0.5f) / 0.954f;
+  return 64.f;
+}
+
 bool region_params_for(std::string_view kind, RegionParams& p) {
   const ClassMask grass = static_cast<ClassMask>(bit(ColourClass::field) | bit(ColourClass::line));
   p = RegionParams{};
@@ -60,6 +80,7 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.min_touch_below = 0.4f;
     p.min_width_m = 0.6f;
     p.anchor = RegionParams::Anchor::bottom_centre;
+    p.blocks_sigma = 6.f;
     return true;
   }
   if (kind == "blue_post" || kind == "yellow_post") {
@@ -76,6 +97,7 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.forbid_surround = bit(ColourClass::ball);
     p.max_forbidden = 0.05f;
     p.anchor = RegionParams::Anchor::bottom_centre;
+    p.blocks_sigma = 6.f;
     return true;
   }
   return false;
@@ -95,7 +117,12 @@ struct RegionTracker::Region {
 RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
     : params_(p), w_(w), h_(h), table_(&t), geo_(g),
       visited_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0),
-      queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0) {}
+      queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0) {
+  // Noise sample points: a 24 x 16 lattice of pixel pairs over the lower two thirds (the carpet).
+  for (int j = 0; j < 16; ++j)
+    for (int i = 0; i < 24; ++i)
+      noise_pts_.push_back(static_cast<std::uint32_t>((h / 3 + (h - 1 - h / 3) * j / 15) * w + (((w - 2) * i / 23) & ~1)));
+}
 
 Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams& p, int width, int height,
                                                              const ColourTable& table, const GroundModel* geometry) {
@@ -116,12 +143,17 @@ Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams&
 
 namespace {
 constexpr int kSurroundGap = 2;  // surroundings are sampled this many pixels beyond the border
-// [rt-safe] Class mask of pixel (x, y) of a checked YUYV frame.
-inline ClassMask pixel_mask(const ColourTable& t, const std::uint8_t* row, int x) noexcept {
-  const std::uint8_t* pair = row + (static_cast<std::size_t>(x) >> 1) * 4;
-  return static_cast<ClassMask>(t.y(pair[(x & 1) * 2]) & t.uv(pair[1], pair[3]));
-}
 }  // namespace
+
+ClassMask RegionTracker::mask_at(const ImageView& f, int x, int y) const noexcept {
+  const std::size_t off = (static_cast<std::size_t>(x) >> 1) * 4;
+  const std::uint8_t* a = f.row(y) + off;
+  if (!blocks_) return static_cast<ClassMask>(table_->y(a[(x & 1) * 2]) & table_->uv(a[1], a[3]));
+  // The 2x2 block's mean: four Y and two UV samples, half the sensor noise of one pixel.
+  const std::uint8_t* b = f.row((y ^ 1) < h_ ? (y ^ 1) : y) + off;
+  return table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
+                          static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+}
 
 bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexcept {
   const ClassMask want = bit(params_.target);
@@ -153,7 +185,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
       const std::int32_t n = ny[k] * w_ + nx[k];
       if (vis[n] == ep) continue;
       ++r.reads;
-      const ClassMask m = pixel_mask(*table_, f.row(ny[k]), nx[k]);
+      const ClassMask m = mask_at(f, nx[k], ny[k]);
       if (m & want) {
         vis[n] = ep;
         q[tail++] = n;  // each pixel enters once (marked on push): tail <= w*h
@@ -163,7 +195,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
         const int ox = nx[k] + kSurroundGap * (nx[k] - x), oy = ny[k] + kSurroundGap * (ny[k] - y);
         if (ox < 0 || ox >= w_ || oy < 0 || oy >= h_) continue;
         ++r.reads;
-        const ClassMask o = pixel_mask(*table_, f.row(oy), ox);
+        const ClassMask o = mask_at(f, ox, oy);
         if (o & want) continue;  // the region again (a concavity): neither in nor out
         ++r.border;
         if (o) ++r.border_known;
@@ -253,6 +285,7 @@ bool RegionTracker::spiral(const ImageView& f, const TrackerState& in, Region& b
     return false;
   };
   const ColourTable& t = *table_;
+  const bool blocks = blocks_;
   const std::size_t stride = static_cast<std::size_t>(f.stride);
   // Grid points gx0..gx1 of grid row gy.
   auto scan_row = [&](int gy, int gx0, int gx1) noexcept -> bool {
@@ -262,7 +295,8 @@ bool RegionTracker::spiral(const ImageView& f, const TrackerState& in, Region& b
     for (int gx = gx0; gx <= gx1; ++gx) {
       const int x = gx * s;
       const std::uint8_t* pair = row + (static_cast<std::size_t>(x) >> 1) * 4;
-      if ((t.y(pair[(x & 1) * 2]) & t.uv(pair[1], pair[3]) & want) && hit(x, y)) return true;
+      const ClassMask m = blocks ? mask_at(f, x, y) : static_cast<ClassMask>(t.y(pair[(x & 1) * 2]) & t.uv(pair[1], pair[3]));
+      if ((m & want) && hit(x, y)) return true;
     }
     return false;
   };
@@ -275,7 +309,8 @@ bool RegionTracker::spiral(const ImageView& f, const TrackerState& in, Region& b
     const std::uint8_t* pair = f.data + static_cast<std::size_t>(gy0 * s) * stride + off;
     const std::size_t step = stride * static_cast<std::size_t>(s);
     for (int gy = gy0; gy <= gy1; ++gy, pair += step) {
-      if ((t.y(pair[yb]) & t.uv(pair[1], pair[3]) & want) && hit(x, gy * s)) return true;
+      const ClassMask m = blocks ? mask_at(f, x, gy * s) : static_cast<ClassMask>(t.y(pair[yb]) & t.uv(pair[1], pair[3]));
+      if ((m & want) && hit(x, gy * s)) return true;
     }
     return false;
   };
@@ -328,6 +363,7 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
     epoch_ = 1;
   }
   std::uint32_t reads = 0, rejected = 0;
+  blocks_ = params_.blocks_sigma > 0 && estimate_noise(f, *table_, noise_pts_, reads) >= params_.blocks_sigma;
   Region best;
   float conf = 0;
   const bool found = spiral(f, in, best, conf, reads, rejected);

@@ -46,6 +46,9 @@ struct RegionParams {
   enum class Anchor : std::uint8_t { centroid, bottom_centre } anchor = Anchor::centroid;
   float anchor_height_m = 0;
   std::uint32_t forget_after = 20;  // misses after which the last position is dropped
+  /// In frames whose sensor noise (estimate_noise) is at least this sigma, classify each pixel
+  /// by its 2x2 block's mean colour (half the noise; edges 2 px coarse). 0 = never.
+  float blocks_sigma = 0;
 };
 
 /// Parameters of the registry's kinds blue_goal, yellow_goal, blue_post, yellow_post (the ball has
@@ -73,6 +76,8 @@ class RegionTracker final : public Tracker {
   RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g);
   struct Region;
   bool grow(const ImageView& f, int x0, int y0, Region& r) noexcept;
+  // [rt-safe] Class mask of pixel (x, y) of a checked frame (its block's in a noisy frame).
+  ClassMask mask_at(const ImageView& f, int x, int y) const noexcept;
   bool validate(const Region& r, float& confidence) const noexcept;
   // [rt-safe] Searches the candidate grid in square rings outwards from the last position (or the
   // centre) for the first valid region; false if there is none.
@@ -88,6 +93,8 @@ class RegionTracker final : public Tracker {
   std::vector<std::uint16_t> visited_;  // epoch per pixel: == epoch_ means visited in this call
   std::vector<std::int32_t> queue_;     // expansion queue (pixel indices), capacity w*h
   std::uint16_t epoch_ = 0;
+  std::vector<std::uint32_t> noise_pts_;  // where the frame's noise is estimated (y * w + x)
+  bool blocks_ = false;                   // this call: classify 2x2 block means
 };
 
 }  // namespace reflex::vision

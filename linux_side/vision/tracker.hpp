@@ -5,11 +5,13 @@
 
 #include <array>
 #include <cstdint>
+#include <span>
 #include <string_view>
 
 #include "linux_side/geometry/ground_model.hpp"
 #include "linux_side/vision/image.hpp"
 #include "linux_side/vision/result.hpp"
+#include "linux_side/vision/ymp.hpp"
 
 namespace reflex::vision {
 
@@ -94,5 +96,10 @@ TrackError check_frame(const ImageView& f, int width, int height) noexcept;
 void place_on_ground(ObjectResult& res, const GroundPos& g) noexcept;
 /// [rt-safe] The next search starts where this object was found.
 void remember_found(const ObjectResult& res, TrackerState& next) noexcept;
+/// [rt-safe] The frame's sensor noise sigma (grey levels), estimated at `points` (pixel-pair
+/// positions y * width + x, x even): the median of |Y0 - Y1| of the pairs that classify as
+/// carpet, / 0.954 (the median of the difference of two samples of Gaussian noise). 0 if fewer
+/// than 16 carpet pairs. One read per point, added to `reads`.
+float estimate_noise(const ImageView& f, const ColourTable& table, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept;
 
 }  // namespace reflex::vision

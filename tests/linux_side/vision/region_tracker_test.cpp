@@ -1,6 +1,9 @@
 // Region-growing tracker on painted scenes: finds, refuses, costs, frame checks, no allocation.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <random>
+
 #include "linux_side/vision/colour_config.hpp"
 #include "linux_side/vision/region_tracker.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
@@ -137,7 +140,7 @@ TEST(RegionTracker, GoalTouchesFieldAndPostIsTallAndThin) {
   ASSERT_EQ(post->find(im.view(), {}, TrackerState{}, p, s), TrackError::ok);
   ASSERT_TRUE(p.found);
   EXPECT_NEAR(p.u, 23.5, 0.6);
-  EXPECT_EQ(p.bh, 71);  // rows are not subsampled
+  EXPECT_NEAR(p.bh, 71, 1);  // rows are not subsampled (2x2 block means: an edge row may blend)
   // A blue block floating in grey (not on the field) is no goal.
   Scene im2 = filled(320, 240, kGrey);
   rect(im2, 100, 30, 220, 80, kBlue);
@@ -207,4 +210,31 @@ TEST(RegionTracker, CreateRejectsBadParameters) {
   EXPECT_FALSE(RegionTracker::create(p, 320, 240, default_table(), nullptr));
   EXPECT_FALSE(RegionTracker::create(RegionParams{}, 321, 240, default_table(), nullptr));
   EXPECT_FALSE(RegionTracker::create(RegionParams{}, 0, 240, default_table(), nullptr));
+}
+
+// In a noisy frame the goal is grown on 2x2 block means (blocks_sigma): sensor noise that
+// scatters single pixels out of the goal's colour and the carpet's does not break it up.
+TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
+  Scene im = filled(320, 240, kField);
+  rect(im, 0, 0, 319, 40, kGrey);
+  rect(im, 100, 30, 220, 80, kBlue);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> n(0, 40);
+  auto c8 = [](double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); };
+  for (auto& p : im.px) p = Yuv{c8(p.y + n(rng)), c8(p.u + 0.75 * n(rng)), c8(p.v + 0.75 * n(rng))};
+  RegionParams p;
+  ASSERT_TRUE(region_params_for("blue_goal", p));
+  ASSERT_GT(p.blocks_sigma, 0.f);
+  auto with = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+  p.blocks_sigma = 0;
+  auto without = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+  ASSERT_TRUE(with && without);
+  ObjectResult a, b;
+  TrackerState s;
+  ASSERT_EQ((*with)->find(im.view(), {}, TrackerState{}, a, s), TrackError::ok);
+  ASSERT_EQ((*without)->find(im.view(), {}, TrackerState{}, b, s), TrackError::ok);
+  ASSERT_TRUE(a.found);
+  EXPECT_NEAR(a.bx, 100, 3);
+  EXPECT_NEAR(a.bw, 121, 6);
+  EXPECT_FALSE(b.found && std::abs(b.bw - 121) <= 6) << "without block means the noise breaks the goal up";
 }
