@@ -172,7 +172,7 @@ void BallDetector::make_shade_table() {
     r.p_from = std::fmod(field->p_from - kHueMargin + 360, 360);
     r.p_to = std::fmod(field->p_to + kHueMargin, 360);
   }
-  shade_.set_ranges(table_->calibrated_range(), table_->frame_range());
+  shade_.set_ranges(table_->calibration_range(), table_->frame_range());
   shade_.add(ColourClass::field, r);
 }
 
@@ -186,7 +186,7 @@ void BallDetector::place_noise_points() {
     const Row& g = rows_[j * (n - 1) / 15];
     for (int i = 0; i < 24; ++i) {
       const int x = (g.x0 + (g.x1 - g.x0) * i / 23 / g.step * g.step) & ~1;
-      noise_pts_.push_back(NoisePoint{static_cast<std::uint16_t>(x), static_cast<std::uint16_t>(g.y)});
+      noise_pts_.push_back(static_cast<std::uint32_t>(g.y * w_ + x));
     }
   }
 }
@@ -247,24 +247,10 @@ float BallDetector::expected_radius(float u, float v) const noexcept {
 }
 
 float BallDetector::measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept {
-  // Median of |Y0 - Y1| within the pairs that classify as carpet; for Gaussian noise of sigma the
-  // difference has median 0.954 sigma. A histogram keeps it allocation-free.
-  std::array<std::uint16_t, 64> hist{};
-  int n = 0;
-  const ClassMask field = bit(ColourClass::field);
-  for (const NoisePoint p : noise_pts_) __builtin_prefetch(f.row(p.y) + (static_cast<unsigned>(p.x) >> 1) * 4);
-  for (const NoisePoint p : noise_pts_) {
-    const std::uint8_t* q = f.row(p.y) + (static_cast<unsigned>(p.x) >> 1) * 4;
-    ++reads;
-    if (!(table_->classify(q[0], q[1], q[3]) & field)) continue;
-    ++hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
-    ++n;
-  }
-  if (n < 16) return 0.f;
-  int acc = 0;
-  for (int d = 0; d < 64; ++d)
-    if ((acc += hist[static_cast<std::size_t>(d)]) * 2 >= n) return (static_cast<float>(d) + 0.5f) / 0.954f;
-  return 64.f;
+  // The points' cache lines are asked for first: a cold frame's misses then overlap.
+  const auto w = static_cast<std::uint32_t>(w_);
+  for (const std::uint32_t p : noise_pts_) __builtin_prefetch(f.row(static_cast<int>(p / w)) + ((p % w) >> 1) * 4);
+  return estimate_noise(f, *table_, noise_pts_, reads);
 }
 
 int BallDetector::find_root(int i) noexcept {

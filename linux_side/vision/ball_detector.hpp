@@ -160,8 +160,7 @@ class BallDetector final : public Tracker {
   // [rt-safe] Whether a ball whose foot is at (u, foot_v) lies on the carpet (see the .cpp).
   bool stands_on_floor(const ImageView& f, float u, float foot_v, float rb, ClassMask context, float gap_m,
                        std::uint32_t& reads) const noexcept;
-  // [rt-safe] The frame's sensor noise (sigma, grey levels) from the luma differences within
-  // pixel pairs on the carpet, at fixed sample points.
+  // [rt-safe] The frame's sensor noise (sigma, grey levels): estimate_noise() at noise_pts_.
   float measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept;
   // [rt-safe] The class of pixel (x, y): in a noisy frame, of its 2x2 block (its pixel pair on rows y
   // and y + 1, luma and chroma averaged first): sensor noise drops by about half, and a ball two
@@ -218,10 +217,7 @@ class BallDetector final : public Tracker {
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;
   std::vector<std::uint8_t> mask_;  // self mask (may be empty)
-  struct NoisePoint {
-    std::uint16_t x, y;
-  };
-  std::vector<NoisePoint> noise_pts_;  // pixel-pair sample points for the noise estimate
+  std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (y * w + x)
   bool blocks_ = false;                   // this frame is classified in 2x2 blocks
   float noise_ = 0;
   std::uint32_t grid_cost_ = 0, budget_ = 0;
