@@ -94,8 +94,11 @@ YmpRange box_of(const Stats& s, const FitOptions& o) {
   r.y_max = std::clamp(std::ceil(s.y.hi + my), 0.0, 255.0);
   r.m_min = s.achromatic ? 0.0 : std::clamp(std::floor(s.m.lo - mm), 0.0, 182.0);
   r.m_max = std::clamp(std::ceil(s.m.hi + mm), 0.0, 182.0);
-  if (s.achromatic) {
-    r.p_from = 0, r.p_to = 360;
+  // A box that reaches down to near grey (a white line under a slight colour cast) cannot keep a
+  // hue there: at M of a few levels the phase is noise, and without the cast the same line is
+  // grey. Such a class gets every phase from M 0 up.
+  if (s.achromatic || r.m_min <= 0.5 * o.achromatic_m) {
+    r.m_min = 0, r.p_from = 0, r.p_to = 360;
     return r;
   }
   const double mp = std::max(o.min_margin_p, o.margin * s.p.span);

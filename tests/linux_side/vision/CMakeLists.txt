@@ -18,3 +18,5 @@ target_compile_definitions(vision_calibrate_tool_test PRIVATE REFLEX_SOURCE_DIR=
                            REFLEX_CALIBRATE_BIN="$<TARGET_FILE:reflex-calibrate>" REFLEX_SIM_BIN="$<TARGET_FILE:reflex-sim>")
 add_dependencies(vision_calibrate_tool_test reflex-calibrate reflex-sim)
 set_tests_properties(vision_calibrate_tool_test PROPERTIES LABELS integration)
+# Colour fitting is in reflex-calibrate's library.
+target_link_libraries(vision_colour_fit_test PRIVATE reflex_calibrate)
