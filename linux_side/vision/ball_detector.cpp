@@ -750,9 +750,7 @@ int BallDetector::scan_row(const ImageView& f, std::size_t k, int nruns, bool& o
     const std::uint8_t* a = row + off;
     ClassMask m;
     if constexpr (kBlocks) {
-      const std::uint8_t* b = below + off;
-      m = table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
-                           static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+      m = table_->mean_of_pairs(a, below + off);
     } else {
       m = table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + 1) >> 1), a[1], a[3]);
     }
@@ -920,10 +918,7 @@ void BallDetector::publish(const Candidate& best, ObjectResult& res, TrackerStat
 
 TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
                               TrackerState& next) noexcept {
-  res = ObjectResult{};
-  res.frame = info;
-  next = in;
-  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
+  if (const auto e = begin_find(f, w_, h_, info, in, res, next); e != TrackError::ok) return e;
   std::uint32_t reads = 0;
   // 0. How noisy is this frame? Noisy frames are classified in 2x2 blocks.
   noise_ = measure_noise(f, reads);

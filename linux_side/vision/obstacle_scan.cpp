@@ -191,17 +191,14 @@ TrackError ObstacleScan::scan(const ImageView& f, const FrameInfo& info, Obstacl
     for (const Point* p = b; p != e; ++p) {
       // Both the point and its width partner (the same pixel when there is none): every point
       // costs the same two reads, whatever the scene.
-      const std::uint8_t* pair = f.row(p->y) + (static_cast<std::size_t>(p->x) >> 1) * 4;
-      const std::uint8_t* wpair = f.row(p->wy) + (static_cast<std::size_t>(p->wx) >> 1) * 4;
-      const auto my = static_cast<std::uint8_t>((pair[0] + pair[2] + wpair[0] + wpair[2] + 2) >> 2);
-      const auto mu = static_cast<std::uint8_t>((pair[1] + wpair[1] + 1) >> 1);
-      const auto mv = static_cast<std::uint8_t>((pair[3] + wpair[3] + 1) >> 1);
+      const std::uint8_t* row = f.row(p->y);
+      const std::uint8_t* wrow = f.row(p->wy);
       // The mean decides (sensor noise moves single pixels out of the carpet, not the mean of
       // six samples), and both pixels must agree: a point on a line and its partner on the carpet,
       // or on the blended rim of a line running along the ray, have a mean that is neither.
-      const bool ob = obstacle_[table_->classify(my, mu, mv)] != 0 &&
-                      obstacle_[table_->y(pair[(p->x & 1) * 2]) & table_->uv(pair[1], pair[3])] != 0 &&
-                      obstacle_[table_->y(wpair[(p->wx & 1) * 2]) & table_->uv(wpair[1], wpair[3])] != 0;
+      const bool ob = obstacle_[table_->mean_of_pairs(row + (static_cast<std::size_t>(p->x) >> 1) * 4,
+                                                      wrow + (static_cast<std::size_t>(p->wx) >> 1) * 4)] != 0 &&
+                      obstacle_[table_->at(row, p->x)] != 0 && obstacle_[table_->at(wrow, p->wx)] != 0;
       if (p->gap) run = 0;
       if (ob && (run > 0 || !p->beyond)) {
         if (run++ == 0) run_start = p;

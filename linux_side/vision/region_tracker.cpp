@@ -37,6 +37,14 @@ void place_on_ground(ObjectResult& res, const GroundPos& g) noexcept {
   res.distance_m = std::sqrt(g.x * g.x + g.y * g.y);
 }
 
+TrackError begin_find(const ImageView& f, int width, int height, const FrameInfo& info, const TrackerState& in,
+                      ObjectResult& res, TrackerState& next) noexcept {
+  res = ObjectResult{};
+  res.frame = info;
+  next = in;
+  return check_frame(f, width, height);
+}
+
 void remember_found(const ObjectResult& res, TrackerState& next) noexcept {
   next.known = true;
   next.u = res.u;
@@ -146,13 +154,10 @@ constexpr int kSurroundGap = 2;  // surroundings are sampled this many pixels be
 }  // namespace
 
 ClassMask RegionTracker::mask_at(const ImageView& f, int x, int y) const noexcept {
+  if (!blocks_) return table_->at(f.row(y), x);
+  // The 2x2 block's mean: this pair and the one in the block's other row.
   const std::size_t off = (static_cast<std::size_t>(x) >> 1) * 4;
-  const std::uint8_t* a = f.row(y) + off;
-  if (!blocks_) return static_cast<ClassMask>(table_->y(a[(x & 1) * 2]) & table_->uv(a[1], a[3]));
-  // The 2x2 block's mean: four Y and two UV samples, half the sensor noise of one pixel.
-  const std::uint8_t* b = f.row((y ^ 1) < h_ ? (y ^ 1) : y) + off;
-  return table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
-                          static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+  return table_->mean_of_pairs(f.row(y) + off, f.row((y ^ 1) < h_ ? (y ^ 1) : y) + off);
 }
 
 bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexcept {
@@ -354,10 +359,7 @@ void RegionTracker::publish(const Region& best, float conf, ObjectResult& res, T
 
 TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const TrackerState& in, ObjectResult& res,
                                TrackerState& next) noexcept {
-  res = ObjectResult{};
-  res.frame = info;
-  next = in;
-  if (const auto e = check_frame(f, w_, h_); e != TrackError::ok) return e;
+  if (const auto e = begin_find(f, w_, h_, info, in, res, next); e != TrackError::ok) return e;
   if (++epoch_ == 0) {  // wrapped: clear once every 65535 calls
     std::fill(visited_.begin(), visited_.end(), std::uint16_t{0});
     epoch_ = 1;

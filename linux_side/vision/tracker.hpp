@@ -96,6 +96,10 @@ TrackError check_frame(const ImageView& f, int width, int height) noexcept;
 void place_on_ground(ObjectResult& res, const GroundPos& g) noexcept;
 /// [rt-safe] The next search starts where this object was found.
 void remember_found(const ObjectResult& res, TrackerState& next) noexcept;
+/// [rt-safe] The opening of every tracker's find(): an empty result stamped with the frame, the
+/// state carried over, then the frame checked against the tracker's size (its error, or ok).
+TrackError begin_find(const ImageView& f, int width, int height, const FrameInfo& info, const TrackerState& in,
+                      ObjectResult& res, TrackerState& next) noexcept;
 /// [rt-safe] The frame's sensor noise sigma (grey levels), estimated at `points` (pixel-pair
 /// positions y * width + x, x even): the median of |Y0 - Y1| of the pairs that classify as
 /// carpet, / 0.954 (the median of the difference of two samples of Gaussian noise). 0 if fewer

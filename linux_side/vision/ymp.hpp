@@ -103,6 +103,12 @@ class ColourTable {
     const std::uint8_t* pair = yuyv_row + (static_cast<unsigned>(x) >> 1) * 4;
     return static_cast<ClassMask>(y_mask_[pair[(x & 1) * 2]] & uv_mask_[(static_cast<unsigned>(pair[1]) << 8) | pair[3]]);
   }
+  /// [rt-safe] The class mask of the mean colour of two YUYV pixel pairs `a` and `b` (four Y and
+  /// two UV samples: half the sensor noise of one pixel). a == b: the pair's mean.
+  ClassMask mean_of_pairs(const std::uint8_t* a, const std::uint8_t* b) const noexcept {
+    return classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
+                    static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+  }
   /// [rt-safe] Classify a run of YUYV pixels (width even) into one mask byte per pixel.
   void classify_yuyv_row(const std::uint8_t* yuyv, int width, ClassMask* out) const noexcept;
 
