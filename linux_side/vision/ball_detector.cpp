@@ -93,7 +93,8 @@ struct BallDetector::Candidate {
 };
 
 BallDetector::BallDetector(const BallParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
-    : params_(p), w_(w), h_(h), table_(&t), ground_(g), want_(bit(t.ball_class())) {}
+    : params_(p), w_(w), h_(h), table_(&t), ground_(g), want_(bit(t.ball_class())), ball_bits_(t, t.ball_class()),
+      field_bits_(t, ColourClass::field) {}
 
 void BallDetector::fill_expected() {
   const BallParams& p = params_;
@@ -186,7 +187,7 @@ void BallDetector::place_noise_points() {
     const Row& g = rows_[j * (n - 1) / 15];
     for (int i = 0; i < 24; ++i) {
       const int x = (g.x0 + (g.x1 - g.x0) * i / 23 / g.step * g.step) & ~1;
-      noise_pts_.push_back(static_cast<std::uint32_t>(g.y * w_ + x));
+      noise_pts_.push_back(noise_point(x, g.y));
     }
   }
 }
@@ -248,9 +249,8 @@ float BallDetector::expected_radius(float u, float v) const noexcept {
 
 float BallDetector::measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept {
   // The points' cache lines are asked for first: a cold frame's misses then overlap.
-  const auto w = static_cast<std::uint32_t>(w_);
-  for (const std::uint32_t p : noise_pts_) __builtin_prefetch(f.row(static_cast<int>(p / w)) + ((p % w) >> 1) * 4);
-  return estimate_noise(f, *table_, noise_pts_, reads);
+  for (const std::uint32_t p : noise_pts_) __builtin_prefetch(f.row(static_cast<int>(p >> 16)) + (p & 0xffffu) * 2);
+  return estimate_noise(f, field_bits_, noise_pts_, reads);
 }
 
 int BallDetector::find_root(int i) noexcept {
@@ -744,17 +744,20 @@ int BallDetector::scan_row(const ImageView& f, std::size_t k, int nruns, bool& o
   const std::uint8_t* row = f.row(g.y);
   const std::uint8_t* below = f.row(g.y + 1 < h_ ? g.y + 1 : g.y);
   const int cap = static_cast<int>(runs_.size());
+  // Most rows hold no pixel of the ball's colours at all: ruled out 16 bytes at a time.
+  const std::size_t first = (static_cast<std::size_t>(g.x0) >> 1) * 4;
+  if (!ball_bits_.may_hold(row + first, (kBlocks ? below : row) + first, (g.x1 >> 1) - (g.x0 >> 1) + 1)) return nruns;
   int open = -1;
   for (int x = g.x0; x <= g.x1; x += g.step) {
     const std::size_t off = (static_cast<std::size_t>(x) >> 1) * 4;
     const std::uint8_t* a = row + off;
-    ClassMask m;
+    bool ball;
     if constexpr (kBlocks) {
-      m = table_->mean_of_pairs(a, below + off);
+      ball = ball_bits_.test_mean_of_pairs(a, below + off);
     } else {
-      m = table_->classify(static_cast<std::uint8_t>((a[0] + a[2] + 1) >> 1), a[1], a[3]);
+      ball = ball_bits_.test(static_cast<std::uint8_t>((a[0] + a[2] + 1) >> 1), a[1], a[3]);
     }
-    if (!(m & want_) || (mrow && mrow[x])) {
+    if (!ball || (mrow && mrow[x])) {
       open = -1;
       continue;
     }

@@ -209,6 +209,8 @@ class BallDetector final : public Tracker {
   const ColourTable* table_;
   const GroundModel* ground_;
   ClassMask want_ = 0;
+  ClassBits ball_bits_;   // the ball class of table_ as bits: the grid scan's lookups
+  ClassBits field_bits_;  // its field class: the noise estimate's
   // Carpet in shadow or blended with a line: the field class's hue with its lower brightness and
   // chroma bounds relaxed (see make_shade_table()); "field" is its only class.
   ColourTable shade_;
@@ -217,7 +219,7 @@ class BallDetector final : public Tracker {
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;
   std::vector<std::uint8_t> mask_;  // self mask (may be empty)
-  std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (y * w + x)
+  std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (noise_point)
   bool blocks_ = false;                   // this frame is classified in 2x2 blocks
   float noise_ = 0;
   std::uint32_t grid_cost_ = 0, budget_ = 0;

@@ -52,18 +52,18 @@ void remember_found(const ObjectResult& res, TrackerState& next) noexcept {
   next.misses = 0;
 }
 
-float estimate_noise(const ImageView& f, const ColourTable& table, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
+float estimate_noise(const ImageView& f, const ClassBits& carpet, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
   std::array<std::uint16_t, 64> hist{};  // allocation-free median
   int n = 0;
-  const ClassMask field = bit(ColourClass::field);
-  const auto w = static_cast<std::uint32_t>(f.width);
   for (const std::uint32_t p : points) {
-    const std::uint8_t* q = f.row(static_cast<int>(p / w)) + ((p % w) >> 1) * 4;
-    ++reads;
-    if (!(table.classify(q[0], q[1], q[3]) & field)) continue;
-    ++hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
-    ++n;
+    const std::uint8_t* q = f.row(static_cast<int>(p >> 16)) + (p & 0xffffu) * 2;
+    // Counted without a branch: carpet or not is a coin toss from point to point in most frames.
+    const int in = carpet.test(q[0], q[1], q[3]);
+    auto& bin = hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
+    bin = static_cast<std::uint16_t>(bin + in);
+    n += in;
   }
+  reads += static_cast<std::uint32_t>(points.size());
   if (n < 16) return 0.f;
   int acc = 0;
   for (int d = 0; d < 64; ++d)
@@ -123,13 +123,13 @@ struct RegionTracker::Region {
 };
 
 RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
-    : params_(p), w_(w), h_(h), table_(&t), geo_(g),
+    : params_(p), w_(w), h_(h), table_(&t), field_bits_(t, ColourClass::field), geo_(g),
       visited_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0),
       queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0) {
   // Noise sample points: a 24 x 16 lattice of pixel pairs over the lower two thirds (the carpet).
   for (int j = 0; j < 16; ++j)
     for (int i = 0; i < 24; ++i)
-      noise_pts_.push_back(static_cast<std::uint32_t>((h / 3 + (h - 1 - h / 3) * j / 15) * w + (((w - 2) * i / 23) & ~1)));
+      noise_pts_.push_back(noise_point(((w - 2) * i / 23) & ~1, h / 3 + (h - 1 - h / 3) * j / 15));
 }
 
 Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams& p, int width, int height,
@@ -365,7 +365,7 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
     epoch_ = 1;
   }
   std::uint32_t reads = 0, rejected = 0;
-  blocks_ = params_.blocks_sigma > 0 && estimate_noise(f, *table_, noise_pts_, reads) >= params_.blocks_sigma;
+  blocks_ = params_.blocks_sigma > 0 && estimate_noise(f, field_bits_, noise_pts_, reads) >= params_.blocks_sigma;
   Region best;
   float conf = 0;
   const bool found = spiral(f, in, best, conf, reads, rejected);

@@ -1,7 +1,12 @@
 // YMP lookup-table compilation and row classification.
 #include "linux_side/vision/ymp.hpp"
 
+#include <algorithm>
 #include <cstring>
+
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace reflex::vision {
 
@@ -55,6 +60,42 @@ void ColourTable::rebuild() noexcept {
     }
     y_mask_[static_cast<std::size_t>(yv)] = m;
   }
+}
+
+ClassBits::ClassBits(const ColourTable& t, ColourClass c) noexcept {
+  const ClassMask b = bit(c);
+  for (int yv = 0; yv < 256; ++yv) y_[static_cast<std::size_t>(yv)] = (t.y(static_cast<std::uint8_t>(yv)) & b) ? 1 : 0;
+  for (unsigned i = 0; i < 65536; ++i)
+    if (t.uv(static_cast<std::uint8_t>(i >> 8), static_cast<std::uint8_t>(i & 255u)) & b) {
+      uv_[i >> 6] |= std::uint64_t{1} << (i & 63u);
+      const auto u = static_cast<std::uint8_t>(i >> 8), v = static_cast<std::uint8_t>(i & 255u);
+      lo_[1] = std::min(lo_[1], u), hi_[1] = std::max(hi_[1], u), lo_[3] = std::min(lo_[3], v), hi_[3] = std::max(hi_[3], v);
+    }
+}
+
+bool ClassBits::may_hold(const std::uint8_t* a, const std::uint8_t* b, int pairs) const noexcept {
+  int p = 0;
+#if defined(__SSE2__)
+  std::uint32_t lw, hw;
+  std::memcpy(&lw, lo_.data(), 4);
+  std::memcpy(&hw, hi_.data(), 4);
+  const __m128i lo = _mm_set1_epi32(static_cast<int>(lw)), hi = _mm_set1_epi32(static_cast<int>(hw));
+  __m128i any = _mm_setzero_si128();
+  for (; p + 4 <= pairs; p += 4) {
+    const __m128i x = _mm_avg_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + 4 * p)),
+                                   _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 4 * p)));
+    const __m128i in = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(x, lo), x), _mm_cmpeq_epi8(_mm_min_epu8(x, hi), x));
+    any = _mm_or_si128(any, _mm_and_si128(in, _mm_srli_epi32(in, 16)));  // byte 1 of a pair: U and V in
+  }
+  if (_mm_movemask_epi8(any) & 0x2222) return true;
+#endif
+  for (; p < pairs; ++p) {
+    const std::uint8_t* q = a + 4 * p;
+    const std::uint8_t* r = b + 4 * p;
+    const auto u = static_cast<unsigned>((q[1] + r[1] + 1) >> 1), v = static_cast<unsigned>((q[3] + r[3] + 1) >> 1);
+    if (u >= lo_[1] && u <= hi_[1] && v >= lo_[3] && v <= hi_[3]) return true;
+  }
+  return false;
 }
 
 void ColourTable::classify_yuyv_row(const std::uint8_t* p, int width, ClassMask* out) const noexcept {

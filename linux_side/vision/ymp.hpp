@@ -128,4 +128,38 @@ class ColourTable {
   void rebuild() noexcept;
 };
 
+/// One class of a compiled ColourTable as bits: whether (Y, U, V) is in the class, in 8 KiB for the
+/// UV plane instead of the table's 64 KiB. A scan that only asks "this class or not?" over a frame
+/// of varied colours then touches an eighth of the table's cache lines (a frame arrives after other
+/// work has pushed the table out of the cache), with the same answers: the class's bit in
+/// y(Y) & uv(U, V), exactly.
+class ClassBits {
+ public:
+  ClassBits() noexcept = default;  // empty: nothing is in the class
+  /// [init-only] Copies class c of table t.
+  ClassBits(const ColourTable& t, ColourClass c) noexcept;
+  /// [rt-safe] Whether (y, u, v) classifies as the class.
+  bool test(std::uint8_t y, std::uint8_t u, std::uint8_t v) const noexcept {
+    const unsigned i = (static_cast<unsigned>(u) << 8) | v;
+    return ((y_[y] & (uv_[i >> 6] >> (i & 63u))) & 1u) != 0;
+  }
+  /// [rt-safe] The same for the mean colour of YUYV pixel pairs a and b (ColourTable::mean_of_pairs).
+  bool test_mean_of_pairs(const std::uint8_t* a, const std::uint8_t* b) const noexcept {
+    return test(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
+                static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+  }
+  /// [rt-safe] False only if none of the `pairs` YUYV pixel pairs from `a` (each averaged with the
+  /// pair below it in `b` as test_mean_of_pairs() does; b == a: the pairs themselves) can be in the
+  /// class: their U and V all lie outside the class's UV bounding box. A necessary test, 16 bytes
+  /// at a time (SSE2), so a row without the class is ruled out without a lookup per pixel.
+  bool may_hold(const std::uint8_t* a, const std::uint8_t* b, int pairs) const noexcept;
+
+ private:
+  alignas(64) std::array<std::uint8_t, 256> y_{};       // 1 where Y is in the class's Y range
+  alignas(64) std::array<std::uint64_t, 1024> uv_{};    // bit (U << 8 | V)
+  // The UV bounding box as YUYV byte bounds {0, U lo, 0, V lo} and {255, U hi, 255, V hi}
+  // (lo > hi: the class is empty).
+  std::array<std::uint8_t, 4> lo_{0, 255, 0, 255}, hi_{255, 0, 255, 0};
+};
+
 }  // namespace reflex::vision
