@@ -744,11 +744,21 @@ int BallDetector::scan_row(const ImageView& f, std::size_t k, int nruns, bool& o
   const std::uint8_t* row = f.row(g.y);
   const std::uint8_t* below = f.row(g.y + 1 < h_ ? g.y + 1 : g.y);
   const int cap = static_cast<int>(runs_.size());
-  // Most rows hold no pixel of the ball's colours at all: ruled out 16 bytes at a time.
-  const std::size_t first = (static_cast<std::size_t>(g.x0) >> 1) * 4;
-  if (!ball_bits_.may_hold(row + first, (kBlocks ? below : row) + first, (g.x1 >> 1) - (g.x0 >> 1) + 1)) return nruns;
+  // Most of a row holds no pixel of the ball's colours at all: ruled out 16 bytes at a time, the
+  // samples left are classified (bit p of `cand`: pixel pair p0 + p may be ball-coloured).
+  std::uint64_t cand[kRowWords];
+  const int p0 = g.x0 >> 1;
+  const std::size_t first = static_cast<std::size_t>(p0) * 4;
+  if (!ball_bits_.candidates(row + first, (kBlocks ? below : row) + first, (g.x1 >> 1) - p0 + 1, cand)) return nruns;
   int open = -1;
   for (int x = g.x0; x <= g.x1; x += g.step) {
+    const int p = (x >> 1) - p0;
+    const std::uint64_t word = cand[p >> 6];
+    if (!((word >> (p & 63)) & 1u)) {
+      open = -1;
+      if (word == 0) x += (2 * (p0 + (p | 63) + 1) - x - 1) / g.step * g.step;  // on to the next word's samples
+      continue;
+    }
     const std::size_t off = (static_cast<std::size_t>(x) >> 1) * 4;
     const std::uint8_t* a = row + off;
     bool ball;

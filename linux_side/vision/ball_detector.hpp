@@ -215,6 +215,7 @@ class BallDetector final : public Tracker {
   // chroma bounds relaxed (see make_shade_table()); "field" is its only class.
   ColourTable shade_;
   static constexpr int kCell = 8;  // expected-size table cell (px)
+  static constexpr int kRowWords = 4096 / 2 / 64;  // a row's pixel pairs as bits (widest frame)
   int cells_x_ = 0, cells_y_ = 0;
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;

@@ -73,29 +73,35 @@ ClassBits::ClassBits(const ColourTable& t, ColourClass c) noexcept {
     }
 }
 
-bool ClassBits::may_hold(const std::uint8_t* a, const std::uint8_t* b, int pairs) const noexcept {
+bool ClassBits::candidates(const std::uint8_t* a, const std::uint8_t* b, int pairs, std::uint64_t* bits) const noexcept {
+  const int words = (pairs + 63) / 64;
+  for (int k = 0; k < words; ++k) bits[k] = 0;
+  std::uint64_t any = 0;
   int p = 0;
 #if defined(__SSE2__)
   std::uint32_t lw, hw;
   std::memcpy(&lw, lo_.data(), 4);
   std::memcpy(&hw, hi_.data(), 4);
   const __m128i lo = _mm_set1_epi32(static_cast<int>(lw)), hi = _mm_set1_epi32(static_cast<int>(hw));
-  __m128i any = _mm_setzero_si128();
   for (; p + 4 <= pairs; p += 4) {
     const __m128i x = _mm_avg_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + 4 * p)),
                                    _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 4 * p)));
     const __m128i in = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(x, lo), x), _mm_cmpeq_epi8(_mm_min_epu8(x, hi), x));
-    any = _mm_or_si128(any, _mm_and_si128(in, _mm_srli_epi32(in, 16)));  // byte 1 of a pair: U and V in
+    // Byte 3 of each pair (its V) and-ed with byte 1 (its U): the sign bit of each 32-bit lane.
+    const auto nib = static_cast<std::uint64_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_and_si128(in, _mm_slli_epi32(in, 16)))));
+    bits[p >> 6] |= nib << (p & 63);
+    any |= nib;
   }
-  if (_mm_movemask_epi8(any) & 0x2222) return true;
 #endif
   for (; p < pairs; ++p) {
     const std::uint8_t* q = a + 4 * p;
     const std::uint8_t* r = b + 4 * p;
     const auto u = static_cast<unsigned>((q[1] + r[1] + 1) >> 1), v = static_cast<unsigned>((q[3] + r[3] + 1) >> 1);
-    if (u >= lo_[1] && u <= hi_[1] && v >= lo_[3] && v <= hi_[3]) return true;
+    const std::uint64_t in = u >= lo_[1] && u <= hi_[1] && v >= lo_[3] && v <= hi_[3];
+    bits[p >> 6] |= in << (p & 63);
+    any |= in;
   }
-  return false;
+  return any != 0;
 }
 
 void ColourTable::classify_yuyv_row(const std::uint8_t* p, int width, ClassMask* out) const noexcept {

@@ -148,11 +148,12 @@ class ClassBits {
     return test(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
                 static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
   }
-  /// [rt-safe] False only if none of the `pairs` YUYV pixel pairs from `a` (each averaged with the
-  /// pair below it in `b` as test_mean_of_pairs() does; b == a: the pairs themselves) can be in the
-  /// class: their U and V all lie outside the class's UV bounding box. A necessary test, 16 bytes
-  /// at a time (SSE2), so a row without the class is ruled out without a lookup per pixel.
-  bool may_hold(const std::uint8_t* a, const std::uint8_t* b, int pairs) const noexcept;
+  /// [rt-safe] Which of the `pairs` YUYV pixel pairs from `a` (each averaged with the pair below it
+  /// in `b` as test_mean_of_pairs() does; b == a: the pairs themselves) may be in the class: bit i
+  /// of `bits` (ceil(pairs / 64) words, overwritten) is set where pair i's U and V lie in the class's
+  /// UV bounding box, a necessary condition. 16 bytes at a time (SSE2), so most of a row is ruled
+  /// out without a lookup per pixel. Returns whether any bit is set.
+  bool candidates(const std::uint8_t* a, const std::uint8_t* b, int pairs, std::uint64_t* bits) const noexcept;
 
  private:
   alignas(64) std::array<std::uint8_t, 256> y_{};       // 1 where Y is in the class's Y range
