@@ -83,14 +83,18 @@ bool ClassBits::candidates(const std::uint8_t* a, const std::uint8_t* b, int pai
   std::memcpy(&lw, lo_.data(), 4);
   std::memcpy(&hw, hi_.data(), 4);
   const __m128i lo = _mm_set1_epi32(static_cast<int>(lw)), hi = _mm_set1_epi32(static_cast<int>(hw));
-  for (; p + 4 <= pairs; p += 4) {
+  // A word of bits is gathered in a register (a store per chunk would chain the loop through memory).
+  for (std::uint64_t word = 0; p + 4 <= pairs; p += 4) {
     const __m128i x = _mm_avg_epu8(_mm_loadu_si128(reinterpret_cast<const __m128i*>(a + 4 * p)),
                                    _mm_loadu_si128(reinterpret_cast<const __m128i*>(b + 4 * p)));
     const __m128i in = _mm_and_si128(_mm_cmpeq_epi8(_mm_max_epu8(x, lo), x), _mm_cmpeq_epi8(_mm_min_epu8(x, hi), x));
     // Byte 3 of each pair (its V) and-ed with byte 1 (its U): the sign bit of each 32-bit lane.
-    const auto nib = static_cast<std::uint64_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_and_si128(in, _mm_slli_epi32(in, 16)))));
-    bits[p >> 6] |= nib << (p & 63);
-    any |= nib;
+    word |= static_cast<std::uint64_t>(_mm_movemask_ps(_mm_castsi128_ps(_mm_and_si128(in, _mm_slli_epi32(in, 16))))) << (p & 63);
+    if ((p & 63) == 60 || p + 8 > pairs) {
+      bits[p >> 6] = word;
+      any |= word;
+      word = 0;
+    }
   }
 #endif
   for (; p < pairs; ++p) {
