@@ -187,7 +187,7 @@ void BallDetector::place_noise_points() {
     const Row& g = rows_[j * (n - 1) / 15];
     for (int i = 0; i < 24; ++i) {
       const int x = (g.x0 + (g.x1 - g.x0) * i / 23 / g.step * g.step) & ~1;
-      noise_pts_.push_back(noise_point(x, g.y));
+      noise_pts_.push_back(static_cast<std::uint32_t>(g.y * w_ + x));
     }
   }
 }
@@ -249,7 +249,12 @@ float BallDetector::expected_radius(float u, float v) const noexcept {
 
 float BallDetector::measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept {
   // The points' cache lines are asked for first: a cold frame's misses then overlap.
-  for (const std::uint32_t p : noise_pts_) __builtin_prefetch(f.row(static_cast<int>(p >> 16)) + (p & 0xffffu) * 2);
+  // (p / w by a multiply, as estimate_noise does: exact for p < 2^24.)
+  const std::uint64_t inv_w = (std::uint64_t{1} << 40) / static_cast<std::uint64_t>(w_) + 1;
+  for (const std::uint32_t p : noise_pts_) {
+    const auto y = static_cast<std::uint32_t>((p * inv_w) >> 40);
+    __builtin_prefetch(f.row(static_cast<int>(y)) + ((p - y * static_cast<std::uint32_t>(w_)) >> 1) * 4);
+  }
   return estimate_noise(f, field_bits_, noise_pts_, reads);
 }
 

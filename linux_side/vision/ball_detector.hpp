@@ -220,7 +220,7 @@ class BallDetector final : public Tracker {
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;
   std::vector<std::uint8_t> mask_;  // self mask (may be empty)
-  std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (noise_point)
+  std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (y * w + x)
   bool blocks_ = false;                   // this frame is classified in 2x2 blocks
   float noise_ = 0;
   std::uint32_t grid_cost_ = 0, budget_ = 0;

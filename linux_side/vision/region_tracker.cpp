@@ -52,13 +52,19 @@ void remember_found(const ObjectResult& res, TrackerState& next) noexcept {
   next.misses = 0;
 }
 
-float estimate_noise(const ImageView& f, const ClassBits& carpet, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
+namespace {
+// estimate_noise()'s one body; is_carpet(y, u, v) says whether a pair's colour is carpet.
+template <class IsCarpet>
+float noise_at(const ImageView& f, const IsCarpet& is_carpet, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
   std::array<std::uint16_t, 64> hist{};  // allocation-free median
   int n = 0;
+  // p / width by a multiply: 2^40 / width rounded up is exact for p < 2^24 (4096 x 4096 frames).
+  const std::uint64_t inv_w = (std::uint64_t{1} << 40) / static_cast<std::uint64_t>(f.width) + 1;
   for (const std::uint32_t p : points) {
-    const std::uint8_t* q = f.row(static_cast<int>(p >> 16)) + (p & 0xffffu) * 2;
+    const auto y = static_cast<std::uint32_t>((p * inv_w) >> 40), x = p - y * static_cast<std::uint32_t>(f.width);
+    const std::uint8_t* q = f.row(static_cast<int>(y)) + (x >> 1) * 4;
     // Counted without a branch: carpet or not is a coin toss from point to point in most frames.
-    const int in = carpet.test(q[0], q[1], q[3]);
+    const int in = is_carpet(q[0], q[1], q[3]) ? 1 : 0;
     auto& bin = hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
     bin = static_cast<std::uint16_t>(bin + in);
     n += in;
@@ -69,6 +75,16 @@ float estimate_noise(const ImageView& f, const ClassBits& carpet, std::span<cons
   for (int d = 0; d < 64; ++d)
     if ((acc += hist[static_cast<std::size_t>(d)]) * 2 >= n) return (static_cast<float>(d) + 0.5f) / 0.954f;
   return 64.f;
+}
+}  // namespace
+
+float estimate_noise(const ImageView& f, const ColourTable& table, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
+  const ClassMask field = bit(ColourClass::field);
+  return noise_at(f, [&](std::uint8_t y, std::uint8_t u, std::uint8_t v) { return (table.classify(y, u, v) & field) != 0; }, points, reads);
+}
+
+float estimate_noise(const ImageView& f, const ClassBits& carpet, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
+  return noise_at(f, [&](std::uint8_t y, std::uint8_t u, std::uint8_t v) { return carpet.test(y, u, v); }, points, reads);
 }
 
 bool region_params_for(std::string_view kind, RegionParams& p) {
@@ -123,13 +139,13 @@ struct RegionTracker::Region {
 };
 
 RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
-    : params_(p), w_(w), h_(h), table_(&t), field_bits_(t, ColourClass::field), geo_(g),
+    : params_(p), w_(w), h_(h), table_(&t), geo_(g),
       visited_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0),
       queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0) {
   // Noise sample points: a 24 x 16 lattice of pixel pairs over the lower two thirds (the carpet).
   for (int j = 0; j < 16; ++j)
     for (int i = 0; i < 24; ++i)
-      noise_pts_.push_back(noise_point(((w - 2) * i / 23) & ~1, h / 3 + (h - 1 - h / 3) * j / 15));
+      noise_pts_.push_back(static_cast<std::uint32_t>((h / 3 + (h - 1 - h / 3) * j / 15) * w + (((w - 2) * i / 23) & ~1)));
 }
 
 Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams& p, int width, int height,
@@ -365,7 +381,7 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
     epoch_ = 1;
   }
   std::uint32_t reads = 0, rejected = 0;
-  blocks_ = params_.blocks_sigma > 0 && estimate_noise(f, field_bits_, noise_pts_, reads) >= params_.blocks_sigma;
+  blocks_ = params_.blocks_sigma > 0 && estimate_noise(f, *table_, noise_pts_, reads) >= params_.blocks_sigma;
   Region best;
   float conf = 0;
   const bool found = spiral(f, in, best, conf, reads, rejected);

@@ -89,12 +89,11 @@ class RegionTracker final : public Tracker {
   RegionParams params_;
   int w_, h_;
   const ColourTable* table_;
-  ClassBits field_bits_;  // the field class of table_: the noise estimate's lookups
   const GroundModel* geo_;
   std::vector<std::uint16_t> visited_;  // epoch per pixel: == epoch_ means visited in this call
   std::vector<std::int32_t> queue_;     // expansion queue (pixel indices), capacity w*h
   std::uint16_t epoch_ = 0;
-  std::vector<std::uint32_t> noise_pts_;  // where the frame's noise is estimated (noise_point)
+  std::vector<std::uint32_t> noise_pts_;  // where the frame's noise is estimated (y * w + x)
   bool blocks_ = false;                   // this call: classify 2x2 block means
 };
 

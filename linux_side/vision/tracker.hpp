@@ -100,15 +100,13 @@ void remember_found(const ObjectResult& res, TrackerState& next) noexcept;
 /// state carried over, then the frame checked against the tracker's size (its error, or ok).
 TrackError begin_find(const ImageView& f, int width, int height, const FrameInfo& info, const TrackerState& in,
                       ObjectResult& res, TrackerState& next) noexcept;
-/// A noise sample point: pixel pair (x, y), x even, as (y << 16) | x (decoded without a division).
-constexpr std::uint32_t noise_point(int x, int y) noexcept {
-  return (static_cast<std::uint32_t>(y) << 16) | static_cast<std::uint32_t>(x);
-}
 /// [rt-safe] The frame's sensor noise sigma (grey levels), estimated at `points` (pixel-pair
-/// positions noise_point(x, y)): the median of |Y0 - Y1| of the pairs that classify as
-/// carpet (`carpet`: the field class of the tracker's table, ClassBits(table, ColourClass::field)),
-/// / 0.954 (the median of the difference of two samples of Gaussian noise). 0 if fewer than 16
-/// carpet pairs. One read per point, added to `reads`.
+/// positions y * width + x, x even): the median of |Y0 - Y1| of the pairs that classify as
+/// carpet, / 0.954 (the median of the difference of two samples of Gaussian noise). 0 if fewer
+/// than 16 carpet pairs. One read per point, added to `reads`.
+float estimate_noise(const ImageView& f, const ColourTable& table, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept;
+/// [rt-safe] The same with the carpet given as ClassBits(table, ColourClass::field): the same value,
+/// from an eighth of the table's cache lines.
 float estimate_noise(const ImageView& f, const ClassBits& carpet, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept;
 
 }  // namespace reflex::vision
