@@ -226,7 +226,7 @@ TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.blocks_sigma, 0.f);
   auto with = RegionTracker::create(p, 320, 240, default_table(), nullptr);
-  p.blocks_sigma = 0;
+  p.blocks_sigma = p.blocks4_sigma = 0;
   auto without = RegionTracker::create(p, 320, 240, default_table(), nullptr);
   ASSERT_TRUE(with && without);
   ObjectResult a, b;
@@ -237,4 +237,33 @@ TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
   EXPECT_NEAR(a.bx, 100, 3);
   EXPECT_NEAR(a.bw, 121, 6);
   EXPECT_FALSE(b.found && std::abs(b.bw - 121) <= 6) << "without block means the noise breaks the goal up";
+}
+
+TEST(RegionTracker, VeryNoisyFrameGoalIsGrownOnFourByFourBlocks) {
+  // Noise at which 2x2 means still scatter out of the goal's box; the goal stands on a white
+  // line (a goal line), which 4x4 means blend with the carpet.
+  Scene im = filled(320, 240, kField);
+  rect(im, 0, 0, 319, 40, kGrey);
+  rect(im, 100, 30, 220, 80, kBlue);
+  rect(im, 0, 81, 319, 82, kLine);
+  std::mt19937 rng(7);
+  std::normal_distribution<double> n(0, 80);
+  auto c8 = [](double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); };
+  for (auto& p : im.px) p = Yuv{c8(p.y + n(rng)), c8(p.u + 0.75 * n(rng)), c8(p.v + 0.75 * n(rng))};
+  RegionParams p;
+  ASSERT_TRUE(region_params_for("blue_goal", p));
+  ASSERT_GT(p.blocks4_sigma, p.blocks_sigma);
+  auto with = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+  p.blocks4_sigma = 0;
+  auto without = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+  ASSERT_TRUE(with && without);
+  ObjectResult a, b;
+  TrackerState s;
+  ASSERT_EQ((*with)->find(im.view(), {}, TrackerState{}, a, s), TrackError::ok);
+  ASSERT_EQ((*without)->find(im.view(), {}, TrackerState{}, b, s), TrackError::ok);
+  ASSERT_TRUE(a.found);
+  EXPECT_NEAR(a.bx, 100, 4);
+  EXPECT_NEAR(a.bw, 121, 8);
+  EXPECT_NEAR(a.by + a.bh - 1, 80, 4);
+  EXPECT_FALSE(b.found && std::abs(b.bw - 121) <= 8) << "2x2 means alone do not hold the goal together";
 }
