@@ -89,7 +89,7 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.min_width_m = 0.6f;
     p.anchor = RegionParams::Anchor::bottom_centre;
     p.blocks_sigma = 6.f;
-    p.blocks4_sigma = 11.f;
+    p.coarse_sigma = 11.f;  // 4x4
     return true;
   }
   if (kind == "blue_post" || kind == "yellow_post") {
@@ -107,6 +107,8 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.max_forbidden = 0.05f;
     p.anchor = RegionParams::Anchor::bottom_centre;
     p.blocks_sigma = 6.f;
+    p.coarse_sigma = 11.f;  // 2x4: a post is upright and 2-6 px wide
+    p.coarse_w = 2;
     return true;
   }
   return false;
@@ -126,9 +128,9 @@ struct RegionTracker::Region {
 RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
     : params_(p), w_(w), h_(h), table_(&t), geo_(g),
       visited_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0),
-      queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0), bw4_((w + 3) / 4),
-      block4_epoch_(p.blocks4_sigma > 0 ? static_cast<std::size_t>(bw4_) * static_cast<std::size_t>((h + 3) / 4) : 0, 0),
-      block4_mask_(block4_epoch_.size(), 0) {
+      queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0), coarse_cols_((w + p.coarse_w - 1) / p.coarse_w),
+      coarse_epoch_(p.coarse_sigma > 0 ? static_cast<std::size_t>(coarse_cols_) * static_cast<std::size_t>((h + p.coarse_h - 1) / p.coarse_h) : 0, 0),
+      coarse_mask_(coarse_epoch_.size(), 0) {
   // Noise sample points: a 24 x 16 lattice of pixel pairs over the lower two thirds (the carpet).
   for (int j = 0; j < 16; ++j)
     for (int i = 0; i < 24; ++i)
@@ -143,6 +145,8 @@ Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams&
   if (p.candidate_step < 1 || p.candidate_step > 64)
     return fail(Errc::invalid_argument, "tracker " + p.kind + ": candidate_step " + std::to_string(p.candidate_step) + " must be in [1, 64]");
   if (p.min_area > p.max_area) return fail(Errc::invalid_argument, "tracker " + p.kind + ": min_area > max_area");
+  if ((p.coarse_w != 2 && p.coarse_w != 4) || (p.coarse_h != 2 && p.coarse_h != 4))
+    return fail(Errc::invalid_argument, "tracker " + p.kind + ": coarse blocks must be 2 or 4 pixels wide and tall");
   // Pixel counts are for 320x240: scale them to this frame size.
   RegionParams q = p;
   const double k = width / 320.0;
@@ -157,20 +161,20 @@ constexpr int kSurroundGap = 2;  // surroundings are sampled this many pixels be
 }  // namespace
 
 ClassMask RegionTracker::mask_at(const ImageView& f, int x, int y) const noexcept {
-  if (block_ == 1) return table_->at(f.row(y), x);
-  if (block_ == 4) return block4_at(f, x, y);
+  if (blocks_ == Blocks::pixels) return table_->at(f.row(y), x);
+  if (blocks_ == Blocks::coarse) return coarse_at(f, x, y);
   // The 2x2 block's mean: this pair and the one in the block's other row.
   const std::size_t off = (static_cast<std::size_t>(x) >> 1) * 4;
   return table_->mean_of_pairs(f.row(y) + off, f.row((y ^ 1) < h_ ? (y ^ 1) : y) + off);
 }
 
-ClassMask RegionTracker::block4_at(const ImageView& f, int x, int y) const noexcept {
-  const std::size_t b = static_cast<std::size_t>(y >> 2) * static_cast<std::size_t>(bw4_) + static_cast<std::size_t>(x >> 2);
-  if (block4_epoch_[b] == epoch_) return block4_mask_[b];
-  // Sum the block's pixels: two YUYV pairs (one at the right edge of an odd-pair-wide frame) in
-  // each of its rows inside the frame.
-  const int x0 = x & ~3, y0 = y & ~3, y1 = std::min(y0 + 4, h_);
-  const int pairs = x0 + 2 < w_ ? 2 : 1;
+ClassMask RegionTracker::coarse_at(const ImageView& f, int x, int y) const noexcept {
+  const int bw = params_.coarse_w, bh = params_.coarse_h;
+  const std::size_t b = static_cast<std::size_t>(y / bh) * static_cast<std::size_t>(coarse_cols_) + static_cast<std::size_t>(x / bw);
+  if (coarse_epoch_[b] == epoch_) return coarse_mask_[b];
+  // Sum the block's pixels: its YUYV pairs inside the frame in each of its rows inside the frame.
+  const int x0 = x - x % bw, y0 = y - y % bh, y1 = std::min(y0 + bh, h_);
+  const int pairs = std::min(bw, w_ - x0) / 2;
   unsigned sy = 0, su = 0, sv = 0, n = 0;
   for (int yy = y0; yy < y1; ++yy) {
     const std::uint8_t* p = f.row(yy) + (static_cast<std::size_t>(x0) >> 1) * 4;
@@ -182,8 +186,8 @@ ClassMask RegionTracker::block4_at(const ImageView& f, int x, int y) const noexc
   }
   const ClassMask m = table_->classify(static_cast<std::uint8_t>((sy + n) / (2 * n)), static_cast<std::uint8_t>((su + n / 2) / n),
                                        static_cast<std::uint8_t>((sv + n / 2) / n));
-  block4_epoch_[b] = epoch_;
-  block4_mask_[b] = m;
+  coarse_epoch_[b] = epoch_;
+  coarse_mask_[b] = m;
   return m;
 }
 
@@ -200,8 +204,9 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
   r.y0 = r.y1 = sy0;
   const ClassMask sur = params_.surround, below = params_.touch_below, must = params_.must_surround;
   const ClassMask forbid = params_.forbid_surround;
-  // With 4x4 block means the neighbour's block is a blend of both sides: look two blocks out.
-  const int gap = block_ == 4 ? 2 * block_ : kSurroundGap;
+  // With coarse block means the neighbour's block is a blend of both sides: look two blocks out.
+  const bool coarse = blocks_ == Blocks::coarse;
+  const int gap_x = coarse ? 2 * params_.coarse_w : kSurroundGap, gap_y = coarse ? 2 * params_.coarse_h : kSurroundGap;
   while (head < tail) {
     const std::int32_t idx = q[head++];
     const int x = idx % w_, y = idx / w_;
@@ -226,7 +231,7 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
       } else if (k < 4 && (sur || below || must || forbid)) {
         // Judge the surroundings a few pixels further out: the ring next to a region has blended
         // chroma (4:2:2 subsampling, lens blur) and belongs to neither colour.
-        const int ox = nx[k] + gap * (nx[k] - x), oy = ny[k] + gap * (ny[k] - y);
+        const int ox = nx[k] + gap_x * (nx[k] - x), oy = ny[k] + gap_y * (ny[k] - y);
         if (ox < 0 || ox >= w_ || oy < 0 || oy >= h_) continue;
         ++r.reads;
         const ClassMask o = mask_at(f, ox, oy);
@@ -238,8 +243,9 @@ bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexce
         if (o & forbid) ++r.border_forbidden;
         if (k == 3) {
           ++r.below;
-          // In 4x4 blocks a goal line under the goal blends with the carpet: one block further.
-          if ((o & below) || (block_ == 4 && oy + 4 < h_ && (mask_at(f, ox, oy + 4) & below))) ++r.below_ok;
+          // In coarse blocks a goal line under the goal blends with the carpet: one block further.
+          const int oy2 = oy + params_.coarse_h;
+          if ((o & below) || (coarse && oy2 < h_ && (mask_at(f, ox, oy2) & below))) ++r.below_ok;
         }
       }
     }
@@ -320,7 +326,7 @@ bool RegionTracker::spiral(const ImageView& f, const TrackerState& in, Region& b
     return false;
   };
   const ColourTable& t = *table_;
-  const bool blocks = block_ > 1;
+  const bool blocks = blocks_ != Blocks::pixels;
   const std::size_t stride = static_cast<std::size_t>(f.stride);
   // Grid points gx0..gx1 of grid row gy.
   auto scan_row = [&](int gy, int gx0, int gx1) noexcept -> bool {
@@ -392,15 +398,15 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
   if (const auto e = begin_find(f, w_, h_, info, in, res, next); e != TrackError::ok) return e;
   if (++epoch_ == 0) {  // wrapped: clear once every 65535 calls
     std::fill(visited_.begin(), visited_.end(), std::uint16_t{0});
-    std::fill(block4_epoch_.begin(), block4_epoch_.end(), std::uint16_t{0});
+    std::fill(coarse_epoch_.begin(), coarse_epoch_.end(), std::uint16_t{0});
     epoch_ = 1;
   }
   std::uint32_t reads = 0, rejected = 0;
-  block_ = 1;
-  if (params_.blocks_sigma > 0 || params_.blocks4_sigma > 0) {
+  blocks_ = Blocks::pixels;
+  if (params_.blocks_sigma > 0 || params_.coarse_sigma > 0) {
     const float noise = estimate_noise(f, *table_, noise_pts_, reads);
-    if (params_.blocks4_sigma > 0 && noise >= params_.blocks4_sigma) block_ = 4;
-    else if (params_.blocks_sigma > 0 && noise >= params_.blocks_sigma) block_ = 2;
+    if (params_.coarse_sigma > 0 && noise >= params_.coarse_sigma) blocks_ = Blocks::coarse;
+    else if (params_.blocks_sigma > 0 && noise >= params_.blocks_sigma) blocks_ = Blocks::two;
   }
   Region best;
   float conf = 0;

@@ -49,9 +49,12 @@ struct RegionParams {
   /// In frames whose sensor noise (estimate_noise) is at least this sigma, classify each pixel
   /// by its 2x2 block's mean colour (half the noise; edges 2 px coarse). 0 = never.
   float blocks_sigma = 0;
-  /// From this sigma on, 4x4 block means (a quarter of the noise; edges 4 px coarse): a goal at
-  /// sigma 16, whose 2x2 means still scatter out of the calibrated box. 0 = never.
-  float blocks4_sigma = 0;
+  /// From this sigma on, coarse block means of `coarse_w` x `coarse_h` pixels (2 or 4 each): a
+  /// goal at sigma 16, whose 2x2 means still scatter out of the calibrated box, in 4x4 blocks (a
+  /// quarter of the noise); a thin upright post in 2x4 (its width kept). 0 = never. Block sizes
+  /// do not scale with the frame: they average per-pixel sensor noise.
+  float coarse_sigma = 0;
+  int coarse_w = 4, coarse_h = 4;
 };
 
 /// Parameters of the registry's kinds blue_goal, yellow_goal, blue_post, yellow_post (the ball has
@@ -81,8 +84,8 @@ class RegionTracker final : public Tracker {
   bool grow(const ImageView& f, int x0, int y0, Region& r) noexcept;
   // [rt-safe] Class mask of pixel (x, y) of a checked frame (its block's in a noisy frame).
   ClassMask mask_at(const ImageView& f, int x, int y) const noexcept;
-  // [rt-safe] Class mask of the 4x4 block holding (x, y): its mean, computed once per call.
-  ClassMask block4_at(const ImageView& f, int x, int y) const noexcept;
+  // [rt-safe] Class mask of the coarse block holding (x, y): its mean, computed once per call.
+  ClassMask coarse_at(const ImageView& f, int x, int y) const noexcept;
   bool validate(const Region& r, float& confidence) const noexcept;
   // [rt-safe] Searches the candidate grid in square rings outwards from the last position (or the
   // centre) for the first valid region; false if there is none.
@@ -99,11 +102,11 @@ class RegionTracker final : public Tracker {
   std::vector<std::int32_t> queue_;     // expansion queue (pixel indices), capacity w*h
   std::uint16_t epoch_ = 0;
   std::vector<std::uint32_t> noise_pts_;  // where the frame's noise is estimated (y * w + x)
-  int block_ = 1;                         // this call: classify pixels (1), 2x2 or 4x4 block means
-  int bw4_ = 0;                           // 4x4 blocks per row
-  // The 4x4 blocks' masks of this call (== epoch_): one mean per block, not per pixel read.
-  mutable std::vector<std::uint16_t> block4_epoch_;
-  mutable std::vector<ClassMask> block4_mask_;
+  enum class Blocks : std::uint8_t { pixels, two, coarse } blocks_ = Blocks::pixels;  // this call's
+  int coarse_cols_ = 0;                   // coarse blocks per row
+  // The coarse blocks' masks of this call (== epoch_): one mean per block, not per pixel read.
+  mutable std::vector<std::uint16_t> coarse_epoch_;
+  mutable std::vector<ClassMask> coarse_mask_;
 };
 
 }  // namespace reflex::vision

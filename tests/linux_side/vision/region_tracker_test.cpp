@@ -226,7 +226,7 @@ TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.blocks_sigma, 0.f);
   auto with = RegionTracker::create(p, 320, 240, default_table(), nullptr);
-  p.blocks_sigma = p.blocks4_sigma = 0;
+  p.blocks_sigma = p.coarse_sigma = 0;
   auto without = RegionTracker::create(p, 320, 240, default_table(), nullptr);
   ASSERT_TRUE(with && without);
   ObjectResult a, b;
@@ -252,9 +252,9 @@ TEST(RegionTracker, VeryNoisyFrameGoalIsGrownOnFourByFourBlocks) {
   for (auto& p : im.px) p = Yuv{c8(p.y + n(rng)), c8(p.u + 0.75 * n(rng)), c8(p.v + 0.75 * n(rng))};
   RegionParams p;
   ASSERT_TRUE(region_params_for("blue_goal", p));
-  ASSERT_GT(p.blocks4_sigma, p.blocks_sigma);
+  ASSERT_GT(p.coarse_sigma, p.blocks_sigma);
   auto with = RegionTracker::create(p, 320, 240, default_table(), nullptr);
-  p.blocks4_sigma = 0;
+  p.coarse_sigma = 0;
   auto without = RegionTracker::create(p, 320, 240, default_table(), nullptr);
   ASSERT_TRUE(with && without);
   ObjectResult a, b;
