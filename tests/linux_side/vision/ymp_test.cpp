@@ -87,6 +87,48 @@ TEST(Ymp, RowClassificationEqualsPerPixel) {
   }
 }
 
+TEST(Ymp, ClassBitsEqualTheTableAndCandidatesNeverMissAPair) {
+  // ClassBits answers exactly what the table does for its class, for every (Y, U, V); candidates()
+  // never leaves out a pair (or a 2-row mean) that is in the class, at any row length and offset.
+  const ColourTable t = compile(default_colour_config());
+  for (const ColourClass c : {ColourClass::ball, ColourClass::field, ColourClass::yellow}) {
+    const ClassBits b(t, c);
+    for (int y = 0; y < 256; y += 3)
+      for (int u = 0; u < 256; ++u)
+        for (int v = 0; v < 256; ++v) {
+          ASSERT_EQ(b.test(std::uint8_t(y), std::uint8_t(u), std::uint8_t(v)),
+                    (t.classify(std::uint8_t(y), std::uint8_t(u), std::uint8_t(v)) & bit(c)) != 0)
+              << int(c) << " " << y << " " << u << " " << v;
+        }
+    std::vector<std::uint8_t> a(4 * 300), below(4 * 300);
+    std::uint32_t s = 777;
+    int hits = 0;
+    for (int trial = 0; trial < 200; ++trial) {
+      for (auto* r : {&a, &below})
+        for (auto& x : *r) { s = s * 1664525u + 1013904223u; x = std::uint8_t(s >> 24); }
+      const int first = trial % 7, pairs = 1 + (trial * 37) % 290;
+      std::uint64_t bits[8];
+      for (const bool blocks : {false, true}) {
+        const std::uint8_t* pa = a.data() + 4 * first;
+        const std::uint8_t* pb = (blocks ? below.data() : a.data()) + 4 * first;
+        const bool any = b.candidates(pa, pb, pairs, bits);
+        bool any_in = false;
+        for (int p = 0; p < pairs; ++p) {
+          const bool in = b.test_mean_of_pairs(pa + 4 * p, pb + 4 * p);
+          const bool cand = (bits[p >> 6] >> (p & 63)) & 1u;
+          ASSERT_TRUE(!in || cand) << trial << " " << p;
+          any_in = any_in || cand;
+          hits += in;
+        }
+        ASSERT_EQ(any, any_in) << trial;
+      }
+    }
+    if (c == ColourClass::ball) {
+      EXPECT_GT(hits, 0);  // the random rows do hold ball colours
+    }
+  }
+}
+
 TEST(Ymp, DefinitionSpotValues) {
   const Ymp a = to_ymp(100, 128 + 30, 128 + 40);
   EXPECT_DOUBLE_EQ(a.m, 50.0);
