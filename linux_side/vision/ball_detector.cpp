@@ -9,7 +9,9 @@ namespace reflex::vision {
 namespace {
 constexpr float kPi = 3.14159265f;
 // Fine-window codes. kFieldPx is carpet, kLinePx a line (or anything white: a highlight on the ball).
-enum Fine : std::uint8_t { kOther = 0, kBallPx = 1, kFieldPx = 2, kMasked = 3, kBlob = 4, kMaskedSeen = 5, kLinePx = 6 };
+// kMixPx is a mix of ball and carpet colour (see BallParams::blend_min_share): part of a blob grown
+// from ball colour, never its seed.
+enum Fine : std::uint8_t { kOther = 0, kBallPx = 1, kFieldPx = 2, kMasked = 3, kBlob = 4, kMaskedSeen = 5, kLinePx = 6, kMixPx = 7 };
 constexpr int kRing = 24;
 // The ring's directions: 0 = up, clockwise (computed once, at the first create()).
 struct RingDirs {
@@ -176,6 +178,51 @@ void BallDetector::make_shade_table() {
   shade_.add(ColourClass::field, r);
 }
 
+void BallDetector::make_blend_table() {
+  const BallParams& p = params_;
+  const YmpRange* ball = table_->region(table_->ball_class());
+  const YmpRange* field = table_->region(ColourClass::field);
+  int free_bit = -1;
+  for (int c = kColourClassCount - 1; c >= 0 && free_bit < 0; --c)
+    if (!((table_->defined() >> c) & 1u)) free_bit = c;
+  if (!(p.blend_min_share > 0 && p.blend_min_share < 1) || !ball || !field || free_bit < 0) return;
+  // The classes' centres in the UV plane, and the mixes between them: how far past the ball's hue
+  // range they reach (on the side the carpet lies), and their largest M.
+  auto centre = [](const YmpRange& r, double& u, double& v) {
+    const double width = r.p_to >= r.p_from ? r.p_to - r.p_from : r.p_to + 360 - r.p_from;
+    const double a = (r.p_from + 0.5 * width) * kPi / 180, m = 0.5 * (r.m_min + std::min(r.m_max, 200.0));
+    u = m * std::cos(a), v = m * std::sin(a);
+  };
+  double bu, bv, fu, fv;
+  centre(*ball, bu, bv);
+  centre(*field, fu, fv);
+  double m_hi = 0, past_to = 0, before_from = 0;
+  for (double a = p.blend_min_share; a < 1.0; a += 0.05) {
+    const double u = a * bu + (1 - a) * fu, v = a * bv + (1 - a) * fv;
+    const double ph = std::fmod(std::atan2(v, u) * 180 / kPi + 360, 360), m = std::sqrt(u * u + v * v);
+    if (ball->contains_mp(std::clamp(m, ball->m_min, ball->m_max), ph)) continue;  // the ball's own hue
+    const double after = std::fmod(ph - ball->p_to + 360, 360), before = std::fmod(ball->p_from - ph + 360, 360);
+    (after < before ? past_to : before_from) = std::max(after < before ? past_to : before_from, std::min(after, before));
+    m_hi = std::max(m_hi, m);
+  }
+  if (m_hi <= 0) return;
+  // From the ball's edge to the last mix, and a few degrees of noise beyond.
+  YmpRange r = *ball;
+  constexpr double kMargin = 4;
+  if (past_to >= before_from) {
+    r.p_from = ball->p_to, r.p_to = std::fmod(ball->p_to + past_to + kMargin, 360);
+  } else {
+    r.p_from = std::fmod(ball->p_from - before_from - kMargin + 360, 360), r.p_to = ball->p_from;
+  }
+  r.m_min = p.blend_min_m * ball->m_min;
+  r.m_max = 1.15 * m_hi;
+  own_ = *table_;
+  own_.add(static_cast<ColourClass>(free_bit), r);
+  table_ = &own_;
+  blend_ = static_cast<ClassMask>(1u << free_bit);
+  blend_m_min_ = static_cast<float>(r.m_min), blend_m_max_ = static_cast<float>(r.m_max);
+}
+
 void BallDetector::place_noise_points() {
   // Noise sample points: 24 on each of 16 grid rows spread over the searched rows (where the carpet
   // is), at grid samples: the search reads those cache lines next, so the estimate costs few
@@ -212,6 +259,7 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
   d->cells_x_ = (w + kCell - 1) / kCell;
   d->cells_y_ = (h + kCell - 1) / kCell;
   d->make_shade_table();
+  d->make_blend_table();
   d->fill_expected();
   d->lay_rows();
   d->place_noise_points();
@@ -338,6 +386,9 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
   const int nx = L.nx, ny = L.ny, s = L.s;
   int seed = -1;
   float best_d = 1e30f;
+  // (Not in a noisy frame: its carpet's noise reaches the mixes' chroma, and its 2x2 blocks blend
+  // the rim already.)
+  const ClassMask mix = blocks_ ? 0 : blend_;
   for (int j = 0; j < ny; ++j) {
     const int y = L.wy0 + j * s;
     for (int i = 0; i < nx; ++i) {
@@ -347,7 +398,11 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
         code = kMasked;
       } else {
         const ClassMask m = cls(f, x, y);
-        code = (m & want_) ? kBallPx : (m & bit(ColourClass::field)) ? kFieldPx : (m & kGrass) ? kLinePx : kOther;
+        code = (m & want_)                   ? kBallPx
+               : (m & mix)                   ? kMixPx
+               : (m & bit(ColourClass::field)) ? kFieldPx
+               : (m & kGrass)                ? kLinePx
+                                             : kOther;
       }
       fine[j * nx + i] = code;
       if (code == kBallPx) {
@@ -382,7 +437,7 @@ void BallDetector::grow_blob(Look& L, int seed) noexcept {
         const int a = i + di, b = j + dj;
         if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
         std::uint8_t& code = fine[b * nx + a];
-        if (code == kBallPx) {
+        if (code == kBallPx || code == kMixPx) {
           code = kBlob;
         } else if (code == kMasked && std::abs(di) <= 1 && std::abs(dj) <= 1) {
           code = kMaskedSeen;
@@ -405,7 +460,7 @@ void BallDetector::silhouette(const ImageView& f, Look& L, std::uint32_t& reads)
   // outwards pixel by pixel (at most one fine step) to the last ball pixel.
   auto is_ball = [&](int x, int y) {
     if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) return false;
-    return (cls(f, x, y) & want_) != 0;
+    return (cls(f, x, y) & (blocks_ ? want_ : want_ | blend_)) != 0;
   };
   auto edge_x = [&](int x, int y, int dir) {  // last ball pixel from x along dir; -1 if at the image edge
     for (int k = 1; k <= s; ++k) {
@@ -559,10 +614,11 @@ void BallDetector::disc_fill(const ImageView& f, Look& L, float& fill, float& in
       const std::uint8_t code = fine[j * L.nx + i];
       if (masked(code)) continue;
       const float dx = L.X(i) - u, dy = L.Y(j) - v, d2 = dx * dx + dy * dy;
-      const bool ball = code == kBallPx || code == kBlob;
+      const bool ball = code == kBallPx || code == kBlob || code == kMixPx;
       if (code == kBlob && L.m_n < 256) {
+        // (Its colour depth on the ball's colour, not on the mixes with the carpet.)
         const std::uint8_t* pq = f.row(L.wy0 + j * L.s) + (static_cast<unsigned>(L.wx0 + i * L.s) >> 1) * 4;
-        L.ms[L.m_n++] = table_->modulus(pq[1], pq[3]);
+        if (blocks_ || !(table_->uv(pq[1], pq[3]) & blend_)) L.ms[L.m_n++] = table_->modulus(pq[1], pq[3]);
       }
       if (d2 <= 0.81f * r * r) {
         ++all_n, all_ball += ball;

@@ -53,6 +53,15 @@ struct BallParams {
   float min_colour_depth = 0.1f;// mean M of its pixels (of their deeper half in a clean frame), as a share of
                                 // the ball class's M range above its lower end: below this (+0.2 for the
                                 // full score) it is the rim of the colour
+  /// A ball far away or smeared by motion blur mixes with the carpet around it: its pixels' chroma
+  /// lies between the ball's and the carpet's, at a hue past the ball class's edge (towards yellow
+  /// for an orange ball). A fine look grows a blob of ball colour also through the mixes with at
+  /// least blend_min_share of the ball's chroma (a region of its own on a class bit the calibration
+  /// leaves free), with M from blend_min_m times the ball class's lower end up to the mixes' M
+  /// (+15 %); 0 = off. Mixes never start a candidate (the dim edges of a yellow goal have their
+  /// hue), and count only in frames classified pixel by pixel (below denoise_sigma).
+  float blend_min_share = 0.4f;
+  float blend_min_m = 0.8f;
   float tiny_radius_px = 3.f;   // below this expected radius a ball's shape says little...
   float tiny_min_score = 0.45f; // ...so its score must be higher
   float min_score = 0.22f;
@@ -132,6 +141,9 @@ class BallDetector final : public Tracker {
   void lay_rows();
   // [init-only] Fills shade_ from the field (and line) classes of table_.
   void make_shade_table();
+  // [init-only] Copies the calibration into own_ with the ball-carpet mixes on a free class bit
+  // (see BallParams::blend_min_share) and makes own_ the table searched; no-op if off or no bit is free.
+  void make_blend_table();
   // [init-only] The noise estimate's sample points over the searched rows.
   void place_noise_points();
   int find_root(int i) noexcept;
@@ -209,9 +221,12 @@ class BallDetector final : public Tracker {
   const ColourTable* table_;
   const GroundModel* ground_;
   ClassMask want_ = 0;
+  ClassMask blend_ = 0;  // the ball-carpet mixes' bit in own_ (0: none)
+  float blend_m_min_ = 0, blend_m_max_ = 0;
   // Carpet in shadow or blended with a line: the field class's hue with its lower brightness and
   // chroma bounds relaxed (see make_shade_table()); "field" is its only class.
   ColourTable shade_;
+  ColourTable own_;  // the calibration plus the ball-carpet mixes (when table_ points here)
   static constexpr int kCell = 8;  // expected-size table cell (px)
   int cells_x_ = 0, cells_y_ = 0;
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
