@@ -386,9 +386,6 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
   const int nx = L.nx, ny = L.ny, s = L.s;
   int seed = -1;
   float best_d = 1e30f;
-  // (Not in a noisy frame: its carpet's noise reaches the mixes' chroma, and its 2x2 blocks blend
-  // the rim already.)
-  const ClassMask mix = blocks_ ? 0 : blend_;
   for (int j = 0; j < ny; ++j) {
     const int y = L.wy0 + j * s;
     for (int i = 0; i < nx; ++i) {
@@ -399,7 +396,7 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
       } else {
         const ClassMask m = cls(f, x, y);
         code = (m & want_)                   ? kBallPx
-               : (m & mix)                   ? kMixPx
+               : (m & blend_)                ? kMixPx
                : (m & bit(ColourClass::field)) ? kFieldPx
                : (m & kGrass)                ? kLinePx
                                              : kOther;
@@ -420,6 +417,9 @@ void BallDetector::grow_blob(Look& L, int seed) noexcept {
   std::uint8_t* fine = fine_.data();
   const int nx = L.nx, ny = L.ny;
   int head = 0, tail = 0, count = 0;
+  // Through the mixes only in a frame classified pixel by pixel: in a noisy one the blocks blend the
+  // rim already, and the mixes there (counted in the fill) would only scatter the silhouette.
+  const std::uint8_t mix = blocks_ ? kBallPx : kMixPx;
   int bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
   queue_[static_cast<std::size_t>(tail++)] = seed;
   fine[seed] = kBlob;
@@ -437,7 +437,7 @@ void BallDetector::grow_blob(Look& L, int seed) noexcept {
         const int a = i + di, b = j + dj;
         if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
         std::uint8_t& code = fine[b * nx + a];
-        if (code == kBallPx || code == kMixPx) {
+        if (code == kBallPx || code == mix) {
           code = kBlob;
         } else if (code == kMasked && std::abs(di) <= 1 && std::abs(dj) <= 1) {
           code = kMaskedSeen;

@@ -59,7 +59,8 @@ struct BallParams {
   /// least blend_min_share of the ball's chroma (a region of its own on a class bit the calibration
   /// leaves free), with M from blend_min_m times the ball class's lower end up to the mixes' M
   /// (+15 %); 0 = off. Mixes never start a candidate (the dim edges of a yellow goal have their
-  /// hue), and count only in frames classified pixel by pixel (below denoise_sigma).
+  /// hue); in a frame classified in 2x2 blocks they count in the disc's fill but do not grow the
+  /// blob (the blocks blend the rim already; the silhouette would only scatter).
   float blend_min_share = 0.4f;
   float blend_min_m = 0.8f;
   float tiny_radius_px = 3.f;   // below this expected radius a ball's shape says little...
