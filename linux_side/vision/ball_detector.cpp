@@ -413,13 +413,19 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
   return seed;
 }
 
+bool BallDetector::grows_mixes(const Look& L) const noexcept {
+  return blend_ && !blocks_ && L.re >= params_.tiny_radius_px;
+}
+
 void BallDetector::grow_blob(Look& L, int seed) noexcept {
   std::uint8_t* fine = fine_.data();
   const int nx = L.nx, ny = L.ny;
   int head = 0, tail = 0, count = 0;
-  // Through the mixes only in a frame classified pixel by pixel: in a noisy one the blocks blend the
-  // rim already, and the mixes there (counted in the fill) would only scatter the silhouette.
-  const std::uint8_t mix = blocks_ ? kBallPx : kMixPx;
+  // Through the mixes only in a frame classified pixel by pixel (in a noisy one the blocks blend the
+  // rim already, and the mixes there, counted in the fill, would only scatter the silhouette), and
+  // not for a tiny ball: there they would turn a chroma speck (one pixel pair, its chroma smeared
+  // into its neighbours) into a blob several rows tall.
+  const std::uint8_t mix = grows_mixes(L) ? kMixPx : kBallPx;
   int bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
   queue_[static_cast<std::size_t>(tail++)] = seed;
   fine[seed] = kBlob;
@@ -458,9 +464,10 @@ void BallDetector::silhouette(const ImageView& f, Look& L, std::uint32_t& reads)
   const int nx = L.nx, ny = L.ny, s = L.s, wx0 = L.wx0, wy0 = L.wy0;
   // Each silhouette point is refined at full resolution: from the outermost ball sample, walk
   // outwards pixel by pixel (at most one fine step) to the last ball pixel.
+  const ClassMask ball = grows_mixes(L) ? static_cast<ClassMask>(want_ | blend_) : want_;
   auto is_ball = [&](int x, int y) {
     if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) return false;
-    return (cls(f, x, y) & (blocks_ ? want_ : want_ | blend_)) != 0;
+    return (cls(f, x, y) & ball) != 0;
   };
   auto edge_x = [&](int x, int y, int dir) {  // last ball pixel from x along dir; -1 if at the image edge
     for (int k = 1; k <= s; ++k) {
@@ -600,6 +607,20 @@ bool BallDetector::shape_ok(Look& L, const BallParams& p) const noexcept {
   return L.round <= p.max_roundness;
 }
 
+float BallDetector::lit_modulus(const std::uint8_t* pair) const noexcept {
+  // Shading scales a surface's Y - 16 and its M together, so M at the ball class's middle
+  // brightness is what a pixel's colour depth is judged on (a ball in a robot's shadow is as deep
+  // as a lit one; the pale hall floor stays pale). At most doubled: in the dark, noise is all the
+  // chroma there is.
+  const YmpRange* br = table_->region(table_->ball_class());
+  const float m = table_->modulus(pair[1], pair[3]);
+  if (!br) return m;
+  const ColourRange from = table_->frame_range(), to = table_->calibration_range();
+  const float y = 0.5f * static_cast<float>(capture::convert_y(pair[0], from, to) + capture::convert_y(pair[2], from, to));
+  const float ref = static_cast<float>(0.5 * (br->y_min + br->y_max)) - 16.f;
+  return m * ref / std::clamp(y - 16.f, 0.5f * ref, 2.f * ref);
+}
+
 void BallDetector::disc_fill(const ImageView& f, Look& L, float& fill, float& inner) const noexcept {
   // Fill of the lit half and carpet inside the disc, on the fine samples.
   const std::uint8_t* fine = fine_.data();
@@ -609,16 +630,21 @@ void BallDetector::disc_fill(const ImageView& f, Look& L, float& fill, float& in
   // Carpet inside the disc (not white: a highlight), less the rim, whose pixel pairs blend ball and
   // carpet chroma.
   const float r_in = std::max(0.f, 0.8f * r - 0.6f);
+  const bool mix_fill = blocks_ || grows_mixes(L);  // (not a tiny ball's in a clean frame: a speck's)
   for (int j = 0; j < L.ny; ++j)
     for (int i = 0; i < L.nx; ++i) {
       const std::uint8_t code = fine[j * L.nx + i];
       if (masked(code)) continue;
       const float dx = L.X(i) - u, dy = L.Y(j) - v, d2 = dx * dx + dy * dy;
-      const bool ball = code == kBallPx || code == kBlob || code == kMixPx;
+      const bool ball = code == kBallPx || code == kBlob || (code == kMixPx && mix_fill);
       if (code == kBlob && L.m_n < 256) {
         // (Its colour depth on the ball's colour, not on the mixes with the carpet.)
         const std::uint8_t* pq = f.row(L.wy0 + j * L.s) + (static_cast<unsigned>(L.wx0 + i * L.s) >> 1) * 4;
-        if (blocks_ || !(table_->uv(pq[1], pq[3]) & blend_)) L.ms[L.m_n++] = table_->modulus(pq[1], pq[3]);
+        if (!grows_mixes(L)) {
+          L.ms[L.m_n++] = table_->modulus(pq[1], pq[3]);
+        } else if (!(table_->uv(pq[1], pq[3]) & blend_)) {
+          L.ms[L.m_n++] = lit_modulus(pq);
+        }
       }
       if (d2 <= 0.81f * r * r) {
         ++all_n, all_ball += ball;

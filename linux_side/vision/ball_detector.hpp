@@ -59,8 +59,10 @@ struct BallParams {
   /// least blend_min_share of the ball's chroma (a region of its own on a class bit the calibration
   /// leaves free), with M from blend_min_m times the ball class's lower end up to the mixes' M
   /// (+15 %); 0 = off. Mixes never start a candidate (the dim edges of a yellow goal have their
-  /// hue); in a frame classified in 2x2 blocks they count in the disc's fill but do not grow the
-  /// blob (the blocks blend the rim already; the silhouette would only scatter).
+  /// hue). They grow the blob in a frame classified pixel by pixel where the expected radius
+  /// reaches tiny_radius_px; in a frame classified in 2x2 blocks they count in the disc's fill only
+  /// (the blocks blend the rim already; the silhouette would only scatter); a tiny ball in a clean
+  /// frame does without them (a chroma speck's chroma smears into mixes around it).
   float blend_min_share = 0.4f;
   float blend_min_m = 0.8f;
   float tiny_radius_px = 3.f;   // below this expected radius a ball's shape says little...
@@ -204,6 +206,8 @@ class BallDetector final : public Tracker {
   bool open_window(const Comp& c, Look& L, std::uint32_t reads, bool& over) const noexcept;
   // [rt-safe] Classifies the window's samples into fine_; returns the ball sample nearest the centre, -1 if none.
   int sample_window(const ImageView& f, const Look& L, std::uint32_t& reads) noexcept;
+  // [rt-safe] Whether the blob grows through the ball-carpet mixes (see grow_blob()).
+  bool grows_mixes(const Look& L) const noexcept;
   // [rt-safe] Grows the blob of ball samples from `seed` and records its size and extent.
   void grow_blob(Look& L, int seed) noexcept;
   // [rt-safe] Collects the blob's silhouette points, refined at full resolution.
@@ -217,6 +221,9 @@ class BallDetector final : public Tracker {
   void disc_fill(const ImageView& f, Look& L, float& fill, float& inner) const noexcept;
   // [rt-safe] Samples the ring around the fitted circle.
   void ring_look(const ImageView& f, const Look& L, ClassMask context, Ring& ring, std::uint32_t& reads) const noexcept;
+  // [rt-safe] The M of a pixel pair's colour at the ball class's middle brightness (see the .cpp):
+  // the colour depth of blobs grown through the mixes (grows_mixes()).
+  float lit_modulus(const std::uint8_t* pair) const noexcept;
   // [rt-safe] The colour-depth score (0..1) of the blob's pixels.
   float colour_score(Look& L, float min_colour_depth) const noexcept;
 
