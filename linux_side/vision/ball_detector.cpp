@@ -803,32 +803,7 @@ bool BallDetector::stands_on_floor(const ImageView& f, float u, float foot_v, fl
   return false;
 }
 
-bool BallDetector::carpet_near(const ImageView& f, const Comp& c) const noexcept {
-  // Seven points of the ring ring_look() samples, in its upper three quarters (the bottom one is the
-  // ball's shadow): up, both sides and between.
-  static constexpr int kPoints[] = {0, 3, 6, 8, 15, 18, 21};
-  const float cx = 0.5f * static_cast<float>(c.x0 + c.x1), cy = 0.5f * static_cast<float>(c.y0 + c.y1);
-  const float rc = 0.5f * static_cast<float>(std::max(c.x1 - c.x0, c.y1 - c.y0) + 1);
-  const float rr = 1.35f * std::max(rc, ground_ ? table_radius(cx, cy) : 0.f) + 1.5f;
-  const RingDirs& dirs = ring_dirs();
-  for (const int k : kPoints) {
-    const int x = static_cast<int>(std::floor(cx + rr * dirs.s[k] + 0.5f)), y = static_cast<int>(std::floor(cy - rr * dirs.c[k] + 0.5f));
-    if (x < 0 || y < 0 || x >= w_ || y >= h_) continue;
-    if ((cls(f, x, y) & kGrass) || cls_in(shade_, f, x, y)) return true;
-  }
-  return false;
-}
-
-int BallDetector::select_candidates(const ImageView& f, int n, std::uint32_t& reads) noexcept {
-  // More candidates than looks: those with no carpet (or line) at all around them lie on the hall
-  // floor beyond the carpet or on a robot (ring_look() would reject them), colour-noise specks that
-  // a noisy frame has by the dozen: they wait behind the others (14 reads each).
-  if (n > params_.max_candidates)
-    for (int k = 0; k < n; ++k) {
-      Comp& c = comps_[static_cast<std::size_t>(order_[static_cast<std::size_t>(k)])];
-      if (!carpet_near(f, c)) c.pre -= 2.f;
-      reads += 14;
-    }
+int BallDetector::select_candidates(int n) noexcept {
   // Best pre-scores first, but tiny candidates (a few pixels: far away, or specks of colour noise
   // on the hall floor beyond the carpet, which a noisy frame has by the hundred) get at most half
   // of the fine looks while larger ones wait: a near ball must not lose its look to specks.
@@ -1034,7 +1009,7 @@ TrackError BallDetector::find(const ImageView& f, const FrameInfo& info, const T
   const int nruns = grid_components(f, reads, overflow);
   std::uint32_t rejected = 0;
   const int n = plausible_components(nruns, in, rejected);
-  const int k_max = select_candidates(f, n, reads);
+  const int k_max = select_candidates(n);
   Candidate best;
   bool over = false;
   const bool found = fine_looks(f, in, k_max, best, reads, rejected, over);

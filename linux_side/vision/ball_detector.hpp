@@ -167,10 +167,7 @@ class BallDetector final : public Tracker {
   // [rt-safe] Writes the found ball into the result and the tracker state.
   void publish(const Candidate& best, ObjectResult& res, TrackerState& next) const noexcept;
   // [rt-safe] Orders order_[0, n) so that the candidates to look at come first; returns how many.
-  // With more than max_candidates, those with no carpet around them come last.
-  int select_candidates(const ImageView& f, int n, std::uint32_t& reads) noexcept;
-  // [rt-safe] Whether carpet (or a line) shows anywhere on the upper part of the ring around component c.
-  bool carpet_near(const ImageView& f, const Comp& c) const noexcept;
+  int select_candidates(int n) noexcept;
   // [rt-safe] The class of the mean colour of pixels x0..x1 (at most kStripPairs pixel pairs of
   // them) on rows y and y + 1; with `shade`, field also where that mean is shaded carpet (shade_:
   // on whole strips only, the halves' fewer pixels leave noise that reaches its wider bounds).
