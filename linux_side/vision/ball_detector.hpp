@@ -53,6 +53,18 @@ struct BallParams {
   float min_colour_depth = 0.1f;// mean M of its pixels (of their deeper half in a clean frame), as a share of
                                 // the ball class's M range above its lower end: below this (+0.2 for the
                                 // full score) it is the rim of the colour
+  /// A ball far away or smeared by motion blur mixes with the carpet around it: its pixels' chroma
+  /// lies between the ball's and the carpet's, at a hue past the ball class's edge (towards yellow
+  /// for an orange ball). A fine look grows a blob of ball colour also through the mixes with at
+  /// least blend_min_share of the ball's chroma (a region of its own on a class bit the calibration
+  /// leaves free), with M from blend_min_m times the ball class's lower end up to the mixes' M
+  /// (+15 %); 0 = off. Mixes never start a candidate (the dim edges of a yellow goal have their
+  /// hue). They grow the blob in a frame classified pixel by pixel where the expected radius
+  /// reaches tiny_radius_px; in a frame classified in 2x2 blocks they count in the disc's fill only
+  /// (the blocks blend the rim already; the silhouette would only scatter); a tiny ball in a clean
+  /// frame does without them (a chroma speck's chroma smears into mixes around it).
+  float blend_min_share = 0.4f;
+  float blend_min_m = 0.8f;
   float tiny_radius_px = 3.f;   // below this expected radius a ball's shape says little...
   float tiny_min_score = 0.45f; // ...so its score must be higher
   float min_score = 0.22f;
@@ -132,6 +144,9 @@ class BallDetector final : public Tracker {
   void lay_rows();
   // [init-only] Fills shade_ from the field (and line) classes of table_.
   void make_shade_table();
+  // [init-only] Copies the calibration into own_ with the ball-carpet mixes on a free class bit
+  // (see BallParams::blend_min_share) and makes own_ the table searched; no-op if off or no bit is free.
+  void make_blend_table();
   // [init-only] The noise estimate's sample points over the searched rows.
   void place_noise_points();
   int find_root(int i) noexcept;
@@ -188,6 +203,8 @@ class BallDetector final : public Tracker {
   bool open_window(const Comp& c, Look& L, std::uint32_t reads, bool& over) const noexcept;
   // [rt-safe] Classifies the window's samples into fine_; returns the ball sample nearest the centre, -1 if none.
   int sample_window(const ImageView& f, const Look& L, std::uint32_t& reads) noexcept;
+  // [rt-safe] Whether the blob grows through the ball-carpet mixes (see grow_blob()).
+  bool grows_mixes(const Look& L) const noexcept;
   // [rt-safe] Grows the blob of ball samples from `seed` and records its size and extent.
   void grow_blob(Look& L, int seed) noexcept;
   // [rt-safe] Collects the blob's silhouette points, refined at full resolution.
@@ -201,6 +218,9 @@ class BallDetector final : public Tracker {
   void disc_fill(const ImageView& f, Look& L, float& fill, float& inner) const noexcept;
   // [rt-safe] Samples the ring around the fitted circle.
   void ring_look(const ImageView& f, const Look& L, ClassMask context, Ring& ring, std::uint32_t& reads) const noexcept;
+  // [rt-safe] The M of a pixel pair's colour at the ball class's middle brightness (see the .cpp):
+  // the colour depth of blobs grown through the mixes (grows_mixes()).
+  float lit_modulus(const std::uint8_t* pair) const noexcept;
   // [rt-safe] The colour-depth score (0..1) of the blob's pixels.
   float colour_score(Look& L, float min_colour_depth) const noexcept;
 
@@ -211,9 +231,12 @@ class BallDetector final : public Tracker {
   ClassMask want_ = 0;
   ClassBits ball_bits_;   // the ball class of table_ as bits: the grid scan's lookups
   ClassBits field_bits_;  // its field class: the noise estimate's
+  ClassMask blend_ = 0;  // the ball-carpet mixes' bit in own_ (0: none)
+  float blend_m_min_ = 0, blend_m_max_ = 0;
   // Carpet in shadow or blended with a line: the field class's hue with its lower brightness and
   // chroma bounds relaxed (see make_shade_table()); "field" is its only class.
   ColourTable shade_;
+  ColourTable own_;  // the calibration plus the ball-carpet mixes (when table_ points here)
   static constexpr int kCell = 8;  // expected-size table cell (px)
   static constexpr int kRowWords = 4096 / 2 / 64;  // a row's pixel pairs as bits (widest frame)
   int cells_x_ = 0, cells_y_ = 0;
