@@ -65,3 +65,5 @@ ball_search:
    max_candidates: 8        # fine looks per frame
    max_pixels_fraction: 0.25  # hard cap on pixels read per frame (reported when hit)
    denoise_sigma: 7.0       # sensor noise (grey levels) from which 2x2 blocks are classified
+   blend_min_share: 0.4     # ball-carpet mixes with this share of the ball's chroma grow a blob (0 = off)
+   blend_min_m: 0.8         # ...from this share of the ball class's lowest M

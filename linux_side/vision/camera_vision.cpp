@@ -105,7 +105,8 @@ Result<void> read_ball(const std::string& file, const cv::FileNode& s, BallParam
       {"tiny_radius_px", &BallParams::tiny_radius_px, 0.f, 50.f}, {"tiny_min_score", &BallParams::tiny_min_score, 0.f, 1.f},
       {"min_score", &BallParams::min_score, 0.f, 1.f},            {"max_pixels_fraction", &BallParams::max_pixels_fraction, 0.01f, 1.f},
       {"denoise_sigma", &BallParams::denoise_sigma, 0.f, 255.f},  {"track_reach", &BallParams::track_reach, 0.f, 1.f},
-      {"track_score", &BallParams::track_score, 0.f, 1.f}};
+      {"track_score", &BallParams::track_score, 0.f, 1.f},        {"blend_min_share", &BallParams::blend_min_share, 0.f, 1.f},
+      {"blend_min_m", &BallParams::blend_min_m, 0.f, 1.f}};
   for (const auto& node : s) {
     const std::string name = node.name();
     if (name == "max_candidates") {

@@ -42,10 +42,12 @@ TEST(TrackerRegistry, BallSearchFromTheCameraFile) {
     std::ofstream(dir + "/" + name) << "%YAML:1.0\n---\n" << body;
     return dir + "/" + name;
   };
-  auto cv = load_camera_vision(write("good.yaml", "ball_search:\n   max_distance_m: 7.5\n   max_candidates: 12\n"), 320, 240);
+  auto cv = load_camera_vision(
+      write("good.yaml", "ball_search:\n   max_distance_m: 7.5\n   max_candidates: 12\n   blend_min_share: 0\n"), 320, 240);
   ASSERT_TRUE(cv) << cv.error().message;
   ASSERT_TRUE(cv->has_ball);
   EXPECT_FLOAT_EQ(cv->ball.max_distance_m, 7.5f);
+  EXPECT_FLOAT_EQ(cv->ball.blend_min_share, 0.f);  // the ball-carpet mixes switched off
   EXPECT_EQ(cv->ball.max_candidates, 12);
   EXPECT_FLOAT_EQ(cv->ball.min_score, BallParams{}.min_score);  // omitted: the default
   const ColourTable t = compile(default_colour_config());
