@@ -212,55 +212,61 @@ TEST(RegionTracker, CreateRejectsBadParameters) {
   EXPECT_FALSE(RegionTracker::create(RegionParams{}, 0, 240, default_table(), nullptr));
 }
 
-// In a noisy frame the goal is grown on 2x2 block means (blocks_sigma): sensor noise that
-// scatters single pixels out of the goal's colour and the carpet's does not break it up.
-TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
+namespace {
+
+// A blue goal in front of a grey wall with sensor noise of `sigma` (chroma 0.75 of it).
+Scene noisy_goal_scene(double sigma, unsigned seed, bool goal_line) {
   Scene im = filled(320, 240, kField);
   rect(im, 0, 0, 319, 40, kGrey);
   rect(im, 100, 30, 220, 80, kBlue);
-  std::mt19937 rng(5);
-  std::normal_distribution<double> n(0, 40);
+  if (goal_line) rect(im, 0, 81, 319, 82, kLine);
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> n(0, sigma);
   auto c8 = [](double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); };
   for (auto& p : im.px) p = Yuv{c8(p.y + n(rng)), c8(p.u + 0.75 * n(rng)), c8(p.v + 0.75 * n(rng))};
+  return im;
+}
+
+// The blue goal tracker's result on `im` with parameters `p`.
+ObjectResult find_goal(Scene& im, const RegionParams& p) {
+  auto t = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+  EXPECT_TRUE(t);
+  ObjectResult r;
+  TrackerState s;
+  if (t) {
+    EXPECT_EQ((*t)->find(im.view(), {}, TrackerState{}, r, s), TrackError::ok);
+  }
+  return r;
+}
+
+}  // namespace
+
+// In a noisy frame the goal is grown on 2x2 block means (blocks_sigma): sensor noise that
+// scatters single pixels out of the goal's colour and the carpet's does not break it up.
+TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
+  Scene im = noisy_goal_scene(40, 5, false);
   RegionParams p;
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.blocks_sigma, 0.f);
-  auto with = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+  const ObjectResult a = find_goal(im, p);
   p.blocks_sigma = p.coarse_sigma = 0;
-  auto without = RegionTracker::create(p, 320, 240, default_table(), nullptr);
-  ASSERT_TRUE(with && without);
-  ObjectResult a, b;
-  TrackerState s;
-  ASSERT_EQ((*with)->find(im.view(), {}, TrackerState{}, a, s), TrackError::ok);
-  ASSERT_EQ((*without)->find(im.view(), {}, TrackerState{}, b, s), TrackError::ok);
+  const ObjectResult b = find_goal(im, p);
   ASSERT_TRUE(a.found);
   EXPECT_NEAR(a.bx, 100, 3);
   EXPECT_NEAR(a.bw, 121, 6);
   EXPECT_FALSE(b.found && std::abs(b.bw - 121) <= 6) << "without block means the noise breaks the goal up";
 }
 
+// Noise at which 2x2 means still scatter out of the goal's box (coarse_sigma: 4x4 means); the
+// goal stands on a white line (a goal line), which 4x4 means blend with the carpet.
 TEST(RegionTracker, VeryNoisyFrameGoalIsGrownOnFourByFourBlocks) {
-  // Noise at which 2x2 means still scatter out of the goal's box; the goal stands on a white
-  // line (a goal line), which 4x4 means blend with the carpet.
-  Scene im = filled(320, 240, kField);
-  rect(im, 0, 0, 319, 40, kGrey);
-  rect(im, 100, 30, 220, 80, kBlue);
-  rect(im, 0, 81, 319, 82, kLine);
-  std::mt19937 rng(7);
-  std::normal_distribution<double> n(0, 80);
-  auto c8 = [](double v) { return static_cast<std::uint8_t>(std::clamp(v, 0.0, 255.0)); };
-  for (auto& p : im.px) p = Yuv{c8(p.y + n(rng)), c8(p.u + 0.75 * n(rng)), c8(p.v + 0.75 * n(rng))};
+  Scene im = noisy_goal_scene(80, 7, true);
   RegionParams p;
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.coarse_sigma, p.blocks_sigma);
-  auto with = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+  const ObjectResult a = find_goal(im, p);
   p.coarse_sigma = 0;
-  auto without = RegionTracker::create(p, 320, 240, default_table(), nullptr);
-  ASSERT_TRUE(with && without);
-  ObjectResult a, b;
-  TrackerState s;
-  ASSERT_EQ((*with)->find(im.view(), {}, TrackerState{}, a, s), TrackError::ok);
-  ASSERT_EQ((*without)->find(im.view(), {}, TrackerState{}, b, s), TrackError::ok);
+  const ObjectResult b = find_goal(im, p);
   ASSERT_TRUE(a.found);
   EXPECT_NEAR(a.bx, 100, 4);
   EXPECT_NEAR(a.bw, 121, 8);
