@@ -221,7 +221,6 @@ void BallDetector::make_blend_table() {
   own_.add(static_cast<ColourClass>(free_bit), r);
   table_ = &own_;
   blend_ = static_cast<ClassMask>(1u << free_bit);
-  blend_m_min_ = static_cast<float>(r.m_min), blend_m_max_ = static_cast<float>(r.m_max);
 }
 
 void BallDetector::place_noise_points() {
@@ -297,12 +296,8 @@ float BallDetector::expected_radius(float u, float v) const noexcept {
 
 float BallDetector::measure_noise(const ImageView& f, std::uint32_t& reads) const noexcept {
   // The points' cache lines are asked for first: a cold frame's misses then overlap.
-  // (p / w by a multiply, as estimate_noise does: exact for p < 2^24.)
-  const std::uint64_t inv_w = (std::uint64_t{1} << 40) / static_cast<std::uint64_t>(w_) + 1;
-  for (const std::uint32_t p : noise_pts_) {
-    const auto y = static_cast<std::uint32_t>((p * inv_w) >> 40);
-    __builtin_prefetch(f.row(static_cast<int>(y)) + ((p - y * static_cast<std::uint32_t>(w_)) >> 1) * 4);
-  }
+  const PointDecoder at(w_);
+  for (const std::uint32_t p : noise_pts_) __builtin_prefetch(at.pair(f, p));
   return estimate_noise(f, field_bits_, noise_pts_, reads);
 }
 
@@ -635,7 +630,8 @@ void BallDetector::disc_fill(const ImageView& f, Look& L, float& fill, float& in
   // Carpet inside the disc (not white: a highlight), less the rim, whose pixel pairs blend ball and
   // carpet chroma.
   const float r_in = std::max(0.f, 0.8f * r - 0.6f);
-  const bool mix_fill = blocks_ || grows_mixes(L);  // (not a tiny ball's in a clean frame: a speck's)
+  const bool mixes = grows_mixes(L);
+  const bool mix_fill = blocks_ || mixes;  // (not a tiny ball's in a clean frame: a speck's)
   for (int j = 0; j < L.ny; ++j)
     for (int i = 0; i < L.nx; ++i) {
       const std::uint8_t code = fine[j * L.nx + i];
@@ -645,7 +641,7 @@ void BallDetector::disc_fill(const ImageView& f, Look& L, float& fill, float& in
       if (code == kBlob && L.m_n < 256) {
         // (Its colour depth on the ball's colour, not on the mixes with the carpet.)
         const std::uint8_t* pq = f.row(L.wy0 + j * L.s) + (static_cast<unsigned>(L.wx0 + i * L.s) >> 1) * 4;
-        if (!grows_mixes(L)) {
+        if (!mixes) {
           L.ms[L.m_n++] = table_->modulus(pq[1], pq[3]);
         } else if (!(table_->uv(pq[1], pq[3]) & blend_)) {
           L.ms[L.m_n++] = lit_modulus(pq);

@@ -186,8 +186,7 @@ class BallDetector final : public Tracker {
     const std::uint8_t* a = f.row(y) + (static_cast<unsigned>(x) >> 1) * 4;
     if (!blocks_) return t.at(f.row(y), x);
     const std::uint8_t* b = f.row(y + 1 < h_ ? y + 1 : y) + (static_cast<unsigned>(x) >> 1) * 4;
-    return t.classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2),
-                      static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1), static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+    return t.mean_of_pairs(a, b);
   }
   // The fine look at one component; false if it is no ball (or, with `over`, if its window would
   // pass the pixel budget).
@@ -232,7 +231,6 @@ class BallDetector final : public Tracker {
   ClassBits ball_bits_;   // the ball class of table_ as bits: the grid scan's lookups
   ClassBits field_bits_;  // its field class: the noise estimate's
   ClassMask blend_ = 0;  // the ball-carpet mixes' bit in own_ (0: none)
-  float blend_m_min_ = 0, blend_m_max_ = 0;
   // Carpet in shadow or blended with a line: the field class's hue with its lower brightness and
   // chroma bounds relaxed (see make_shade_table()); "field" is its only class.
   ColourTable shade_;

@@ -58,11 +58,9 @@ template <class IsCarpet>
 float noise_at(const ImageView& f, const IsCarpet& is_carpet, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
   std::array<std::uint16_t, 64> hist{};  // allocation-free median
   int n = 0;
-  // p / width by a multiply: 2^40 / width rounded up is exact for p < 2^24 (4096 x 4096 frames).
-  const std::uint64_t inv_w = (std::uint64_t{1} << 40) / static_cast<std::uint64_t>(f.width) + 1;
+  const PointDecoder at(f.width);
   for (const std::uint32_t p : points) {
-    const auto y = static_cast<std::uint32_t>((p * inv_w) >> 40), x = p - y * static_cast<std::uint32_t>(f.width);
-    const std::uint8_t* q = f.row(static_cast<int>(y)) + (x >> 1) * 4;
+    const std::uint8_t* q = at.pair(f, p);
     // Counted without a branch: carpet or not is a coin toss from point to point in most frames.
     const int in = is_carpet(q[0], q[1], q[3]) ? 1 : 0;
     auto& bin = hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];

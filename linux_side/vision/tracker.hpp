@@ -100,6 +100,21 @@ void remember_found(const ObjectResult& res, TrackerState& next) noexcept;
 /// state carried over, then the frame checked against the tracker's size (its error, or ok).
 TrackError begin_find(const ImageView& f, int width, int height, const FrameInfo& info, const TrackerState& in,
                       ObjectResult& res, TrackerState& next) noexcept;
+/// [rt-safe] Decodes noise sample points (y * width + x, x even) into their pixel pair's bytes:
+/// p / width by a multiply — 2^40 / width rounded up is exact for p < 2^24 (4096 x 4096 frames).
+class PointDecoder {
+ public:
+  explicit PointDecoder(int width) noexcept
+      : width_(static_cast<std::uint32_t>(width)), inv_w_((std::uint64_t{1} << 40) / static_cast<std::uint64_t>(width) + 1) {}
+  const std::uint8_t* pair(const ImageView& f, std::uint32_t p) const noexcept {
+    const auto y = static_cast<std::uint32_t>((p * inv_w_) >> 40), x = p - y * width_;
+    return f.row(static_cast<int>(y)) + (x >> 1) * 4;
+  }
+
+ private:
+  std::uint32_t width_;
+  std::uint64_t inv_w_;
+};
 /// [rt-safe] The frame's sensor noise sigma (grey levels), estimated at `points` (pixel-pair
 /// positions y * width + x, x even): the median of |Y0 - Y1| of the pairs that classify as
 /// carpet, / 0.954 (the median of the difference of two samples of Gaussian noise). 0 if fewer

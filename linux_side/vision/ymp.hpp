@@ -64,6 +64,15 @@ struct YmpRange {
 /// 8-bit resolution with no quantisation. A 64x64x64 table (256 KiB) would lose the low 2 bits of
 /// every channel, and 32x256x256 (2 MiB) would thrash the cache. In YUYV two pixels share U and V,
 /// so a pixel pair costs three reads.
+/// The mean colour of two YUYV pixel pairs a and b (four Y and two UV samples: half the sensor
+/// noise of one pixel); a == b: the pair's own mean. Rounded to nearest.
+struct PairMean {
+  std::uint8_t y, u, v;
+  PairMean(const std::uint8_t* a, const std::uint8_t* b) noexcept
+      : y(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2)), u(static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1)),
+        v(static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1)) {}
+};
+
 class ColourTable {
  public:
   ColourTable() noexcept;  // empty: every pixel classifies as 0 (no class)
@@ -106,8 +115,8 @@ class ColourTable {
   /// [rt-safe] The class mask of the mean colour of two YUYV pixel pairs `a` and `b` (four Y and
   /// two UV samples: half the sensor noise of one pixel). a == b: the pair's mean.
   ClassMask mean_of_pairs(const std::uint8_t* a, const std::uint8_t* b) const noexcept {
-    return classify(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
-                    static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+    const PairMean m(a, b);
+    return classify(m.y, m.u, m.v);
   }
   /// [rt-safe] Classify a run of YUYV pixels (width even) into one mask byte per pixel.
   void classify_yuyv_row(const std::uint8_t* yuyv, int width, ClassMask* out) const noexcept;
@@ -145,8 +154,8 @@ class ClassBits {
   }
   /// [rt-safe] The same for the mean colour of YUYV pixel pairs a and b (ColourTable::mean_of_pairs).
   bool test_mean_of_pairs(const std::uint8_t* a, const std::uint8_t* b) const noexcept {
-    return test(static_cast<std::uint8_t>((a[0] + a[2] + b[0] + b[2] + 2) >> 2), static_cast<std::uint8_t>((a[1] + b[1] + 1) >> 1),
-                static_cast<std::uint8_t>((a[3] + b[3] + 1) >> 1));
+    const PairMean m(a, b);
+    return test(m.y, m.u, m.v);
   }
   /// [rt-safe] Which of the `pairs` YUYV pixel pairs from `a` (each averaged with the pair below it
   /// in `b` as test_mean_of_pairs() does; b == a: the pairs themselves) may be in the class: bit i
