@@ -26,63 +26,87 @@ using namespace reflex;
 using namespace reflex::sim;
 
 namespace {
-// Patches of what a person would paint: small squares well inside each surface (a pixel's class
-// by its label), and the ball as a disc over its visible part. Frame `index` of the source.
-void add_patches(const Simulator& sim, CameraId cam, int index, vision::calibrate::PatchSet& ps) {
+// What a person paints a labelled pixel as: a colour class, or none (the hall floor and walls,
+// the things people left there: must be no class). False: not painted this way (the ball is
+// painted as a disc).
+bool paint_class(const FrameTruth& truth, std::uint8_t label, vision::ColourClass& c, bool& none, bool& post) {
   using vision::ColourClass;
+  int obj = -1;
+  none = post = false;
+  switch (Simulator::surface_of(label, &obj)) {
+    case Surface::floor:
+    case Surface::background:
+    case Surface::clutter: none = true; return true;
+    case Surface::carpet: c = ColourClass::field; return true;
+    case Surface::line: c = ColourClass::line; return true;
+    case Surface::object:
+      switch (truth.objects[static_cast<std::size_t>(obj)].kind) {
+        case ObjectKind::ball: return false;
+        case ObjectKind::blue_post: post = true; [[fallthrough]];
+        case ObjectKind::blue_goal: c = ColourClass::blue; return true;
+        case ObjectKind::yellow_post: post = true; [[fallthrough]];
+        case ObjectKind::yellow_goal: c = ColourClass::yellow; return true;
+        case ObjectKind::robot: c = ColourClass::obstacle; return true;
+      }
+      return false;
+    default: return false;
+  }
+}
+
+// Patches of what a person would paint: small squares well inside each surface (a pixel's class
+// by its label); a corner post, 2-6 px wide from a few metres on, as a one-pixel strip down the
+// middle of its run in a row (what it looks like there: blended with what stands behind it, as a
+// person painting it would take it); the ball as a disc over its visible part. Frame `index`.
+void add_patches(const Simulator& sim, CameraId cam, int index, vision::calibrate::PatchSet& ps) {
   const int w = sim.width(), h = sim.height();
   const auto labels = sim.labels(cam);
   const auto& truth = sim.truth();
-  // none: what must be no class — the hall floor and walls, the things people left there.
-  auto class_of = [&](std::uint8_t l, ColourClass& c, bool& none) {
-    int obj = -1;
-    none = false;
-    switch (Simulator::surface_of(l, &obj)) {
-      case Surface::floor:
-      case Surface::background:
-      case Surface::clutter: none = true; return true;
-      case Surface::carpet: c = ColourClass::field; return true;
-      case Surface::line: c = ColourClass::line; return true;
-      case Surface::object:
-        switch (truth.objects[static_cast<std::size_t>(obj)].kind) {
-          case ObjectKind::ball: return false;  // painted as a disc below
-          case ObjectKind::blue_goal:
-          case ObjectKind::blue_post: c = ColourClass::blue; return true;
-          case ObjectKind::yellow_goal:
-          case ObjectKind::yellow_post: c = ColourClass::yellow; return true;
-          case ObjectKind::robot: c = ColourClass::obstacle; return true;
-        }
-        return false;
-      default: return false;
-    }
-  };
+  const auto at = [&](int x, int y) { return labels[static_cast<std::size_t>(y * w + x)]; };
   const int k = std::max(2, w / 160), step = 6 * k;
   int count[vision::kColourClassCount + 1] = {};
-  for (int y = k + 1; y + k + 1 < h; y += step / 2)
+  const auto add = [&](vision::ColourClass c, bool none, int x0, int y0, int x1, int y1) {
+    vision::calibrate::Patch p;
+    p.cls = c;
+    p.none = none;
+    p.frame = index;
+    p.points = {{double(x0), double(y0)}, {double(x1), double(y1)}};
+    ps.patches.push_back(p);
+  };
+  for (int y = k + 1; y + k + 1 < h; y += step / 2) {
     for (int x = k + 1 + (y / (step / 2)) % 2 * (step / 2); x + k + 1 < w; x += step) {
-      const std::uint8_t l = labels[static_cast<std::size_t>(y * w + x)];
-      ColourClass c{};
-      bool none = false;
-      if (!class_of(l, c, none)) continue;
+      vision::ColourClass c{};
+      bool none = false, post = false;
+      if (!paint_class(truth, at(x, y), c, none, post) || post) continue;
       const int slot = none ? vision::kColourClassCount : static_cast<int>(c);
       if (count[slot] >= 16) continue;
       bool uniform = true;
       for (int dy = -k - 1; dy <= k + 1 && uniform; ++dy)
-        for (int dx = -k - 1; dx <= k + 1 && uniform; ++dx) uniform = labels[static_cast<std::size_t>((y + dy) * w + x + dx)] == l;
+        for (int dx = -k - 1; dx <= k + 1 && uniform; ++dx) uniform = at(x + dx, y + dy) == at(x, y);
       if (!uniform) continue;
       ++count[slot];
-      vision::calibrate::Patch p;
-      p.cls = c;
-      p.none = none;
-      p.frame = index;
-      p.points = {{double(x - k), double(y - k)}, {double(x + k), double(y + k)}};
-      ps.patches.push_back(p);
+      add(c, none, x - k, y - k, x + k, y + k);
     }
+    for (int x = 0; x < w;) {  // posts: every run of a post's label in this row
+      const std::uint8_t l = at(x, y);
+      int x1 = x;
+      while (x1 + 1 < w && at(x1 + 1, y) == l) ++x1;
+      vision::ColourClass c{};
+      bool none = false, post = false;
+      const int cx = (x + x1) / 2;
+      x = x1 + 1;
+      if (!paint_class(truth, l, c, none, post) || !post || count[static_cast<int>(c)] >= 16) continue;
+      bool uniform = true;
+      for (int dy = -k - 1; dy <= k + 1 && uniform; ++dy) uniform = at(cx, y + dy) == l;
+      if (!uniform) continue;
+      ++count[static_cast<int>(c)];
+      add(c, false, cx, y - k, cx, y + k);
+    }
+  }
   const auto& b = truth.ball().in(cam);
   if (b.pixels >= 12 && b.centre_projects) {
     vision::calibrate::Patch p;
     p.shape = vision::calibrate::Patch::Shape::circle;
-    p.cls = ColourClass::ball;
+    p.cls = vision::ColourClass::ball;
     p.frame = index;
     p.points = {{b.centroid.u, b.centroid.v}};
     p.radius = 0.75 * std::sqrt(b.pixels / 3.14159265);

@@ -7,9 +7,11 @@
 // for one camera), the classified frames and histograms (--report DIR), and from an empty-field
 // recording the camera's self mask (--mask-out).
 //   reflex-calibrate --camera front --recording rec/ --patches front.patches.yaml --out front.colours.yaml
+//   reflex-calibrate --camera front --sim --seed 3 --patches p.yaml --classes yellow blue   (refit two classes)
 //   reflex-calibrate --camera omni --recording empty/ --colours config/colours.yaml --mask-out omni.mask.png
 //   reflex-calibrate --camera front --device /dev/video0          (window: paint, f fit, s save)
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -46,6 +48,7 @@ struct Args {
   long long seed = -1;
   std::string patches, patches_out, out, colours, report, mask_out;
   std::string range = "studio", source_range, ball_class = "ball";
+  std::vector<std::string> classes;  // fit only these (empty: every class with patches)
   double margin = 0.15, trim = 0.01, mask_share = 0.9, mask_max_distance = -1;
   int frames = 0;
   bool window = false, headless = false, json = false;
@@ -214,6 +217,7 @@ void add_options(CLI::App& app, Args& a) {
   app.add_option("--patches-out", a.patches_out, "window mode: where key w writes the painted patches");
   app.add_option("-o,--out", a.out, "write the fitted colours (e.g. config/colours.yaml or config/cameras/front.colours.yaml)");
   app.add_option("--colours", a.colours, "base colours: classes without patches are kept (default: the robot's)");
+  app.add_option("--classes", a.classes, "fit only these classes; the others are kept from the base colours (none patches still count)");
   app.add_option("--report", a.report, "folder for the classified frames and histograms (PNG)");
   app.add_option("--mask-out", a.mask_out, "learn the self mask from the frames (field empty!) and write it (PNG)");
   app.add_option("--mask-share", a.mask_share, "share of frames a pixel must be 'not free' in")->capture_default_str();
@@ -339,6 +343,15 @@ int headless(Run& r) {
   const Args& a = r.a;
   auto ps = load_patches(a.patches);
   if (!ps) return die(ps.error().message);
+  if (!a.classes.empty()) {
+    std::vector<ColourClass> keep;
+    for (const auto& name : a.classes) {
+      ColourClass c{};
+      if (!colour_class_from_name(name, c)) return die("--classes: '" + name + "' is not a colour class");
+      keep.push_back(c);
+    }
+    std::erase_if(ps->patches, [&](const Patch& p) { return !p.none && std::find(keep.begin(), keep.end(), p.cls) == keep.end(); });
+  }
   std::vector<ClassSamples> samples;
   CalibrationSession s(r.cc.width, r.cc.height, r.so);
   s.set_patches(*ps);

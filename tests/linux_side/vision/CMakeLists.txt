@@ -13,7 +13,7 @@ foreach(src ${VISION_TESTS})
 endforeach()
 # reflex-calibrate end to end (with reflex-sim writing its patches).
 find_package(nlohmann_json REQUIRED)
-target_link_libraries(vision_calibrate_tool_test PRIVATE nlohmann_json::nlohmann_json)
+target_link_libraries(vision_calibrate_tool_test PRIVATE nlohmann_json::nlohmann_json reflex_calibrate)  # reads the patches it wrote
 target_compile_definitions(vision_calibrate_tool_test PRIVATE REFLEX_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
                            REFLEX_CALIBRATE_BIN="$<TARGET_FILE:reflex-calibrate>" REFLEX_SIM_BIN="$<TARGET_FILE:reflex-sim>")
 add_dependencies(vision_calibrate_tool_test reflex-calibrate reflex-sim)

@@ -13,6 +13,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "linux_side/vision/calibrate/patches.hpp"
 #include "linux_side/vision/colour_config.hpp"
 
 namespace fs = std::filesystem;
@@ -68,6 +69,34 @@ TEST(CalibrateTool, HeadlessFitFromSimulatorPatchesWritesColoursTheRobotLoads) {
   int pngs = 0;
   for (const auto& e : fs::directory_iterator(d.path / "report")) pngs += e.path().filename().string().starts_with("calibrate_");
   EXPECT_EQ(pngs, 6);
+}
+
+// Corner posts, 2-6 px wide in most views, are painted as one-pixel strips (a square patch never
+// fits inside one, and a class fitted on the goals alone missed every far post); --classes refits
+// only the named classes and keeps the others from the base colours.
+TEST(CalibrateTool, PostsArePaintedAndNamedClassesAreRefittedAlone) {
+  TempDir d;
+  int status = -1;
+  const std::string sim = run(std::string(REFLEX_SIM_BIN) + " -n 20 --every 25 --seed 3 --no-png -o " + d / "sim" +
+                                  " --patches " + d / "patches.yaml" + " 2>&1",
+                              status);
+  ASSERT_EQ(status, 0) << sim;
+  auto ps = reflex::vision::calibrate::load_patches(d / "patches.yaml");
+  ASSERT_TRUE(ps) << ps.error().message;
+  int strips = 0;
+  for (const auto& p : ps->patches)
+    strips += p.shape == reflex::vision::calibrate::Patch::Shape::rect && p.points[0][0] == p.points[1][0] &&
+              (p.cls == reflex::vision::ColourClass::yellow || p.cls == reflex::vision::ColourClass::blue);
+  EXPECT_GT(strips, 5);
+  const std::string out = run(kCalibrate + " --sim --seed 3 --patches " + d / "patches.yaml" + " --classes yellow blue --json", status);
+  ASSERT_EQ(status, 0) << out;
+  for (const auto& c : nlohmann::json::parse(out)["classes"]) {
+    const bool named = c["class"] == "yellow" || c["class"] == "blue";
+    EXPECT_EQ(c["fitted"].get<bool>(), named) << c.dump();
+  }
+  const std::string bad = run(kCalibrate + " --sim --seed 3 --patches " + d / "patches.yaml" + " --classes purple 2>&1", status);
+  EXPECT_NE(status, 0);
+  EXPECT_NE(bad.find("purple"), std::string::npos) << bad;
 }
 
 TEST(CalibrateTool, SelfMaskTakesTheRobotsOwnBodyOutOfTheObstacleScan) {
