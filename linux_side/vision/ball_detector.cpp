@@ -183,9 +183,7 @@ void BallDetector::make_blend_table() {
   const BallParams& p = params_;
   const YmpRange* ball = table_->region(table_->ball_class());
   const YmpRange* field = table_->region(ColourClass::field);
-  int free_bit = -1;
-  for (int c = kColourClassCount - 1; c >= 0 && free_bit < 0; --c)
-    if (!((table_->defined() >> c) & 1u)) free_bit = c;
+  const int free_bit = table_->free_class();
   if (!(p.blend_min_share > 0 && p.blend_min_share < 1) || !ball || !field || free_bit < 0) return;
   // The classes' centres in the UV plane, and the mixes between them: how far past the ball's hue
   // range they reach (on the side the carpet lies), and their largest M.

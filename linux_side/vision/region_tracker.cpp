@@ -123,6 +123,8 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.blocks_sigma = 6.f;
     p.coarse_sigma = 11.f;  // 2x4: a post is upright and 2-6 px wide
     p.coarse_w = 2;
+    // 2-6 px wide: under a turn's motion blur it is a blend with the floor or wall behind it.
+    p.faint_share = 0.5f;
     return true;
   }
   return false;
@@ -140,7 +142,7 @@ struct RegionTracker::Region {
 };
 
 RegionTracker::RegionTracker(const RegionParams& p, int w, int h, const ColourTable& t, const GroundModel* g)
-    : params_(p), w_(w), h_(h), table_(&t), geo_(g),
+    : params_(p), w_(w), h_(h), table_(&t), geo_(g), want_(bit(p.target)),
       visited_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0),
       queue_(static_cast<std::size_t>(w) * static_cast<std::size_t>(h), 0), coarse_cols_((w + p.coarse_w - 1) / p.coarse_w),
       coarse_epoch_(p.coarse_sigma > 0 ? static_cast<std::size_t>(coarse_cols_) * static_cast<std::size_t>((h + p.coarse_h - 1) / p.coarse_h) : 0, 0),
@@ -167,7 +169,36 @@ Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams&
   q.candidate_step = std::clamp(static_cast<int>(std::lround(p.candidate_step * k)), 1, 64);
   q.min_area = static_cast<std::uint32_t>(std::max(1.0, std::round(p.min_area * k * k)));
   q.min_height_px = static_cast<int>(std::lround(p.min_height_px * k));
-  return std::unique_ptr<RegionTracker>(new RegionTracker(q, width, height, table, geometry));
+  if (!(p.faint_share >= 0 && p.faint_share < 1))
+    return fail(Errc::invalid_argument, "tracker " + p.kind + ": faint_share must be in [0, 1)");
+  std::unique_ptr<RegionTracker> t(new RegionTracker(q, width, height, table, geometry));
+  t->make_faint_table();
+  return t;
+}
+
+void RegionTracker::make_faint_table() {
+  const YmpRange* own = table_->region(params_.target);
+  const int free_bit = table_->free_class();
+  if (params_.faint_share <= 0 || !own || free_bit < 0) return;
+  const double s = params_.faint_share;
+  constexpr double kHueMargin = 4;  // degrees: the hue of a blend with a near-grey background
+  // Below this M a pixel's hue under sensor noise is no longer its object's (twice the calibration
+  // tool's achromatic threshold): the hall floor, walls and the grey of people's clothes.
+  constexpr double kMinHueM = 24;
+  YmpRange r = *own;
+  r.m_max = own->m_min;
+  r.m_min = std::max(s * own->m_min, kMinHueM);
+  if (r.m_min >= r.m_max) return;
+  r.y_min = 16 + s * (own->y_min - 16);
+  const double width = own->p_to >= own->p_from ? own->p_to - own->p_from : own->p_to + 360 - own->p_from;
+  if (width < 360 - 2 * kHueMargin) {
+    r.p_from = std::fmod(own->p_from - kHueMargin + 360, 360);
+    r.p_to = std::fmod(own->p_to + kHueMargin, 360);
+  }
+  own_ = *table_;
+  own_.add(static_cast<ColourClass>(free_bit), r);
+  table_ = &own_;
+  want_ = static_cast<ClassMask>(want_ | (1u << free_bit));
 }
 
 namespace {
@@ -206,7 +237,7 @@ ClassMask RegionTracker::coarse_at(const ImageView& f, int x, int y) const noexc
 }
 
 bool RegionTracker::grow(const ImageView& f, int sx0, int sy0, Region& r) noexcept {
-  const ClassMask want = bit(params_.target);
+  const ClassMask want = wanted();
   const std::uint16_t ep = epoch_;
   std::int32_t* q = queue_.data();
   std::uint16_t* vis = visited_.data();
@@ -320,7 +351,7 @@ bool RegionTracker::spiral(const ImageView& f, const TrackerState& in, Region& b
   const int cgx = std::clamp(static_cast<int>(su) / s, 0, gw - 1);
   const int cgy = std::clamp(static_cast<int>(sv) / s, 0, gh - 1);
   const int rmax = std::max(std::max(cgx, gw - 1 - cgx), std::max(cgy, gh - 1 - cgy));
-  const ClassMask want = bit(params_.target);
+  const ClassMask want = wanted();
   const std::uint16_t ep = epoch_;
   bool found = false;
 

@@ -55,6 +55,12 @@ struct RegionParams {
   /// do not scale with the frame: they average per-pixel sensor noise.
   float coarse_sigma = 0;
   int coarse_w = 4, coarse_h = 4;
+  /// A thin object (a post 2-6 px wide) blends with what stands behind it under lens and motion
+  /// blur: it keeps its hue but loses chroma. From this share of the class's lower M up to it (and
+  /// Y from this share of the way down from the class's lower Y), a pixel of the class's hue counts
+  /// as the object too, in frames classified pixel by pixel (below blocks_sigma); it lies on a
+  /// class bit the calibration leaves free, in the tracker's own copy of the table. 0 = off.
+  float faint_share = 0;
 };
 
 /// Parameters of the registry's kinds blue_goal, yellow_goal, blue_post, yellow_post (the ball has
@@ -87,6 +93,12 @@ class RegionTracker final : public Tracker {
   // [rt-safe] Class mask of the coarse block holding (x, y): its mean, computed once per call.
   ClassMask coarse_at(const ImageView& f, int x, int y) const noexcept;
   bool validate(const Region& r, float& confidence) const noexcept;
+  // [rt-safe] The classes a region is grown in: the target, and its faint colours in a frame
+  // classified pixel by pixel (under block means the noise scatters the hall floor into them).
+  ClassMask wanted() const noexcept { return blocks_ == Blocks::pixels ? want_ : bit(params_.target); }
+  // [init-only] Copies the calibration into own_ with the target's faint colours on a free class
+  // bit (see RegionParams::faint_share) and searches own_; no-op if off or no bit is free.
+  void make_faint_table();
   // [rt-safe] Searches the candidate grid in square rings outwards from the last position (or the
   // centre) for the first valid region; false if there is none.
   bool spiral(const ImageView& f, const TrackerState& in, Region& best, float& conf, std::uint32_t& reads,
@@ -98,6 +110,8 @@ class RegionTracker final : public Tracker {
   int w_, h_;
   const ColourTable* table_;
   const GroundModel* geo_;
+  ClassMask want_;   // the target's bit, and its faint colours' when on
+  ColourTable own_;  // the calibration plus the faint colours (when table_ points here)
   std::vector<std::uint16_t> visited_;  // epoch per pixel: == epoch_ means visited in this call
   std::vector<std::int32_t> queue_;     // expansion queue (pixel indices), capacity w*h
   std::uint16_t epoch_ = 0;

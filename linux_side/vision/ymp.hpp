@@ -123,6 +123,13 @@ class ColourTable {
 
   /// Classes that have at least one region.
   ClassMask defined() const noexcept { return defined_; }
+  /// [init-only] The highest class the calibration leaves undefined (a bit a tracker's own copy of
+  /// the table may use for colours of its own); -1 if every class is defined.
+  int free_class() const noexcept {
+    for (int c = kColourClassCount - 1; c >= 0; --c)
+      if (!((defined_ >> c) & 1u)) return c;
+    return -1;
+  }
 
  private:
   alignas(64) std::array<ClassMask, 256> y_mask_{};

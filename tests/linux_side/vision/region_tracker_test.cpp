@@ -210,6 +210,9 @@ TEST(RegionTracker, CreateRejectsBadParameters) {
   EXPECT_FALSE(RegionTracker::create(p, 320, 240, default_table(), nullptr));
   EXPECT_FALSE(RegionTracker::create(RegionParams{}, 321, 240, default_table(), nullptr));
   EXPECT_FALSE(RegionTracker::create(RegionParams{}, 0, 240, default_table(), nullptr));
+  p = RegionParams{};
+  p.faint_share = 1.f;
+  EXPECT_FALSE(RegionTracker::create(p, 320, 240, default_table(), nullptr));
 }
 
 namespace {
@@ -272,4 +275,55 @@ TEST(RegionTracker, VeryNoisyFrameGoalIsGrownOnFourByFourBlocks) {
   EXPECT_NEAR(a.bw, 121, 8);
   EXPECT_NEAR(a.by + a.bh - 1, 80, 4);
   EXPECT_FALSE(b.found && std::abs(b.bw - 121) <= 8) << "2x2 means alone do not hold the goal together";
+}
+
+// A far post under a turn's motion blur is a blend with the wall behind it: the post's hue at
+// less than half its chroma, out of a box fitted on the goal's face. The post tracker counts
+// those faint colours as the post (faint_share); the goal's box alone does not find it.
+TEST(RegionTracker, BlurredThinPostIsFoundInItsFaintColours) {
+  const auto cfg = parse_colour_config(
+      "version: 1\nclasses:\n"
+      "  field:  { y: [30, 170], m: [14, 110], p: [205, 275] }\n"
+      "  ball:   { y: [30, 230], m: [28, 182], p: [110, 148] }\n"
+      "  yellow: { y: [150, 255], m: [60, 182], p: [152, 185] }\n",
+      "post-test");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  const ColourTable table = compile(*cfg);
+  auto mix = [](Yuv a, Yuv b, double s) {
+    auto c = [s](std::uint8_t p, std::uint8_t q) { return static_cast<std::uint8_t>(std::lround(s * p + (1 - s) * q)); };
+    return Yuv{c(a.y, b.y), c(a.u, b.u), c(a.v, b.v)};
+  };
+  Scene im = filled(320, 240, kField);
+  rect(im, 0, 0, 319, 40, kGrey);
+  rect(im, 200, 10, 203, 60, mix(kYellow, kGrey, 0.45));  // M ~41: faint for a box from M 60
+  RegionParams p;
+  ASSERT_TRUE(region_params_for("yellow_post", p));
+  ASSERT_GT(p.faint_share, 0.f);
+  auto find = [&](const RegionParams& q) {
+    auto t = RegionTracker::create(q, 320, 240, table, nullptr);
+    EXPECT_TRUE(t);
+    ObjectResult r;
+    TrackerState s;
+    if (t) {
+      EXPECT_EQ((*t)->find(im.view(), {}, TrackerState{}, r, s), TrackError::ok);
+    }
+    return r;
+  };
+  const ObjectResult a = find(p);
+  ASSERT_TRUE(a.found);
+  EXPECT_NEAR(a.u, 201.5, 1.0);
+  EXPECT_NEAR(a.bh, 51, 2);
+  p.faint_share = 0;
+  EXPECT_FALSE(find(p).found) << "the faint colours are what finds it";
+  // The grey wall itself (no hue) never counts, whatever the share.
+  p.faint_share = 0.9f;
+  Scene wall = filled(320, 240, kField);
+  rect(wall, 0, 0, 319, 40, kGrey);
+  rect(wall, 200, 10, 203, 60, mix(kYellow, kGrey, 0.2));  // M ~18: the hue of noise
+  auto t = RegionTracker::create(p, 320, 240, table, nullptr);
+  ASSERT_TRUE(t);
+  ObjectResult r;
+  TrackerState s;
+  ASSERT_EQ((*t)->find(wall.view(), {}, TrackerState{}, r, s), TrackError::ok);
+  EXPECT_FALSE(r.found);
 }
