@@ -14,8 +14,8 @@
 //    every row at 320x240 and 640x480 with sigma up to 16, never behind the naive detector) are
 //    not all met: see linux_side/vision/README.md.
 //  - goals and posts: never reported when absent (100%), centre inside the truth's box >= 93%;
-//    found when clearly visible is printed, floors only (blue goal 95.7%, yellow goal 83%, blue
-//    post 56%, yellow post 19%: open work).
+//    found when clearly visible >= 90% for the goals (blue 95.9%, yellow 97.4%), >= 50% / 75% for
+//    the blue / yellow post (60.0%, 87.0%: posts are 2-6 px wide; the blue one is open work).
 //  - obstacles: robots in range detected >= 95% (98.4% front, 99.3% omni), distance within
 //    0.15 m + 10% >= 95% (98.1%, 100%); sector hits on a robot, goal or post (or behind a robot)
 //    >= 90% (95.9%, 98.1%); frames with nothing in range and no hit >= 97% (98.4%, 99.6%); scan
@@ -76,7 +76,8 @@ TEST(Truth, GoalsAndPosts) {
   for (const auto& o : r.objects) {
     SCOPED_TRACE(o.name);
     EXPECT_GE(o.found_when_visible.n, 30);
-    EXPECT_GE(o.found_when_visible.rate(), 0.10);  // a floor against breaking it, not a target
+    const double floor = o.name == "blue_post" ? 0.50 : o.name == "yellow_post" ? 0.75 : 0.90;
+    EXPECT_GE(o.found_when_visible.rate(), floor);
     EXPECT_GE(o.position_ok.rate(), 0.93);
     EXPECT_GE(o.silent_when_absent.rate(), 0.99);
   }
