@@ -39,14 +39,19 @@ struct TempDir {
 
 const std::string kCalibrate = REFLEX_CALIBRATE_BIN;
 
+// reflex-sim writes `frames` frames (seed 3) and their patches into d/patches.yaml; its output.
+std::string sim_patches(const TempDir& d, int frames, int every, int& status) {
+  return run(std::string(REFLEX_SIM_BIN) + " -n " + std::to_string(frames) + " --every " + std::to_string(every) +
+                 " --seed 3 --no-png -o " + d / "sim" + " --patches " + d / "patches.yaml" + " 2>&1",
+             status);
+}
+
 }  // namespace
 
 TEST(CalibrateTool, HeadlessFitFromSimulatorPatchesWritesColoursTheRobotLoads) {
   TempDir d;
   int status = -1;
-  const std::string sim = run(std::string(REFLEX_SIM_BIN) + " -n 6 --every 5 --seed 3 --no-png -o " + d / "sim" +
-                                  " --patches " + d / "patches.yaml" + " 2>&1",
-                              status);
+  const std::string sim = sim_patches(d, 6, 5, status);
   ASSERT_EQ(status, 0) << sim;
   const std::string out = run(kCalibrate + " --sim --seed 3 --patches " + d / "patches.yaml" + " -o " + d / "colours.yaml" +
                                   " --report " + d / "report" + " --json",
@@ -77,9 +82,7 @@ TEST(CalibrateTool, HeadlessFitFromSimulatorPatchesWritesColoursTheRobotLoads) {
 TEST(CalibrateTool, PostsArePaintedAndNamedClassesAreRefittedAlone) {
   TempDir d;
   int status = -1;
-  const std::string sim = run(std::string(REFLEX_SIM_BIN) + " -n 20 --every 25 --seed 3 --no-png -o " + d / "sim" +
-                                  " --patches " + d / "patches.yaml" + " 2>&1",
-                              status);
+  const std::string sim = sim_patches(d, 20, 25, status);
   ASSERT_EQ(status, 0) << sim;
   auto ps = reflex::vision::calibrate::load_patches(d / "patches.yaml");
   ASSERT_TRUE(ps) << ps.error().message;

@@ -230,9 +230,9 @@ Scene noisy_goal_scene(double sigma, unsigned seed, bool goal_line) {
   return im;
 }
 
-// The blue goal tracker's result on `im` with parameters `p`.
-ObjectResult find_goal(Scene& im, const RegionParams& p) {
-  auto t = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+// A region tracker's result on `im` with parameters `p` (and a calibration of its own).
+ObjectResult find_region(Scene& im, const RegionParams& p, const ColourTable& table = default_table()) {
+  auto t = RegionTracker::create(p, 320, 240, table, nullptr);
   EXPECT_TRUE(t);
   ObjectResult r;
   TrackerState s;
@@ -251,9 +251,9 @@ TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
   RegionParams p;
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.blocks_sigma, 0.f);
-  const ObjectResult a = find_goal(im, p);
+  const ObjectResult a = find_region(im, p);
   p.blocks_sigma = p.coarse_sigma = 0;
-  const ObjectResult b = find_goal(im, p);
+  const ObjectResult b = find_region(im, p);
   ASSERT_TRUE(a.found);
   EXPECT_NEAR(a.bx, 100, 3);
   EXPECT_NEAR(a.bw, 121, 6);
@@ -267,9 +267,9 @@ TEST(RegionTracker, VeryNoisyFrameGoalIsGrownOnFourByFourBlocks) {
   RegionParams p;
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.coarse_sigma, p.blocks_sigma);
-  const ObjectResult a = find_goal(im, p);
+  const ObjectResult a = find_region(im, p);
   p.coarse_sigma = 0;
-  const ObjectResult b = find_goal(im, p);
+  const ObjectResult b = find_region(im, p);
   ASSERT_TRUE(a.found);
   EXPECT_NEAR(a.bx, 100, 4);
   EXPECT_NEAR(a.bw, 121, 8);
@@ -299,31 +299,16 @@ TEST(RegionTracker, BlurredThinPostIsFoundInItsFaintColours) {
   RegionParams p;
   ASSERT_TRUE(region_params_for("yellow_post", p));
   ASSERT_GT(p.faint_share, 0.f);
-  auto find = [&](const RegionParams& q) {
-    auto t = RegionTracker::create(q, 320, 240, table, nullptr);
-    EXPECT_TRUE(t);
-    ObjectResult r;
-    TrackerState s;
-    if (t) {
-      EXPECT_EQ((*t)->find(im.view(), {}, TrackerState{}, r, s), TrackError::ok);
-    }
-    return r;
-  };
-  const ObjectResult a = find(p);
+  const ObjectResult a = find_region(im, p, table);
   ASSERT_TRUE(a.found);
   EXPECT_NEAR(a.u, 201.5, 1.0);
   EXPECT_NEAR(a.bh, 51, 2);
   p.faint_share = 0;
-  EXPECT_FALSE(find(p).found) << "the faint colours are what finds it";
+  EXPECT_FALSE(find_region(im, p, table).found) << "the faint colours are what finds it";
   // The grey wall itself (no hue) never counts, whatever the share.
   p.faint_share = 0.9f;
   Scene wall = filled(320, 240, kField);
   rect(wall, 0, 0, 319, 40, kGrey);
   rect(wall, 200, 10, 203, 60, mix(kYellow, kGrey, 0.2));  // M ~18: the hue of noise
-  auto t = RegionTracker::create(p, 320, 240, table, nullptr);
-  ASSERT_TRUE(t);
-  ObjectResult r;
-  TrackerState s;
-  ASSERT_EQ((*t)->find(wall.view(), {}, TrackerState{}, r, s), TrackError::ok);
-  EXPECT_FALSE(r.found);
+  EXPECT_FALSE(find_region(wall, p, table).found);
 }
