@@ -124,7 +124,10 @@ bool region_params_for(std::string_view kind, RegionParams& p) {
     p.coarse_sigma = 11.f;  // 2x4: a post is upright and 2-6 px wide
     p.coarse_w = 2;
     // 2-6 px wide: under a turn's motion blur it is a blend with the floor or wall behind it.
+    // Up to sigma 9 (2x2 means: chroma noise under 5 levels), where the hall floor's M ~15 stays
+    // below the faint colours' floor of 24; a sigma-16 frame estimated at 9-10 had a post of floor.
     p.faint_share = 0.5f;
+    p.faint_sigma = 9.f;
     return true;
   }
   return false;
@@ -448,10 +451,12 @@ TrackError RegionTracker::find(const ImageView& f, const FrameInfo& info, const 
   }
   std::uint32_t reads = 0, rejected = 0;
   blocks_ = Blocks::pixels;
+  faint_ = true;
   if (params_.blocks_sigma > 0 || params_.coarse_sigma > 0) {
     const float noise = estimate_noise(f, *table_, noise_pts_, reads);
     if (params_.coarse_sigma > 0 && noise >= params_.coarse_sigma) blocks_ = Blocks::coarse;
     else if (params_.blocks_sigma > 0 && noise >= params_.blocks_sigma) blocks_ = Blocks::two;
+    faint_ = noise < params_.faint_sigma;
   }
   Region best;
   float conf = 0;

@@ -58,9 +58,10 @@ struct RegionParams {
   /// A thin object (a post 2-6 px wide) blends with what stands behind it under lens and motion
   /// blur: it keeps its hue but loses chroma. From this share of the class's lower M up to it (and
   /// Y from this share of the way down from the class's lower Y), a pixel of the class's hue counts
-  /// as the object too, in frames classified pixel by pixel (below blocks_sigma); it lies on a
+  /// as the object too (in frames whose estimated noise is below faint_sigma); it lies on a
   /// class bit the calibration leaves free, in the tracker's own copy of the table. 0 = off.
   float faint_share = 0;
+  float faint_sigma = 1e9f;  // ...in frames whose estimated noise is below this sigma
 };
 
 /// Parameters of the registry's kinds blue_goal, yellow_goal, blue_post, yellow_post (the ball has
@@ -94,8 +95,8 @@ class RegionTracker final : public Tracker {
   ClassMask coarse_at(const ImageView& f, int x, int y) const noexcept;
   bool validate(const Region& r, float& confidence) const noexcept;
   // [rt-safe] The classes a region is grown in: the target, and its faint colours in a frame
-  // classified pixel by pixel (under block means the noise scatters the hall floor into them).
-  ClassMask wanted() const noexcept { return blocks_ == Blocks::pixels ? want_ : bit(params_.target); }
+  // whose noise is below faint_sigma (above it the noise scatters the hall floor into them).
+  ClassMask wanted() const noexcept { return faint_ ? want_ : bit(params_.target); }
   // [init-only] Copies the calibration into own_ with the target's faint colours on a free class
   // bit (see RegionParams::faint_share) and searches own_; no-op if off or no bit is free.
   void make_faint_table();
@@ -117,6 +118,7 @@ class RegionTracker final : public Tracker {
   std::uint16_t epoch_ = 0;
   std::vector<std::uint32_t> noise_pts_;  // where the frame's noise is estimated (y * w + x)
   enum class Blocks : std::uint8_t { pixels, two, coarse } blocks_ = Blocks::pixels;  // this call's
+  bool faint_ = true;  // this call grows through the faint colours (noise below faint_sigma)
   int coarse_cols_ = 0;                   // coarse blocks per row
   // The coarse blocks' masks of this call (== epoch_): one mean per block, not per pixel read.
   mutable std::vector<std::uint16_t> coarse_epoch_;
