@@ -30,6 +30,7 @@ int main(int argc, char** argv) {
   app.add_flag("--no-naive", no_naive, "skip the naive OpenCV detector");
   app.add_flag("--sweep", sweep, "every effect alone, then all with noise 0..16, at each --sizes width (4:3)");
   app.add_option("--sizes", sizes, "sweep widths")->delimiter(',');
+  app.add_option("--rows", o.sweep_rows, "sweep only the rows whose name contains this (e.g. \"all\")");
   app.add_option("--png", o.png_dir, "write annotated frames (front + omni) into this folder");
   app.add_option("--png-every", o.png_every, "frames between PNGs")->capture_default_str();
   app.add_option("--png-failures", o.png_failures, "PNGs of failures (missed or false)")->capture_default_str();

@@ -725,6 +725,7 @@ Result<std::vector<SweepRow>> run_sweep(const Options& base, const std::vector<s
   std::vector<SweepRow> rows;
   for (const auto& [name, fx] : sweep_configs(spec->effects))
     for (const auto& [w, h] : sizes) {
+      if (name.find(base.sweep_rows) == std::string::npos) continue;
       Options o = base;
       o.effects = fx;
       o.noise_sigma = -1;

@@ -38,6 +38,7 @@ struct Options {
   int png_failures = 20;    // PNGs of frames where a visible ball was missed (at most)
   bool progress = false;    // progress line on stderr
   bool show = false;        // live window of the front camera's annotated view, when a display exists
+  std::string sweep_rows;   // --sweep: only the rows whose name contains this (empty: all)
 };
 
 struct Rate {
