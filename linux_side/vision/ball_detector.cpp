@@ -223,6 +223,42 @@ void BallDetector::make_blend_table() {
   blend_ = static_cast<ClassMask>(1u << free_bit);
 }
 
+void BallDetector::make_fine_codes() {
+  for (unsigned m = 0; m < 256; ++m)
+    fine_code_[m] = (m & want_)                   ? kBallPx
+                    : (m & blend_)                ? kMixPx
+                    : (m & bit(ColourClass::field)) ? kFieldPx
+                    : (m & kGrass)                ? kLinePx
+                                                  : kOther;
+}
+
+void BallDetector::find_hot_lines() {
+  // A fine look classifies the window around a candidate in table_ (ball, its mixes with the
+  // carpet, carpet, lines: anything else is "other" to it) and the ring and the strips below it
+  // also in shade_. Those tables are 64 KiB each and a frame arrives after other work has pushed
+  // them out of the cache; the entries of these classes lie on a few hundred of their lines.
+  const ClassMask fine = static_cast<ClassMask>(want_ | blend_ | kGrass);
+  auto add = [this](const ColourTable& t, ClassMask classes) {
+    hot_lines_.push_back(t.y_table());
+    hot_lines_.push_back(t.y_table() + 64);
+    hot_lines_.push_back(t.y_table() + 128);
+    hot_lines_.push_back(t.y_table() + 192);
+    for (unsigned k = 0; k < ColourTable::kUvLines; ++k) {
+      const ClassMask* line = t.uv_line(k);
+      bool hot = false;
+      for (unsigned e = 0; e < 64 && !hot; ++e) hot = (line[e] & classes) != 0;
+      if (hot) hot_lines_.push_back(line);
+    }
+  };
+  add(*table_, fine);
+  add(shade_, bit(ColourClass::field));
+}
+
+void BallDetector::prefetch_hot_lines(std::size_t k, std::size_t parts) const noexcept {
+  const std::size_t n = hot_lines_.size(), from = k * n / parts, to = (k + 1) * n / parts;
+  for (std::size_t i = from; i < to; ++i) __builtin_prefetch(hot_lines_[i], 0, 2);
+}
+
 void BallDetector::place_noise_points() {
   // Noise sample points: 24 on each of 16 grid rows spread over the searched rows (where the carpet
   // is), at grid samples: the search reads those cache lines next, so the estimate costs few
@@ -260,6 +296,8 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
   d->cells_y_ = (h + kCell - 1) / kCell;
   d->make_shade_table();
   d->make_blend_table();
+  d->make_fine_codes();
+  d->find_hot_lines();
   d->fill_expected();
   d->lay_rows();
   d->place_noise_points();
@@ -382,32 +420,44 @@ bool BallDetector::open_window(const Comp& c, Look& L, std::uint32_t reads, bool
 }
 
 int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t& reads) noexcept {
+  // The samples' codes first, then the seed among them: the codes' loop has no branch on a colour
+  // (a table read that misses the cache would hold up every sample after it), and what it reads of
+  // the detector is in locals (its byte stores would otherwise make every member be read again).
   std::uint8_t* fine = fine_.data();
-  const int nx = L.nx, ny = L.ny, s = L.s;
+  const int nx = L.nx, ny = L.ny, s = L.s, wx0 = L.wx0, w = w_, h = h_;
+  const std::uint8_t* mask = mask_.empty() ? nullptr : mask_.data();
+  const std::array<std::uint8_t, 256> code_of = fine_code_;
+  const ColourTable& t = *table_;
+  const bool blocks = blocks_;
+  for (int j = 0; j < ny; ++j) {
+    const int y = L.wy0 + j * s;
+    const std::uint8_t* row = f.row(y);
+    const std::uint8_t* below = f.row(y + 1 < h ? y + 1 : y);
+    std::uint8_t* out = fine + j * nx;
+    if (blocks) {
+      for (int i = 0; i < nx; ++i) {
+        const std::size_t off = (static_cast<unsigned>(wx0 + i * s) >> 1) * 4;
+        out[i] = code_of[t.mean_of_pairs(row + off, below + off)];
+      }
+    } else {
+      for (int i = 0; i < nx; ++i) out[i] = code_of[t.at(row, wx0 + i * s)];
+    }
+    if (mask) {
+      const std::uint8_t* mrow = mask + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
+      for (int i = 0; i < nx; ++i)
+        if (mrow[wx0 + i * s]) out[i] = kMasked;
+    }
+  }
   int seed = -1;
   float best_d = 1e30f;
   for (int j = 0; j < ny; ++j) {
-    const int y = L.wy0 + j * s;
-    for (int i = 0; i < nx; ++i) {
-      const int x = L.wx0 + i * s;
-      std::uint8_t code = kOther;
-      if (!mask_.empty() && mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) {
-        code = kMasked;
-      } else {
-        const ClassMask m = cls(f, x, y);
-        code = (m & want_)                   ? kBallPx
-               : (m & blend_)                ? kMixPx
-               : (m & bit(ColourClass::field)) ? kFieldPx
-               : (m & kGrass)                ? kLinePx
-                                             : kOther;
-      }
-      fine[j * nx + i] = code;
-      if (code == kBallPx) {
-        const float d = (static_cast<float>(x) - L.cx) * (static_cast<float>(x) - L.cx) +
-                        (static_cast<float>(y) - L.cy) * (static_cast<float>(y) - L.cy);
+    const float dy = static_cast<float>(L.wy0 + j * s) - L.cy, dy2 = dy * dy;
+    const std::uint8_t* codes = fine + j * nx;
+    for (int i = 0; i < nx; ++i)
+      if (codes[i] == kBallPx) {
+        const float dx = static_cast<float>(wx0 + i * s) - L.cx, d = dx * dx + dy2;
         if (d < best_d) best_d = d, seed = j * nx + i;
       }
-    }
   }
   reads += static_cast<std::uint32_t>(nx * ny);
   return seed;
@@ -427,13 +477,17 @@ void BallDetector::grow_blob(Look& L, int seed) noexcept {
   // into its neighbours) into a blob several rows tall.
   const std::uint8_t mix = grows_mixes(L) ? kMixPx : kBallPx;
   int bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
-  queue_[static_cast<std::size_t>(tail++)] = seed;
+  // (The queue holds (j << 8) | i: no division per sample; its pointer is a local, so the byte
+  // stores into fine_ do not make it be read again.)
+  static_assert(kFine <= 256, "a queue entry holds a sample's column in 8 bits");
+  int* queue = queue_.data();
+  queue[tail++] = ((seed / nx) << 8) | (seed % nx);
   fine[seed] = kBlob;
   // Neighbours up to two samples away, so a seam or a one-sample gap does not split the ball;
   // our own robot's pixels (a mirror support across the ball) are crossed but not counted.
   while (head < tail) {
-    const int q = queue_[static_cast<std::size_t>(head++)];
-    const int i = q % nx, j = q / nx;
+    const int e = queue[head++];
+    const int i = e & 255, j = e >> 8, q = j * nx + i;
     if (fine[q] == kBlob) {
       ++count;
       bi0 = std::min(bi0, i), bi1 = std::max(bi1, i), bj0 = std::min(bj0, j), bj1 = std::max(bj1, j);
@@ -450,7 +504,7 @@ void BallDetector::grow_blob(Look& L, int seed) noexcept {
         } else {
           continue;
         }
-        queue_[static_cast<std::size_t>(tail++)] = b * nx + a;
+        queue[tail++] = (b << 8) | a;
       }
   }
   L.count = count, L.bi0 = bi0, L.bi1 = bi1, L.bj0 = bj0, L.bj1 = bj1;
@@ -897,6 +951,7 @@ int BallDetector::grid_components(const ImageView& f, std::uint32_t& reads, bool
   for (std::size_t k = 0; k < rows_.size(); ++k) {
     const Row& g = rows_[k];
     ahead(k + 1);
+    prefetch_hot_lines(k, rows_.size());
     row_first_[k] = nruns;
     nruns = blocks_ ? scan_row<true>(f, k, nruns, overflow) : scan_row<false>(f, k, nruns, overflow);
     reads += static_cast<std::uint32_t>((g.x1 - g.x0) / g.step + 1);

@@ -9,6 +9,7 @@
 // allocation after create().
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <memory>
 #include <span>
@@ -147,6 +148,13 @@ class BallDetector final : public Tracker {
   // [init-only] Copies the calibration into own_ with the ball-carpet mixes on a free class bit
   // (see BallParams::blend_min_share) and makes own_ the table searched; no-op if off or no bit is free.
   void make_blend_table();
+  // [init-only] Fills fine_code_ from want_ and blend_.
+  void make_fine_codes();
+  // [init-only] Lists in hot_lines_ the colour tables' cache lines that the fine looks may read.
+  void find_hot_lines();
+  // [rt-safe] Asks for the k-th of `parts` slices of hot_lines_ (one per grid row: the lines come
+  // while the grid is scanned, and the fine looks find them in the cache).
+  void prefetch_hot_lines(std::size_t k, std::size_t parts) const noexcept;
   // [init-only] The noise estimate's sample points over the searched rows.
   void place_noise_points();
   int find_root(int i) noexcept;
@@ -231,6 +239,7 @@ class BallDetector final : public Tracker {
   ClassBits ball_bits_;   // the ball class of table_ as bits: the grid scan's lookups
   ClassBits field_bits_;  // its field class: the noise estimate's
   ClassMask blend_ = 0;  // the ball-carpet mixes' bit in own_ (0: none)
+  std::array<std::uint8_t, 256> fine_code_{};  // a sample's fine-window code by its class mask
   // Carpet in shadow or blended with a line: the field class's hue with its lower brightness and
   // chroma bounds relaxed (see make_shade_table()); "field" is its only class.
   ColourTable shade_;
@@ -241,6 +250,7 @@ class BallDetector final : public Tracker {
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;
   std::vector<std::uint8_t> mask_;  // self mask (may be empty)
+  std::vector<const ClassMask*> hot_lines_;  // see find_hot_lines()
   std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (y * w + x)
   bool blocks_ = false;                   // this frame is classified in 2x2 blocks
   float noise_ = 0;

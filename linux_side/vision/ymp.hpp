@@ -118,6 +118,12 @@ class ColourTable {
     const PairMean m(a, b);
     return classify(m.y, m.u, m.v);
   }
+  /// The UV table's cache lines (64 entries each: one U, 64 consecutive V), for a search that asks
+  /// for the lines it will read ahead of their use: line k holds the entries (U << 8 | V) of
+  /// [64 k, 64 k + 64). [rt-safe] uv_line(k) is its first entry, k < kUvLines.
+  static constexpr unsigned kUvLines = 65536 / 64;
+  const ClassMask* uv_line(unsigned k) const noexcept { return uv_mask_.data() + (k % kUvLines) * 64; }
+  const ClassMask* y_table() const noexcept { return y_mask_.data(); }
   /// [rt-safe] Classify a run of YUYV pixels (width even) into one mask byte per pixel.
   void classify_yuyv_row(const std::uint8_t* yuyv, int width, ClassMask* out) const noexcept;
 
