@@ -210,6 +210,9 @@ TEST(RegionTracker, CreateRejectsBadParameters) {
   EXPECT_FALSE(RegionTracker::create(p, 320, 240, default_table(), nullptr));
   EXPECT_FALSE(RegionTracker::create(RegionParams{}, 321, 240, default_table(), nullptr));
   EXPECT_FALSE(RegionTracker::create(RegionParams{}, 0, 240, default_table(), nullptr));
+  p = RegionParams{};
+  p.faint_share = 1.f;
+  EXPECT_FALSE(RegionTracker::create(p, 320, 240, default_table(), nullptr));
 }
 
 namespace {
@@ -227,9 +230,9 @@ Scene noisy_goal_scene(double sigma, unsigned seed, bool goal_line) {
   return im;
 }
 
-// The blue goal tracker's result on `im` with parameters `p`.
-ObjectResult find_goal(Scene& im, const RegionParams& p) {
-  auto t = RegionTracker::create(p, 320, 240, default_table(), nullptr);
+// A region tracker's result on `im` with parameters `p` (and a calibration of its own).
+ObjectResult find_region(Scene& im, const RegionParams& p, const ColourTable& table = default_table()) {
+  auto t = RegionTracker::create(p, 320, 240, table, nullptr);
   EXPECT_TRUE(t);
   ObjectResult r;
   TrackerState s;
@@ -248,9 +251,9 @@ TEST(RegionTracker, NoisyFrameGoalIsGrownOnBlockMeans) {
   RegionParams p;
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.blocks_sigma, 0.f);
-  const ObjectResult a = find_goal(im, p);
+  const ObjectResult a = find_region(im, p);
   p.blocks_sigma = p.coarse_sigma = 0;
-  const ObjectResult b = find_goal(im, p);
+  const ObjectResult b = find_region(im, p);
   ASSERT_TRUE(a.found);
   EXPECT_NEAR(a.bx, 100, 3);
   EXPECT_NEAR(a.bw, 121, 6);
@@ -264,12 +267,48 @@ TEST(RegionTracker, VeryNoisyFrameGoalIsGrownOnFourByFourBlocks) {
   RegionParams p;
   ASSERT_TRUE(region_params_for("blue_goal", p));
   ASSERT_GT(p.coarse_sigma, p.blocks_sigma);
-  const ObjectResult a = find_goal(im, p);
+  const ObjectResult a = find_region(im, p);
   p.coarse_sigma = 0;
-  const ObjectResult b = find_goal(im, p);
+  const ObjectResult b = find_region(im, p);
   ASSERT_TRUE(a.found);
   EXPECT_NEAR(a.bx, 100, 4);
   EXPECT_NEAR(a.bw, 121, 8);
   EXPECT_NEAR(a.by + a.bh - 1, 80, 4);
   EXPECT_FALSE(b.found && std::abs(b.bw - 121) <= 8) << "2x2 means alone do not hold the goal together";
+}
+
+// A far post under a turn's motion blur is a blend with the wall behind it: the post's hue at
+// less than half its chroma, out of a box fitted on the goal's face. The post tracker counts
+// those faint colours as the post (faint_share); the goal's box alone does not find it.
+TEST(RegionTracker, BlurredThinPostIsFoundInItsFaintColours) {
+  const auto cfg = parse_colour_config(
+      "version: 1\nclasses:\n"
+      "  field:  { y: [30, 170], m: [14, 110], p: [205, 275] }\n"
+      "  ball:   { y: [30, 230], m: [28, 182], p: [110, 148] }\n"
+      "  yellow: { y: [150, 255], m: [60, 182], p: [152, 185] }\n",
+      "post-test");
+  ASSERT_TRUE(cfg) << cfg.error().message;
+  const ColourTable table = compile(*cfg);
+  auto mix = [](Yuv a, Yuv b, double s) {
+    auto c = [s](std::uint8_t p, std::uint8_t q) { return static_cast<std::uint8_t>(std::lround(s * p + (1 - s) * q)); };
+    return Yuv{c(a.y, b.y), c(a.u, b.u), c(a.v, b.v)};
+  };
+  Scene im = filled(320, 240, kField);
+  rect(im, 0, 0, 319, 40, kGrey);
+  rect(im, 200, 10, 203, 60, mix(kYellow, kGrey, 0.45));  // M ~41: faint for a box from M 60
+  RegionParams p;
+  ASSERT_TRUE(region_params_for("yellow_post", p));
+  ASSERT_GT(p.faint_share, 0.f);
+  const ObjectResult a = find_region(im, p, table);
+  ASSERT_TRUE(a.found);
+  EXPECT_NEAR(a.u, 201.5, 1.0);
+  EXPECT_NEAR(a.bh, 51, 2);
+  p.faint_share = 0;
+  EXPECT_FALSE(find_region(im, p, table).found) << "the faint colours are what finds it";
+  // The grey wall itself (no hue) never counts, whatever the share.
+  p.faint_share = 0.9f;
+  Scene wall = filled(320, 240, kField);
+  rect(wall, 0, 0, 319, 40, kGrey);
+  rect(wall, 200, 10, 203, 60, mix(kYellow, kGrey, 0.2));  // M ~18: the hue of noise
+  EXPECT_FALSE(find_region(wall, p, table).found);
 }
