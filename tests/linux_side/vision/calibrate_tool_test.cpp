@@ -93,7 +93,8 @@ TEST(CalibrateTool, PostsArePaintedAndNamedClassesAreRefittedAlone) {
   EXPECT_GT(strips, 5);
   const std::string out = run(kCalibrate + " --sim --seed 3 --patches " + d / "patches.yaml" + " --classes yellow blue --json", status);
   ASSERT_EQ(status, 0) << out;
-  for (const auto& c : nlohmann::json::parse(out)["classes"]) {
+  const auto js = nlohmann::json::parse(out);  // (a temporary's member would die before the loop)
+  for (const auto& c : js["classes"]) {
     const bool named = c["class"] == "yellow" || c["class"] == "blue";
     EXPECT_EQ(c["fitted"].get<bool>(), named) << c.dump();
   }
