@@ -183,8 +183,7 @@ void BallDetector::make_blend_table() {
   const BallParams& p = params_;
   const YmpRange* ball = table_->region(table_->ball_class());
   const YmpRange* field = table_->region(ColourClass::field);
-  const int free_bit = table_->free_class();
-  if (!(p.blend_min_share > 0 && p.blend_min_share < 1) || !ball || !field || free_bit < 0) return;
+  if (!(p.blend_min_share > 0 && p.blend_min_share < 1) || !ball || !field) return;
   // The classes' centres in the UV plane, and the mixes between them: how far past the ball's hue
   // range they reach (on the side the carpet lies), and their largest M.
   auto centre = [](const YmpRange& r, double& u, double& v) {
@@ -216,9 +215,8 @@ void BallDetector::make_blend_table() {
   r.m_min = p.blend_min_m * ball->m_min;
   r.m_max = 1.15 * m_hi;
   own_ = *table_;
-  own_.add(static_cast<ColourClass>(free_bit), r);
-  table_ = &own_;
-  blend_ = static_cast<ClassMask>(1u << free_bit);
+  blend_ = own_.add_on_free_class(r);
+  if (blend_) table_ = &own_;
 }
 
 void BallDetector::make_fine_codes() {
@@ -237,10 +235,7 @@ void BallDetector::find_hot_lines() {
   // them out of the cache; the entries of these classes lie on a few hundred of their lines.
   const ClassMask fine = static_cast<ClassMask>(want_ | blend_ | kGrass);
   auto add = [this](const ColourTable& t, ClassMask classes) {
-    hot_lines_.push_back(t.y_table());
-    hot_lines_.push_back(t.y_table() + 64);
-    hot_lines_.push_back(t.y_table() + 128);
-    hot_lines_.push_back(t.y_table() + 192);
+    for (unsigned k = 0; k < 256; k += 64) hot_lines_.push_back(t.y_table() + k);
     for (unsigned k = 0; k < ColourTable::kUvLines; ++k) {
       const ClassMask* line = t.uv_line(k);
       bool hot = false;
@@ -424,7 +419,7 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
   std::uint8_t* fine = fine_.data();
   const int nx = L.nx, ny = L.ny, s = L.s, wx0 = L.wx0, w = w_, h = h_;
   const std::uint8_t* mask = mask_.empty() ? nullptr : mask_.data();
-  const std::array<std::uint8_t, 256> code_of = fine_code_;
+  const std::uint8_t* code_of = fine_code_.data();
   const ColourTable& t = *table_;
   const bool blocks = blocks_;
   for (int j = 0; j < ny; ++j) {

@@ -181,8 +181,7 @@ Result<std::unique_ptr<RegionTracker>> RegionTracker::create(const RegionParams&
 
 void RegionTracker::make_faint_table() {
   const YmpRange* own = table_->region(params_.target);
-  const int free_bit = table_->free_class();
-  if (params_.faint_share <= 0 || !own || free_bit < 0) return;
+  if (params_.faint_share <= 0 || !own) return;
   const double s = params_.faint_share;
   constexpr double kHueMargin = 4;  // degrees: the hue of a blend with a near-grey background
   // Below this M a pixel's hue under sensor noise is no longer its object's (twice the calibration
@@ -199,9 +198,10 @@ void RegionTracker::make_faint_table() {
     r.p_to = std::fmod(own->p_to + kHueMargin, 360);
   }
   own_ = *table_;
-  own_.add(static_cast<ColourClass>(free_bit), r);
+  const ClassMask faint = own_.add_on_free_class(r);
+  if (!faint) return;
   table_ = &own_;
-  want_ = static_cast<ClassMask>(want_ | (1u << free_bit));
+  want_ = static_cast<ClassMask>(want_ | faint);
 }
 
 namespace {

@@ -129,12 +129,16 @@ class ColourTable {
 
   /// Classes that have at least one region.
   ClassMask defined() const noexcept { return defined_; }
-  /// [init-only] The highest class the calibration leaves undefined (a bit a tracker's own copy of
-  /// the table may use for colours of its own); -1 if every class is defined.
-  int free_class() const noexcept {
+  /// [init-only] Adds `r` on the highest class the calibration leaves undefined (a tracker's own
+  /// copy of the table holding colours of its own) and returns that class's bit; 0 if every class
+  /// is defined (nothing is added).
+  ClassMask add_on_free_class(const YmpRange& r) noexcept {
     for (int c = kColourClassCount - 1; c >= 0; --c)
-      if (!((defined_ >> c) & 1u)) return c;
-    return -1;
+      if (!((defined_ >> c) & 1u)) {
+        add(static_cast<ColourClass>(c), r);
+        return static_cast<ClassMask>(1u << c);
+      }
+    return 0;
   }
 
  private:
