@@ -310,6 +310,13 @@ FrameRef frame_ref(const std::vector<std::uint8_t>& buf, int w, int h, std::uint
   return f;
 }
 
+double median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
+  std::nth_element(v.begin(), mid, v.end());
+  return *mid;
+}
+
 void finish(BallScore& s, long frames, const double err_sum[2], long err_n, double pixels_sum) {
   s.mean_us = frames ? s.mean_us / static_cast<double>(frames) : 0;
   s.mean_error_px = err_n ? err_sum[0] / static_cast<double>(err_n) : 0;
@@ -342,6 +349,7 @@ struct Evaluation {
   bool false_obstacle[2] = {false, false};         // this frame: a sector hit on nothing
   std::optional<DebugWindow> window;
   NaiveBall naive[2];
+  std::vector<double> first_ratio[2];  // naive / reflex CPU time of each frame's first runs
 
   tasks::TaskRunner& runner(const char* kind) { return *robot.runners[kind]; }
 
@@ -392,6 +400,7 @@ struct Evaluation {
       const bool nf = naive[c].detect(fr.buf[c].data(), fr.w, fr.h, u, v);
       const double nus = cpu_us() - n0;
       score_ball(rep.naive[c], bt, nf, u, v, nus, fr.sim.truth(), nullptr, nerr[c], nerr_n[c]);
+      first_ratio[c].push_back(nus / std::max(us, 1e-3));
       compare_fastest(fr, c, before, us, nus);
     }
     return bt.visible && !(br.found && std::hypot(br.u - bt.u, br.v - bt.v) <= std::max(1.5, bt.r));
@@ -546,6 +555,7 @@ Result<Report> run(const Options& opt) {
   for (int c = 0; c < 2; ++c) {
     finish(rep.ball[c], rep.frames, ev.err[c], ev.err_n[c], ev.pixels[c]);
     finish(rep.naive[c], rep.frames, ev.nerr[c], ev.nerr_n[c], 0);
+    rep.ball[c].median_ratio = median(ev.first_ratio[c]);
     rep.obstacles[c].false_sectors_per_frame = rep.frames ? static_cast<double>(ev.false_sectors[c]) / static_cast<double>(rep.frames) : 0;
   }
   return rep;
@@ -592,6 +602,8 @@ std::string to_table(const Report& r) {
                   N.max_us);
     s += b;
     if (N.found.n + N.silent_absent.n > 0) {
+      std::snprintf(b, sizeof b, "  %-42s %5.1fx\n", "typical frame vs naive (median, one run)", B.median_ratio);
+      s += b;
       std::snprintf(b, sizeof b, "  %-42s %5.1fx, slower on %ld frames\n", "slowest frame vs naive (best of 3 runs)", B.slowest_ratio,
                     B.slower_frames);
       s += b;
@@ -635,7 +647,7 @@ nlohmann::json ball_json(const BallScore& B) {
           {"ground_ok", rate(B.ground_ok)},   {"mean_error_px", B.mean_error_px},      {"max_error_px", B.max_error_px},
           {"mean_us", B.mean_us},             {"max_us", B.max_us},                    {"mean_pixels", B.mean_pixels},
           {"max_pixels", B.max_pixels},       {"budget_hits", B.budget_hits},          {"slowest_ratio", B.slowest_ratio},
-          {"slower_frames", B.slower_frames}};
+          {"slower_frames", B.slower_frames}, {"median_ratio", B.median_ratio}};
 }
 nlohmann::json report_json(const Report& r) {
   using nlohmann::json;

@@ -62,6 +62,10 @@ struct BallScore {
   // One CPU-time reading each: a VM stall counted as thread time on our side can flip a frame.
   double slowest_ratio = 0;
   long slower_frames = 0;
+  // The typical frame: the median over frames of naive / reflex CPU time, one (first) run each on
+  // the frame as it arrives (the robot's case: caches cold after the camera's write). A median,
+  // because a stall of the machine spoils a mean in either direction.
+  double median_ratio = 0;
 };
 
 struct Report {
