@@ -62,6 +62,7 @@ ball_search:
    tiny_radius_px: 3.0      # below this expected radius a ball's shape says little...
    tiny_min_score: 0.45     # ...so it needs this score, easing to min_score at twice that radius
    max_candidates: 8        # fine looks per frame
+   enough_score: 0.9        # a candidate scoring this ends the search (1 = every candidate is looked at)
    max_pixels_fraction: 0.25  # hard cap on pixels read per frame (reported when hit)
    denoise_sigma: 7.0       # sensor noise (grey levels) from which 2x2 blocks are classified
    blend_min_share: 0.4     # ball-carpet mixes with this share of the ball's chroma grow a blob (0 = off)

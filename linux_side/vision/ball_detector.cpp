@@ -2,7 +2,11 @@
 #include "linux_side/vision/ball_detector.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#if defined(__SSE2__)
+#include <emmintrin.h>
+#endif
 
 namespace reflex::vision {
 
@@ -43,6 +47,23 @@ void prefetch(const std::uint8_t* p, std::size_t n) noexcept {
   if (n) __builtin_prefetch(p + n - 1);
 }
 bool masked(std::uint8_t code) noexcept { return code == kMasked || code == kMaskedSeen; }
+
+// Bit i set where codes[i] is a or b, for i < n <= 64. Reads up to 64 bytes from `codes` (16 at
+// a time with SSE2; fine_ is 64 bytes longer than its windows for that).
+std::uint64_t code_bits(const std::uint8_t* codes, int n, std::uint8_t a, std::uint8_t b) noexcept {
+  std::uint64_t bits = 0;
+#if defined(__SSE2__)
+  const __m128i va = _mm_set1_epi8(static_cast<char>(a)), vb = _mm_set1_epi8(static_cast<char>(b));
+  for (int k = 0; k < n; k += 16) {
+    const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(codes + k));
+    const int m = _mm_movemask_epi8(_mm_or_si128(_mm_cmpeq_epi8(c, va), _mm_cmpeq_epi8(c, vb)));
+    bits |= static_cast<std::uint64_t>(static_cast<unsigned>(m)) << k;
+  }
+#else
+  for (int i = 0; i < n; ++i) bits |= static_cast<std::uint64_t>(codes[i] == a || codes[i] == b) << i;
+#endif
+  return n >= 64 ? bits : bits & ((1ull << n) - 1);
+}
 // The length of (x, y): std::hypot guards against overflow at many times the cost, and the fits
 // call this for every silhouette point of every trial.
 float len(float x, float y) noexcept { return std::sqrt(x * x + y * y); }
@@ -252,6 +273,23 @@ void BallDetector::prefetch_hot_lines(std::size_t k, std::size_t parts) const no
   for (std::size_t i = from; i < to; ++i) __builtin_prefetch(hot_lines_[i], 0, 2);
 }
 
+void BallDetector::index_mask() {
+  if (mask_.empty()) return;
+  mask_x0_.assign(static_cast<std::size_t>(h_), static_cast<std::int16_t>(w_));
+  mask_x1_.assign(static_cast<std::size_t>(h_), -1);
+  for (int y = 0; y < h_; ++y)
+    for (int x = 0; x < w_; ++x)
+      if (mask_[static_cast<std::size_t>(y) * static_cast<std::size_t>(w_) + static_cast<std::size_t>(x)]) {
+        auto& x0 = mask_x0_[static_cast<std::size_t>(y)];
+        x0 = std::min(x0, static_cast<std::int16_t>(x));
+        mask_x1_[static_cast<std::size_t>(y)] = static_cast<std::int16_t>(x);
+      }
+}
+
+bool BallDetector::row_masked(int y, int x0, int x1) const noexcept {
+  return !mask_.empty() && mask_x1_[static_cast<std::size_t>(y)] >= x0 && mask_x0_[static_cast<std::size_t>(y)] <= x1;
+}
+
 void BallDetector::place_noise_points() {
   // Noise sample points: 24 on each of 16 grid rows spread over the searched rows (where the carpet
   // is), at grid samples: the search reads those cache lines next, so the estimate costs few
@@ -285,6 +323,7 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
   std::unique_ptr<BallDetector> d(new BallDetector(p, w, h, table, ground));
   (void)ring_dirs();  // its one-time initialisation here, not in the first frame's search
   d->mask_.assign(self_mask.begin(), self_mask.end());
+  d->index_mask();
   d->cells_x_ = (w + kCell - 1) / kCell;
   d->cells_y_ = (h + kCell - 1) / kCell;
   d->make_shade_table();
@@ -299,8 +338,7 @@ Result<std::unique_ptr<BallDetector>> BallDetector::create(const BallParams& p, 
   d->comps_.resize(max_runs);
   d->order_.resize(max_runs);
   d->row_first_.resize(d->rows_.size() + 1);
-  d->fine_.resize(static_cast<std::size_t>(kFine) * kFine);
-  d->queue_.resize(static_cast<std::size_t>(kFine) * kFine);
+  d->fine_.resize(static_cast<std::size_t>(kFine) * kFine + 64);
   return d;
 }
 
@@ -417,7 +455,7 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
   // (a table read that misses the cache would hold up every sample after it), and what it reads of
   // the detector is in locals (its byte stores would otherwise make every member be read again).
   std::uint8_t* fine = fine_.data();
-  const int nx = L.nx, ny = L.ny, s = L.s, wx0 = L.wx0, w = w_, h = h_;
+  const int nx = L.nx, ny = L.ny, s = L.s, wx0 = L.wx0, w = w_, h = h_, wx_last = wx0 + (nx - 1) * s;
   const std::uint8_t* mask = mask_.empty() ? nullptr : mask_.data();
   const std::uint8_t* code_of = fine_code_.data();
   const ColourTable& t = *table_;
@@ -435,22 +473,30 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
     } else {
       for (int i = 0; i < nx; ++i) out[i] = code_of[t.at(row, wx0 + i * s)];
     }
-    if (mask) {
+    if (row_masked(y, wx0, wx_last)) {
       const std::uint8_t* mrow = mask + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
       for (int i = 0; i < nx; ++i)
         if (mrow[wx0 + i * s]) out[i] = kMasked;
     }
   }
+  // Each row's codes as bit sets, then the seed: the first (in raster order) of the ball samples
+  // nearest the centre.
+  static_assert(kFine <= 64, "a window row's samples are one 64-bit set");
+  const std::uint8_t mix = grows_mixes(L) ? kMixPx : kBallPx;
   int seed = -1;
   float best_d = 1e30f;
   for (int j = 0; j < ny; ++j) {
-    const float dy = static_cast<float>(L.wy0 + j * s) - L.cy, dy2 = dy * dy;
     const std::uint8_t* codes = fine + j * nx;
-    for (int i = 0; i < nx; ++i)
-      if (codes[i] == kBallPx) {
-        const float dx = static_cast<float>(wx0 + i * s) - L.cx, d = dx * dx + dy2;
-        if (d < best_d) best_d = d, seed = j * nx + i;
-      }
+    const std::uint64_t ball = code_bits(codes, nx, kBallPx, kBallPx);
+    bits_.ball[j] = ball;
+    bits_.grow[j] = mix == kBallPx ? ball : ball | code_bits(codes, nx, kMixPx, kMixPx);
+    bits_.own[j] = row_masked(L.wy0 + j * s, wx0, wx_last) ? code_bits(codes, nx, kMasked, kMasked) : 0;
+    const float dy = static_cast<float>(L.wy0 + j * s) - L.cy, dy2 = dy * dy;
+    for (std::uint64_t b = ball; b; b &= b - 1) {
+      const int i = std::countr_zero(b);
+      const float dx = static_cast<float>(wx0 + i * s) - L.cx, d = dx * dx + dy2;
+      if (d < best_d) best_d = d, seed = j * nx + i;
+    }
   }
   reads += static_cast<std::uint32_t>(nx * ny);
   return seed;
@@ -461,44 +507,48 @@ bool BallDetector::grows_mixes(const Look& L) const noexcept {
 }
 
 void BallDetector::grow_blob(Look& L, int seed) noexcept {
-  std::uint8_t* fine = fine_.data();
+  // The blob is every sample reachable from the seed in steps of up to two samples (so a seam or a
+  // one-sample gap does not split the ball) through the grow samples (ball, and the ball-carpet
+  // mixes where grows_mixes(): see there), and through our own robot's pixels (a mirror support
+  // across the ball: crossed from a neighbour one sample away, not counted). Grown on whole rows
+  // as bit sets: each row takes what its neighbourhood in the rows two above to two below reaches,
+  // in sweeps down and up until nothing changes (a ball-sized blob settles in two or three).
   const int nx = L.nx, ny = L.ny;
-  int head = 0, tail = 0, count = 0;
-  // Through the mixes only in a frame classified pixel by pixel (in a noisy one the blocks blend the
-  // rim already, and the mixes there, counted in the fill, would only scatter the silhouette), and
-  // not for a tiny ball: there they would turn a chroma speck (one pixel pair, its chroma smeared
-  // into its neighbours) into a blob several rows tall.
-  const std::uint8_t mix = grows_mixes(L) ? kMixPx : kBallPx;
-  int bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
-  // (The queue holds (j << 8) | i: no division per sample; its pointer is a local, so the byte
-  // stores into fine_ do not make it be read again.)
-  static_assert(kFine <= 256, "a queue entry holds a sample's column in 8 bits");
-  int* queue = queue_.data();
-  queue[tail++] = ((seed / nx) << 8) | (seed % nx);
-  fine[seed] = kBlob;
-  // Neighbours up to two samples away, so a seam or a one-sample gap does not split the ball;
-  // our own robot's pixels (a mirror support across the ball) are crossed but not counted.
-  while (head < tail) {
-    const int e = queue[head++];
-    const int i = e & 255, j = e >> 8, q = j * nx + i;
-    if (fine[q] == kBlob) {
-      ++count;
-      bi0 = std::min(bi0, i), bi1 = std::max(bi1, i), bj0 = std::min(bj0, j), bj1 = std::max(bj1, j);
-    }
-    for (int dj = -2; dj <= 2; ++dj)
-      for (int di = -2; di <= 2; ++di) {
-        const int a = i + di, b = j + dj;
-        if (a < 0 || b < 0 || a >= nx || b >= ny) continue;
-        std::uint8_t& code = fine[b * nx + a];
-        if (code == kBallPx || code == mix) {
-          code = kBlob;
-        } else if (code == kMasked && std::abs(di) <= 1 && std::abs(dj) <= 1) {
-          code = kMaskedSeen;
-        } else {
-          continue;
-        }
-        queue[tail++] = (b << 8) | a;
-      }
+  const std::uint64_t cols = nx >= 64 ? ~0ull : (1ull << nx) - 1;
+  std::uint64_t* reach = bits_.reach + 2;  // reach[-2..ny+1]
+  for (int j = -2; j < ny + 2; ++j) reach[j] = 0;
+  const int sj = seed / nx;
+  reach[sj] = 1ull << (seed % nx);
+  auto widen = [cols](std::uint64_t x, int by) {
+    std::uint64_t w = x | (x << 1) | (x >> 1);
+    if (by == 2) w |= (x << 2) | (x >> 2);
+    return w & cols;
+  };
+  int lo = sj, hi = sj;  // the rows reached so far
+  auto take = [&](int j) {
+    const std::uint64_t near2 = widen(reach[j - 2] | reach[j - 1] | reach[j] | reach[j + 1] | reach[j + 2], 2);
+    const std::uint64_t near1 = widen(reach[j - 1] | reach[j] | reach[j + 1], 1);
+    const std::uint64_t now = reach[j] | (bits_.grow[j] & near2) | (bits_.own[j] & near1);
+    if (now == reach[j]) return false;
+    reach[j] = now, lo = std::min(lo, j), hi = std::max(hi, j);
+    return true;
+  };
+  for (bool changed = true; changed;) {
+    changed = false;
+    for (int j = std::max(0, lo - 2); j <= std::min(ny - 1, hi + 2); ++j) changed |= take(j);
+    for (int j = std::min(ny - 1, hi + 2); j >= std::max(0, lo - 2); --j) changed |= take(j);
+  }
+  // Its codes in fine_, count and extent.
+  std::uint8_t* fine = fine_.data();
+  int count = 0, bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
+  for (int j = lo; j <= hi; ++j) {
+    const std::uint64_t blob = reach[j] & bits_.grow[j];
+    for (std::uint64_t b = reach[j] & bits_.own[j]; b; b &= b - 1) fine[j * nx + std::countr_zero(b)] = kMaskedSeen;
+    if (!blob) continue;
+    for (std::uint64_t b = blob; b; b &= b - 1) fine[j * nx + std::countr_zero(b)] = kBlob;
+    count += std::popcount(blob);
+    bi0 = std::min(bi0, std::countr_zero(blob)), bi1 = std::max(bi1, 63 - std::countl_zero(blob));
+    bj0 = std::min(bj0, j), bj1 = j;
   }
   L.count = count, L.bi0 = bi0, L.bi1 = bi1, L.bj0 = bj0, L.bj1 = bj1;
 }
@@ -679,8 +729,19 @@ void BallDetector::disc_fill(const ImageView& f, Look& L, float& fill, float& in
   const float r_in = std::max(0.f, 0.8f * r - 0.6f);
   const bool mixes = grows_mixes(L);
   const bool mix_fill = blocks_ || mixes;  // (not a tiny ball's in a clean frame: a speck's)
-  for (int j = 0; j < L.ny; ++j)
-    for (int i = 0; i < L.nx; ++i) {
+  // Only the samples of the blob's box and the disc's (a sample more each way) can count.
+  const float reach = 0.9f * r + static_cast<float>(L.s);
+  auto span = [&](float c, int first, int n, int b0, int b1, int& lo, int& hi) {
+    const float a = std::floor((c - reach - static_cast<float>(first)) / static_cast<float>(L.s));
+    const float b = std::ceil((c + reach - static_cast<float>(first)) / static_cast<float>(L.s));
+    lo = std::max(0, std::min(b0, a > 0 ? static_cast<int>(a) : 0));
+    hi = std::min(n - 1, std::max(b1, b < static_cast<float>(n) ? static_cast<int>(b) : n - 1));
+  };
+  int j0, j1, i0, i1;
+  span(v, L.wy0, L.ny, L.bj0, L.bj1, j0, j1);
+  span(u, L.wx0, L.nx, L.bi0, L.bi1, i0, i1);
+  for (int j = j0; j <= j1; ++j)
+    for (int i = i0; i <= i1; ++i) {
       const std::uint8_t code = fine[j * L.nx + i];
       if (masked(code)) continue;
       const float dx = L.X(i) - u, dy = L.Y(j) - v, d2 = dx * dx + dy * dy;
@@ -1030,6 +1091,7 @@ bool BallDetector::fine_looks(const ImageView& f, const TrackerState& in, int k_
       ++rejected;
       continue;
     }
+    const bool enough = cand.score >= params_.enough_score;
     if (tracked) cand.score *= 1.1f;
     if (!found || cand.score > best.score) {
       if (found) ++rejected;
@@ -1038,6 +1100,7 @@ bool BallDetector::fine_looks(const ImageView& f, const TrackerState& in, int k_
     } else {
       ++rejected;
     }
+    if (enough) break;  // the candidates left are not looked at (nor counted as rejected)
   }
   return found;
 }

@@ -70,6 +70,10 @@ struct BallParams {
   float tiny_min_score = 0.45f; // ...so its score must be higher
   float min_score = 0.22f;
   int max_candidates = 8;       // fine looks per frame (best pre-scores first)
+  /// A candidate scoring this (before the tracking bonus) ends the search: the looks after it are
+  /// spent on specks and reflections that almost never beat it (10 of 2846 such looks passed at
+  /// all, 2 scored higher, in 2400 frames). 1 or more: every candidate gets its look.
+  float enough_score = 0.9f;
   float max_pixels_fraction = 0.25f;  // hard cap on pixels visited per frame, fraction of the frame
   std::uint32_t forget_after = 20;
   /// Noisy frames: when the sensor noise measured on the carpet reaches this sigma (grey levels),
@@ -148,6 +152,10 @@ class BallDetector final : public Tracker {
   // [init-only] Copies the calibration into own_ with the ball-carpet mixes on a free class bit
   // (see BallParams::blend_min_share) and makes own_ the table searched; no-op if off or no bit is free.
   void make_blend_table();
+  // [init-only] Fills mask_x0_ / mask_x1_ from mask_.
+  void index_mask();
+  // [rt-safe] Whether row y has pixels of our own robot between columns x0 and x1.
+  bool row_masked(int y, int x0, int x1) const noexcept;
   // [init-only] Fills fine_code_ from want_ and blend_.
   void make_fine_codes();
   // [init-only] Lists in hot_lines_ the colour tables' cache lines that the fine looks may read.
@@ -250,6 +258,7 @@ class BallDetector final : public Tracker {
   std::vector<float> expected_;  // per cell: expected radius (px), 0 = no ball there
   std::vector<Row> rows_;
   std::vector<std::uint8_t> mask_;  // self mask (may be empty)
+  std::vector<std::int16_t> mask_x0_, mask_x1_;  // per row: its first and last masked column (none: w, -1)
   std::vector<const ClassMask*> hot_lines_;  // see find_hot_lines()
   std::vector<std::uint32_t> noise_pts_;  // pixel-pair sample points for the noise estimate (y * w + x)
   bool blocks_ = false;                   // this frame is classified in 2x2 blocks
@@ -261,8 +270,15 @@ class BallDetector final : public Tracker {
   std::vector<Comp> comps_;
   std::vector<int> order_;
   static constexpr int kFine = 56;  // fine window, samples per side at most
-  std::vector<std::uint8_t> fine_;
-  std::vector<int> queue_;
+  std::vector<std::uint8_t> fine_;  // (64 bytes longer: a row's codes are read 16 at a time)
+  // The fine window's rows as bit sets (bit i: sample column i; kFine <= 64): ball samples, the
+  // samples a blob grows through, our own robot's; and the blob's reach, with two empty rows on
+  // either side so its 5x5 neighbourhood needs no bounds check (see grow_blob()).
+  struct FineRows {
+    std::uint64_t ball[kFine], grow[kFine], own[kFine];
+    std::uint64_t reach[kFine + 4];
+  };
+  FineRows bits_{};
 };
 
 }  // namespace reflex::vision

@@ -106,7 +106,7 @@ Result<void> read_ball(const std::string& file, const cv::FileNode& s, BallParam
       {"min_score", &BallParams::min_score, 0.f, 1.f},            {"max_pixels_fraction", &BallParams::max_pixels_fraction, 0.01f, 1.f},
       {"denoise_sigma", &BallParams::denoise_sigma, 0.f, 255.f},  {"track_reach", &BallParams::track_reach, 0.f, 1.f},
       {"track_score", &BallParams::track_score, 0.f, 1.f},        {"blend_min_share", &BallParams::blend_min_share, 0.f, 1.f},
-      {"blend_min_m", &BallParams::blend_min_m, 0.f, 1.f}};
+      {"blend_min_m", &BallParams::blend_min_m, 0.f, 1.f},        {"enough_score", &BallParams::enough_score, 0.f, 2.f}};
   for (const auto& node : s) {
     const std::string name = node.name();
     if (name == "max_candidates") {

@@ -56,22 +56,24 @@ namespace {
 // estimate_noise()'s one body; is_carpet(y, u, v) says whether a pair's colour is carpet.
 template <class IsCarpet>
 float noise_at(const ImageView& f, const IsCarpet& is_carpet, std::span<const std::uint32_t> points, std::uint32_t& reads) noexcept {
-  std::array<std::uint16_t, 64> hist{};  // allocation-free median
+  // An allocation-free median. Four histograms, point k in hist[k % 4]: most points fall in the
+  // same few bins, and one histogram would make each count wait for the one before.
+  std::array<std::array<std::uint16_t, 64>, 4> hist{};
   int n = 0;
   const PointDecoder at(f.width);
-  for (const std::uint32_t p : points) {
-    const std::uint8_t* q = at.pair(f, p);
+  for (std::size_t k = 0; k < points.size(); ++k) {
+    const std::uint8_t* q = at.pair(f, points[k]);
     // Counted without a branch: carpet or not is a coin toss from point to point in most frames.
     const int in = is_carpet(q[0], q[1], q[3]) ? 1 : 0;
-    auto& bin = hist[static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
+    auto& bin = hist[k & 3][static_cast<std::size_t>(std::min(63, std::abs(static_cast<int>(q[0]) - static_cast<int>(q[2]))))];
     bin = static_cast<std::uint16_t>(bin + in);
     n += in;
   }
   reads += static_cast<std::uint32_t>(points.size());
   if (n < 16) return 0.f;
   int acc = 0;
-  for (int d = 0; d < 64; ++d)
-    if ((acc += hist[static_cast<std::size_t>(d)]) * 2 >= n) return (static_cast<float>(d) + 0.5f) / 0.954f;
+  for (std::size_t d = 0; d < 64; ++d)
+    if ((acc += hist[0][d] + hist[1][d] + hist[2][d] + hist[3][d]) * 2 >= n) return (static_cast<float>(d) + 0.5f) / 0.954f;
   return 64.f;
 }
 }  // namespace

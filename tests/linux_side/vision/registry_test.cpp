@@ -43,12 +43,13 @@ TEST(TrackerRegistry, BallSearchFromTheCameraFile) {
     return dir + "/" + name;
   };
   auto cv = load_camera_vision(
-      write("good.yaml", "ball_search:\n   max_distance_m: 7.5\n   max_candidates: 12\n   blend_min_share: 0\n"), 320, 240);
+      write("good.yaml", "ball_search:\n   max_distance_m: 7.5\n   max_candidates: 12\n   blend_min_share: 0\n   enough_score: 0.8\n"), 320, 240);
   ASSERT_TRUE(cv) << cv.error().message;
   ASSERT_TRUE(cv->has_ball);
   EXPECT_FLOAT_EQ(cv->ball.max_distance_m, 7.5f);
   EXPECT_FLOAT_EQ(cv->ball.blend_min_share, 0.f);  // the ball-carpet mixes switched off
   EXPECT_EQ(cv->ball.max_candidates, 12);
+  EXPECT_FLOAT_EQ(cv->ball.enough_score, 0.8f);
   EXPECT_FLOAT_EQ(cv->ball.min_score, BallParams{}.min_score);  // omitted: the default
   const ColourTable t = compile(default_colour_config());
   TrackerSetup s{320, 240, &t, nullptr};
