@@ -439,6 +439,17 @@ struct Evaluation {
     std::vector<DebugObject> objs{{"ball", runner(kBallKind[c]).last().object}};
     if (c == 0)
       for (int k = 0; k < 4; ++k) objs.push_back({kObjNames[k], runner(kObjNames[k]).last().object});
+    // Where the ball really is (a missed one is hard to find by eye: a few dim pixels).
+    if (const BallTruth bt = ball_truth(fr.sim, static_cast<CameraId>(c)); bt.any && bt.r > 0) {
+      ObjectResult t;
+      t.found = true;
+      t.u = static_cast<float>(bt.u), t.v = static_cast<float>(bt.v);
+      const int r = std::max(2, static_cast<int>(std::lround(bt.r)) + 2);
+      t.bx = static_cast<std::int32_t>(std::lround(bt.u)) - r, t.by = static_cast<std::int32_t>(std::lround(bt.v)) - r;
+      t.bw = t.bh = 2 * r + 1;
+      t.confidence = 1;
+      objs.push_back({"truth", t});
+    }
     const auto& scan = static_cast<const ObstacleScan&>(*robot.scans[c]);
     DebugScene sc{objs, &scan, &runner(kScanKind[c]).last().obstacles, c == 1 ? &runner("lines_omni").last().lines : nullptr,
                   std::string(c == 0 ? "front" : "omni") + " seed " + std::to_string(fr.seed) + " #" + std::to_string(fr.index)};
