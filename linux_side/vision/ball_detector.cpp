@@ -357,6 +357,17 @@ float BallDetector::table_radius(float u, float v) const noexcept {
   return (1 - ay) * ((1 - ax) * e00 + ax * e10) + ay * ((1 - ax) * e01 + ax * e11);
 }
 
+bool BallDetector::in_range(float u, float v) const noexcept {
+  // The grid searches the cells whose centres are in range; a ball found at a cell's far edge can
+  // lie beyond, and is not reported either (what lies there at the front camera's far edge is
+  // mostly noise on the hall floor). Only where the centre maps to the floor exactly (a
+  // perspective camera, at the ball's height): the omni mirror maps it at floor height, farther
+  // out than the ball is.
+  if (!ground_ || !(params_.max_distance_m > 0) || ground_->kind() != geometry::CameraKind::perspective) return true;
+  GroundPos g;
+  return ground_->to_ground(u, v, params_.radius_m, g) && std::hypot(g.x, g.y) <= params_.max_distance_m;
+}
+
 float BallDetector::expected_radius(float u, float v) const noexcept {
   if (!ground_) return expected_[0];
   if (!(u >= 0 && v >= 0 && u < static_cast<float>(w_) && v < static_cast<float>(h_))) return 0.f;
@@ -821,6 +832,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
     p.min_fill *= 0.6f;
     p.max_inner_field *= 1.5f;
     p.min_aspect *= 0.6f;
+    p.max_roundness *= 1.5f;
   }
   Look L;
   if (!open_window(c, L, reads, over)) return false;
@@ -832,7 +844,7 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
                     (L.bj1 == L.ny - 1 && L.wy1 < h_ - 1);
   silhouette(f, L, reads);
   fit_ball(L);
-  if (!shape_ok(L, p)) return false;
+  if (!shape_ok(L, p) || !in_range(L.u, L.v)) return false;
   float fill, inner;
   disc_fill(f, L, fill, inner);
   if (fill < p.min_fill || inner > p.max_inner_field) return false;
@@ -850,7 +862,10 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   // A 2 px ball's size is known to a pixel (to a block in a noisy frame), not to 25 %.
   const float sigma = 0.22f + (blocks_ ? 1.2f : 0.6f) / re;
   const float s_size = ground_ ? std::exp(-lq * lq / (2 * sigma * sigma)) : 1.f;
-  const float s_round = std::exp(-(L.round / 0.15f) * (L.round / 0.15f));
+  // (Tracked: as much rounder a silhouette as the gate is looser; a ball on a line in a noisy frame
+  // has a ragged one.)
+  const float round_scale = tracked ? 0.225f : 0.15f;
+  const float s_round = std::exp(-(L.round / round_scale) * (L.round / round_scale));
   const float s_fill = clamp01((fill - 0.3f) / 0.4f);
   const float s_in = 1.f - clamp01(inner / 0.4f);
   // (A ball only a few pixels across has no shape to judge: it must lie where a ball lies.)

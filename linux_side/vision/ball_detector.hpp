@@ -82,7 +82,7 @@ struct BallParams {
   float denoise_sigma = 7.f;
   /// Tracking: within track_reach (fraction of the image height) of where the ball was found in
   /// the last track_frames activations, a candidate needs track_score of the usual score and
-  /// passes looser fill / aspect gates.
+  /// passes looser fill / aspect / roundness gates.
   float track_reach = 0.06f;
   std::uint32_t track_frames = 5;
   float track_score = 0.6f;
@@ -154,6 +154,8 @@ class BallDetector final : public Tracker {
   void make_blend_table();
   // [init-only] Fills mask_x0_ / mask_x1_ from mask_.
   void index_mask();
+  // [rt-safe] Whether a ball centred at (u, v) lies within max_distance_m on the floor (perspective cameras).
+  bool in_range(float u, float v) const noexcept;
   // [rt-safe] Whether row y has pixels of our own robot between columns x0 and x1.
   bool row_masked(int y, int x0, int x1) const noexcept;
   // [init-only] Fills fine_code_ from want_ and blend_.

@@ -1,9 +1,12 @@
-// Ball detector on painted scenes (no camera geometry: sizes judged against the frame): how the
-// fine looks end, and blobs that our own robot's pixels cross.
+// Ball detector on painted scenes: how the fine looks end, blobs that our own robot's pixels cross
+// (no camera geometry: sizes judged against the frame), and the search range (the front camera's).
 #include <gtest/gtest.h>
 
+#include <cstdlib>
+#include <string>
 #include <vector>
 
+#include "linux_side/geometry/camera_model.hpp"
 #include "linux_side/vision/ball_detector.hpp"
 #include "paint.hpp"
 
@@ -72,4 +75,33 @@ TEST(BallDetector, BlobGrowsAcrossOurOwnRobot) {
   EXPECT_NEAR(r.bw, 25, 3);  // 2 r + 1
   // Both halves in the blob (one half alone is ~180 px): the disc less the strip is ~310 px.
   EXPECT_GE(r.area, 230u);
+}
+
+// max_distance_m: the grid searches the cells whose centres are in range; a ball found there whose
+// centre lies beyond the range is not reported either.
+TEST(BallDetector, NoBallIsReportedBeyondTheRange) {
+  const char* src = std::getenv("REFLEX_SOURCE_DIR");
+  ASSERT_NE(src, nullptr);
+  auto cam = reflex::geometry::CameraModel::load(std::string(src) + "/config/cameras/front.yaml");
+  ASSERT_TRUE(cam) << cam.error().message;
+  auto ground = GroundModel::create(*cam);
+  ASSERT_TRUE(ground) << ground.error().message;
+  const auto at = ground->to_image({5.0, 0.0, 0.11});  // a ball 5 m straight ahead
+  ASSERT_TRUE(at);
+  const double r = ground->sphere_radius_px(static_cast<float>(at->u), static_cast<float>(at->v), 0.11f);
+  ASSERT_GT(r, 2.0);
+  Scene im = filled(320, 240, kField);
+  disc(im, at->u, at->v, r, kBall);
+  auto find_with = [&](float range) {
+    BallParams p = front();
+    p.max_distance_m = range;
+    auto d = BallDetector::create(p, 320, 240, default_table(), &*ground, {});
+    EXPECT_TRUE(d);
+    return d ? find(**d, im) : ObjectResult{};
+  };
+  const ObjectResult in = find_with(5.3f), beyond = find_with(4.95f);
+  ASSERT_TRUE(in.found);
+  EXPECT_NEAR(in.distance_m, 5.0, 0.25);
+  EXPECT_FALSE(beyond.found);  // its foot's cells are searched, its centre is 5 m away
+  EXPECT_GE(beyond.regions_rejected, 1u);
 }
