@@ -403,6 +403,7 @@ struct BallDetector::Look {
   int wx0 = 0, wx1 = 0, wy0 = 0, wy1 = 0;     // the window (pixels)
   int s = 1, nx = 0, ny = 0;                  // its sampling step and size (samples)
   int count = 0, bi0 = 0, bi1 = 0, bj0 = 0, bj1 = 0;  // the blob: its samples and extent (in samples)
+  int edge[4] = {0, 0, 0, 0};  // its samples on the window's left, right, top and bottom edge
   float px[kMaxPoints], py[kMaxPoints];       // silhouette points
   std::int8_t side[kMaxPoints];  // -1 a row's left end, +1 its right end, 0 a column's top / bottom
   int np = 0;
@@ -552,12 +553,16 @@ void BallDetector::grow_blob(Look& L, int seed) noexcept {
   // Its codes in fine_, count and extent.
   std::uint8_t* fine = fine_.data();
   int count = 0, bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
+  L.edge[0] = L.edge[1] = L.edge[2] = L.edge[3] = 0;
   for (int j = lo; j <= hi; ++j) {
     const std::uint64_t blob = reach[j] & bits_.grow[j];
     for (std::uint64_t b = reach[j] & bits_.own[j]; b; b &= b - 1) fine[j * nx + std::countr_zero(b)] = kMaskedSeen;
     if (!blob) continue;
     for (std::uint64_t b = blob; b; b &= b - 1) fine[j * nx + std::countr_zero(b)] = kBlob;
     count += std::popcount(blob);
+    L.edge[0] += static_cast<int>(blob & 1u), L.edge[1] += static_cast<int>((blob >> (nx - 1)) & 1u);
+    if (j == 0) L.edge[2] = std::popcount(blob);
+    if (j == ny - 1) L.edge[3] = std::popcount(blob);
     bi0 = std::min(bi0, std::countr_zero(blob)), bi1 = std::max(bi1, 63 - std::countl_zero(blob));
     bj0 = std::min(bj0, j), bj1 = j;
   }
@@ -840,8 +845,10 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   if (seed < 0) return false;
   // The blob: 8-connected ball samples from the seed.
   grow_blob(L, seed);
-  const bool leak = (L.bi0 == 0 && L.wx0 > 0) || (L.bi1 == L.nx - 1 && L.wx1 < w_ - 1) || (L.bj0 == 0 && L.wy0 > 0) ||
-                    (L.bj1 == L.ny - 1 && L.wy1 < h_ - 1);
+  // Part of something larger: the blob runs on across the window's edge (not the image's). One
+  // sample there is a noisy frame's speck that the blob reached.
+  const bool leak = (L.edge[0] >= 2 && L.wx0 > 0) || (L.edge[1] >= 2 && L.wx1 < w_ - 1) || (L.edge[2] >= 2 && L.wy0 > 0) ||
+                    (L.edge[3] >= 2 && L.wy1 < h_ - 1);
   silhouette(f, L, reads);
   fit_ball(L);
   if (!shape_ok(L, p) || !in_range(L.u, L.v)) return false;
