@@ -864,7 +864,11 @@ bool BallDetector::analyse(const ImageView& f, const Comp& c, bool tracked, Cand
   // Where it stands: a ball lies on the carpet.
   const float re = L.re, r = L.r;
   if (ground_ && !stands_on_floor(f, L.u, L.v + std::max(r, re), std::max(r, re), context, p.stand_gap_m, reads)) return false;
-  const float s_colour = colour_score(L, p.min_colour_depth);
+  // Colour depth tells a ball from noise blobs on a floor of a nearby hue, which are small; a
+  // ball a few times a speck's size needs less of it (a motion-blurred ball's chroma is spread
+  // into the carpet's).
+  const bool large = re >= 2 * p.tiny_radius_px;
+  const float s_colour = colour_score(L, large ? 0.5f * p.min_colour_depth : p.min_colour_depth);
   const float lq = std::log(L.q);
   // A 2 px ball's size is known to a pixel (to a block in a noisy frame), not to 25 %.
   const float sigma = 0.22f + (blocks_ ? 1.2f : 0.6f) / re;
