@@ -7,7 +7,7 @@
 //
 // Asserted where the trackers stand today (measured in brackets), with a margin for the seeds:
 //  - ball: found at the right place when visible, front >= 96% (97.2%), omni >= 97% (100%), front
-//    balls farther than 6 m >= 85% (87.4%); nothing reported without a ball >= 99% (99.7%, 100%);
+//    balls farther than 6 m >= 85% (87.9%); nothing reported without a ball >= 99% (99.8%, 100%);
 //    at least the naive OpenCV detector's found rate (96.2%; 84.5% beyond 6 m) and never more
 //    false balls than it (it reports a ball in 97% of ball-free front frames); ground error <= 10%
 //    of the distance >= 98% (99.7%); the pixel cap never hit. The sweep targets (>= 95% on
