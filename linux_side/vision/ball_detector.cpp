@@ -48,19 +48,18 @@ void prefetch(const std::uint8_t* p, std::size_t n) noexcept {
 }
 bool masked(std::uint8_t code) noexcept { return code == kMasked || code == kMaskedSeen; }
 
-// Bit i set where codes[i] is a or b, for i < n <= 64. Reads up to 64 bytes from `codes` (16 at
+// Bit i set where codes[i] is `code`, for i < n <= 64. Reads up to 64 bytes from `codes` (16 at
 // a time with SSE2; fine_ is 64 bytes longer than its windows for that).
-std::uint64_t code_bits(const std::uint8_t* codes, int n, std::uint8_t a, std::uint8_t b) noexcept {
+std::uint64_t code_bits(const std::uint8_t* codes, int n, std::uint8_t code) noexcept {
   std::uint64_t bits = 0;
 #if defined(__SSE2__)
-  const __m128i va = _mm_set1_epi8(static_cast<char>(a)), vb = _mm_set1_epi8(static_cast<char>(b));
+  const __m128i want = _mm_set1_epi8(static_cast<char>(code));
   for (int k = 0; k < n; k += 16) {
     const __m128i c = _mm_loadu_si128(reinterpret_cast<const __m128i*>(codes + k));
-    const int m = _mm_movemask_epi8(_mm_or_si128(_mm_cmpeq_epi8(c, va), _mm_cmpeq_epi8(c, vb)));
-    bits |= static_cast<std::uint64_t>(static_cast<unsigned>(m)) << k;
+    bits |= static_cast<std::uint64_t>(static_cast<unsigned>(_mm_movemask_epi8(_mm_cmpeq_epi8(c, want)))) << k;
   }
 #else
-  for (int i = 0; i < n; ++i) bits |= static_cast<std::uint64_t>(codes[i] == a || codes[i] == b) << i;
+  for (int i = 0; i < n; ++i) bits |= static_cast<std::uint64_t>(codes[i] == code) << i;
 #endif
   return n >= 64 ? bits : bits & ((1ull << n) - 1);
 }
@@ -131,9 +130,7 @@ void BallDetector::fill_expected() {
       const float v = static_cast<float>(std::min(h - 1, cy * kCell + kCell / 2));
       float e = ground ? ground->sphere_radius_px(u, v, p.radius_m) : free_r;
       // Beyond max_distance_m no ball is searched for: the same range at every resolution.
-      GroundPos g;
-      const float gh = ground && ground->kind() == geometry::CameraKind::perspective ? p.radius_m : 0.f;
-      if (ground && p.max_distance_m > 0 && (!ground->to_ground(u, v, gh, g) || std::hypot(g.x, g.y) > p.max_distance_m)) e = 0.f;
+      if (ground && !within_range(u, v)) e = 0.f;
       expected_[static_cast<std::size_t>(cy * cells_x_ + cx)] = e;
     }
 }
@@ -357,15 +354,23 @@ float BallDetector::table_radius(float u, float v) const noexcept {
   return (1 - ay) * ((1 - ax) * e00 + ax * e10) + ay * ((1 - ax) * e01 + ax * e11);
 }
 
+float BallDetector::centre_height() const noexcept {
+  return ground_->kind() == geometry::CameraKind::perspective ? params_.radius_m : 0.f;
+}
+
+bool BallDetector::within_range(float u, float v) const noexcept {
+  GroundPos g;
+  return !(params_.max_distance_m > 0) ||
+         (ground_->to_ground(u, v, centre_height(), g) && std::hypot(g.x, g.y) <= params_.max_distance_m);
+}
+
 bool BallDetector::in_range(float u, float v) const noexcept {
   // The grid searches the cells whose centres are in range; a ball found at a cell's far edge can
   // lie beyond, and is not reported either (what lies there at the front camera's far edge is
   // mostly noise on the hall floor). Only where the centre maps to the floor exactly (a
   // perspective camera, at the ball's height): the omni mirror maps it at floor height, farther
   // out than the ball is.
-  if (!ground_ || !(params_.max_distance_m > 0) || ground_->kind() != geometry::CameraKind::perspective) return true;
-  GroundPos g;
-  return ground_->to_ground(u, v, params_.radius_m, g) && std::hypot(g.x, g.y) <= params_.max_distance_m;
+  return !ground_ || ground_->kind() != geometry::CameraKind::perspective || within_range(u, v);
 }
 
 float BallDetector::expected_radius(float u, float v) const noexcept {
@@ -485,24 +490,24 @@ int BallDetector::sample_window(const ImageView& f, const Look& L, std::uint32_t
     } else {
       for (int i = 0; i < nx; ++i) out[i] = code_of[t.at(row, wx0 + i * s)];
     }
+    bits_.own[j] = 0;
     if (row_masked(y, wx0, wx_last)) {
       const std::uint8_t* mrow = mask + static_cast<std::size_t>(y) * static_cast<std::size_t>(w);
       for (int i = 0; i < nx; ++i)
         if (mrow[wx0 + i * s]) out[i] = kMasked;
+      bits_.own[j] = code_bits(out, nx, kMasked);
     }
   }
-  // Each row's codes as bit sets, then the seed: the first (in raster order) of the ball samples
-  // nearest the centre.
+  // The ball and grow samples of each row as bit sets, then the seed: the first (in raster order)
+  // of the ball samples nearest the centre.
   static_assert(kFine <= 64, "a window row's samples are one 64-bit set");
   const std::uint8_t mix = grows_mixes(L) ? kMixPx : kBallPx;
   int seed = -1;
   float best_d = 1e30f;
   for (int j = 0; j < ny; ++j) {
     const std::uint8_t* codes = fine + j * nx;
-    const std::uint64_t ball = code_bits(codes, nx, kBallPx, kBallPx);
-    bits_.ball[j] = ball;
-    bits_.grow[j] = mix == kBallPx ? ball : ball | code_bits(codes, nx, kMixPx, kMixPx);
-    bits_.own[j] = row_masked(L.wy0 + j * s, wx0, wx_last) ? code_bits(codes, nx, kMasked, kMasked) : 0;
+    const std::uint64_t ball = code_bits(codes, nx, kBallPx);
+    bits_.grow[j] = mix == kBallPx ? ball : ball | code_bits(codes, nx, kMixPx);
     const float dy = static_cast<float>(L.wy0 + j * s) - L.cy, dy2 = dy * dy;
     for (std::uint64_t b = ball; b; b &= b - 1) {
       const int i = std::countr_zero(b);
@@ -553,7 +558,6 @@ void BallDetector::grow_blob(Look& L, int seed) noexcept {
   // Its codes in fine_, count and extent.
   std::uint8_t* fine = fine_.data();
   int count = 0, bi0 = nx, bi1 = -1, bj0 = ny, bj1 = -1;
-  L.edge[0] = L.edge[1] = L.edge[2] = L.edge[3] = 0;
   for (int j = lo; j <= hi; ++j) {
     const std::uint64_t blob = reach[j] & bits_.grow[j];
     for (std::uint64_t b = reach[j] & bits_.own[j]; b; b &= b - 1) fine[j * nx + std::countr_zero(b)] = kMaskedSeen;
@@ -1143,8 +1147,7 @@ void BallDetector::publish(const Candidate& best, ObjectResult& res, TrackerStat
   res.confidence = std::min(1.f, best.score);
   if (ground_) {
     GroundPos g;
-    const float h = ground_->kind() == geometry::CameraKind::perspective ? params_.radius_m : 0.f;
-    if (ground_->to_ground(best.u, best.v, h, g)) place_on_ground(res, g);
+    if (ground_->to_ground(best.u, best.v, centre_height(), g)) place_on_ground(res, g);
   }
   remember_found(res, next);
 }

@@ -154,7 +154,12 @@ class BallDetector final : public Tracker {
   void make_blend_table();
   // [init-only] Fills mask_x0_ / mask_x1_ from mask_.
   void index_mask();
-  // [rt-safe] Whether a ball centred at (u, v) lies within max_distance_m on the floor (perspective cameras).
+  // [rt-safe] The height of the ball's centre as the ground model maps it: its radius for a
+  // perspective camera, the floor for the omni mirror (whose map is of floor points). ground_ set.
+  float centre_height() const noexcept;
+  // [rt-safe] Whether a ball centred at (u, v) lies within max_distance_m on the floor (ground_ set).
+  bool within_range(float u, float v) const noexcept;
+  // [rt-safe] Whether a found ball at (u, v) may be reported: within_range() on a perspective camera.
   bool in_range(float u, float v) const noexcept;
   // [rt-safe] Whether row y has pixels of our own robot between columns x0 and x1.
   bool row_masked(int y, int x0, int x1) const noexcept;
@@ -273,11 +278,11 @@ class BallDetector final : public Tracker {
   std::vector<int> order_;
   static constexpr int kFine = 56;  // fine window, samples per side at most
   std::vector<std::uint8_t> fine_;  // (64 bytes longer: a row's codes are read 16 at a time)
-  // The fine window's rows as bit sets (bit i: sample column i; kFine <= 64): ball samples, the
-  // samples a blob grows through, our own robot's; and the blob's reach, with two empty rows on
-  // either side so its 5x5 neighbourhood needs no bounds check (see grow_blob()).
+  // The fine window's rows as bit sets (bit i: sample column i; kFine <= 64): the samples a blob
+  // grows through, our own robot's; and the blob's reach, with two empty rows on either side so
+  // its 5x5 neighbourhood needs no bounds check (see grow_blob()).
   struct FineRows {
-    std::uint64_t ball[kFine], grow[kFine], own[kFine];
+    std::uint64_t grow[kFine], own[kFine];
     std::uint64_t reach[kFine + 4];
   };
   FineRows bits_{};

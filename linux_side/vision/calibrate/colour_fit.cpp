@@ -5,6 +5,8 @@
 #include <cmath>
 #include <cstdio>
 
+#include "linux_side/vision/stats.hpp"
+
 namespace reflex::vision::calibrate {
 namespace {
 
@@ -18,11 +20,6 @@ Interval trimmed(std::vector<double> v, double trim) {
   const auto n = v.size();
   const auto k = static_cast<std::size_t>(std::floor(trim * static_cast<double>(n)));
   return Interval{v[std::min(k, n - 1)], v[n - 1 - std::min(k, n - 1)]};
-}
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
 }
 
 // A hue arc: from `start` (degrees, [0, 360)) counter-clockwise over `span` degrees.

@@ -5,14 +5,9 @@
 #include <cmath>
 #include <cstdio>
 
+#include "linux_side/vision/stats.hpp"
+
 namespace reflex::vision::calibrate {
-namespace {
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  std::nth_element(v.begin(), v.begin() + static_cast<long>(v.size() / 2), v.end());
-  return v[v.size() / 2];
-}
-}  // namespace
 
 Guidance guidance(const std::vector<ClassSamples>& samples, capture::ColourRange range, const std::map<std::string, int>& current) {
   Guidance g;

@@ -18,6 +18,7 @@
 #include "linux_side/sim/simulator.hpp"
 #include "linux_side/vision/debug_view.hpp"
 #include "linux_side/vision/obstacle_scan.hpp"
+#include "linux_side/vision/stats.hpp"
 #include "linux_side/vision/tracker_registry.hpp"
 
 namespace reflex::vision::eval {
@@ -308,13 +309,6 @@ FrameRef frame_ref(const std::vector<std::uint8_t>& buf, int w, int h, std::uint
   f.fourcc = static_cast<std::uint32_t>(PixelFormat::yuyv);
   f.sequence = seq;
   return f;
-}
-
-double median(std::vector<double> v) {
-  if (v.empty()) return 0;
-  const auto mid = v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2);
-  std::nth_element(v.begin(), mid, v.end());
-  return *mid;
 }
 
 void finish(BallScore& s, long frames, const double err_sum[2], long err_n, double pixels_sum) {
